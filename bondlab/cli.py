@@ -25,6 +25,11 @@ app = typer.Typer(
 )
 
 
+@app.callback()
+def _root() -> None:
+    """bondlab: bonding-wave velocity, adhesion energy and the bonding-wave simulator."""
+
+
 def _jsonable(obj):
     """Convert numpy scalars/arrays and paths so ``json.dumps`` accepts them; refuse NaN."""
     if isinstance(obj, dict):
@@ -74,6 +79,25 @@ def command(func):
 # ---------------------------------------------------------------------------------------
 # Commands. Each one is a thin layer: parse options, call one library function, emit().
 # ---------------------------------------------------------------------------------------
+
+SceneArg = typer.Argument(..., help="Scene TOML file, or a bundled scene name (thesis_beam).")
+SetOpt = typer.Option(None, "--set", help="Override a scene key: section.key=value (repeatable).")
+JsonOpt = typer.Option(False, "--json", help="Print one JSON object (SI units).")
+
+
+@app.command()
+@command
+def laws(
+    scene: str = SceneArg,
+    set_: list[str] = SetOpt,
+    as_json: bool = JsonOpt,
+):
+    """Closed-form predictions for a scene (IV.1, IV.2, IV.6, IV.9, II.12, IV.16)."""
+    from bondlab.laws import scene_laws
+    from bondlab.params import load_scene
+
+    emit(scene_laws(load_scene(scene, set_ or ())), as_json)
+
 
 # -- commands end --
 

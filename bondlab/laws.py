@@ -1,0 +1,231 @@
+"""Closed-form laws of the bonding wave and the blade test (PHYSICS.md §2 and §4).
+
+All functions are vectorised over numpy arrays and take SI units. Equation numbers are the
+thesis's (D. Radisson, *Direct bonding of patterned surfaces*, Grenoble, 2014).
+
+Examples
+--------
+>>> from bondlab.params import Scene
+>>> s = Scene()
+>>> round(velocity_1d(s.adhesion.Ea, s.adhesion.z0, s.fluid.eta, s.plate.D) * 1e3, 2)
+8.09
+>>> round(velocity_2d(0.04, 50e-9, 1.85e-5, s.plate.D, 0.02) * 1e3, 2)
+13.85
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bondlab.params import Scene
+
+__all__ = [
+    "A1D",
+    "BOLTZMANN",
+    "adhesion_from_static_length",
+    "apparent_energy",
+    "bow_elastic_energy",
+    "kelvin_radius",
+    "particle_defect_radius",
+    "reduction_distance",
+    "scene_laws",
+    "spacer_elastic_energy",
+    "spacer_profile",
+    "static_unbonded_length",
+    "velocity_1d",
+    "velocity_2d",
+    "velocity_2d_dimensionless",
+    "velocity_2d_v0",
+    "velocity_infinite",
+]
+
+#: Prefactor of the Rieutord 1D law (eq. IV.1).
+A1D = 0.95**0.75 / (9.0 * 12.0**0.25)
+#: Boltzmann constant, J/K.
+BOLTZMANN = 1.380649e-23
+#: Number density of liquid water, m⁻³ (eq. V.1).
+WATER_DENSITY_M3 = 33.36e27
+#: Surface tension of water, J m⁻² (eq. V.1).
+WATER_SURFACE_TENSION = 72e-3
+
+
+def velocity_1d(Ea, z0, eta, D):
+    """Rieutord 1D front velocity (eq. IV.1).
+
+    v1D = A1D Ea^(5/4) z0^(1/2) / (η D^(1/4)), A1D = 0.95^(3/4) / (9 · 12^(1/4)).
+
+    Parameters
+    ----------
+    Ea : float or ndarray
+        Adhesion energy, J m⁻².
+    z0 : float or ndarray
+        Cut-off gap, m.
+    eta : float or ndarray
+        Air viscosity, Pa s.
+    D : float or ndarray
+        Flexural rigidity, J.
+
+    Returns
+    -------
+    float or ndarray
+        Velocity, m s⁻¹ (8.09 mm/s for table II.2).
+    """
+    Ea, z0, eta, D = np.broadcast_arrays(*map(np.asarray, (Ea, z0, eta, D)))
+    return A1D * Ea**1.25 * np.sqrt(z0) / (eta * D**0.25)
+
+
+def velocity_infinite(Ea, z0, eta, D):
+    """Velocity of the thesis's infinite-width simulation, v∞ = √2 · v1D (eq. IV.2)."""
+    return np.sqrt(2.0) * velocity_1d(Ea, z0, eta, D)
+
+
+def velocity_2d_v0(Ea, z0, eta, D):
+    """Infinite-width limit of the 2D law, v0 = 0.08 Ea^(5/4) z0^(1/2) / (η D^(1/4)) (IV.6)."""
+    Ea, z0, eta, D = map(np.asarray, (Ea, z0, eta, D))
+    return 0.08 * Ea**1.25 * np.sqrt(z0) / (eta * D**0.25)
+
+
+def velocity_2d(Ea, z0, eta, D, w):
+    """2D law for a flat beam of width w (eq. IV.6).
+
+    v = 0.08 Ea^(5/4) z0^(1/2)/(η D^(1/4)) + 0.4 Ea z0/(η w) + 2 Ea^(3/4) z0^(3/2) D^(1/4)/(η w²)
+
+    ``w = inf`` gives the first term alone. 13.85 mm/s for table II.2 at w = 2 cm.
+    """
+    Ea, z0, eta, D, w = map(np.asarray, (Ea, z0, eta, D, w))
+    inv_w = 1.0 / w
+    return (
+        velocity_2d_v0(Ea, z0, eta, D)
+        + 0.4 * Ea * z0 / eta * inv_w
+        + 2.0 * Ea**0.75 * z0**1.5 * D**0.25 / eta * inv_w**2
+    )
+
+
+def reduction_distance(Ea, z0, D):
+    """Reduction distance d = 5 z0^(1/2) D^(1/4) / Ea^(1/4) of the 2D law (eq. IV.9), m."""
+    Ea, z0, D = map(np.asarray, (Ea, z0, D))
+    return 5.0 * np.sqrt(z0) * D**0.25 / Ea**0.25
+
+
+def velocity_2d_dimensionless(w_over_d):
+    """Dimensionless 2D law v/v0 = 1 + d/w + (d/w)² (eq. IV.10), as a function of w/d."""
+    r = 1.0 / np.asarray(w_over_d, dtype=float)
+    return 1.0 + r + r**2
+
+
+def static_unbonded_length(tb, D, Ea):
+    """Unbonded length of one plate on a rigid one held open by a blade (eq. II.12).
+
+    L = (9/2)^(1/4) · tb^(1/2) · D^(1/4) / Ea^(1/4)  (49.98 mm for tb = 100 µm, table II.2).
+    """
+    tb, D, Ea = map(np.asarray, (tb, D, Ea))
+    return 4.5**0.25 * np.sqrt(tb) * D**0.25 / Ea**0.25
+
+
+def adhesion_from_static_length(L, tb, D):
+    """Adhesion energy from the unbonded length, one plate on a rigid one (eq. II.11).
+
+    Ea = 9 D tb² / (2 L⁴).
+    """
+    L, tb, D = map(np.asarray, (L, tb, D))
+    return 9.0 * D * tb**2 / (2.0 * L**4)
+
+
+def bow_elastic_energy(b, R, D):
+    """Elastic energy per area to flatten a constant-curvature bow b over half length R (IV.16).
+
+    El = 2 D b² / R⁴ (4.44 mJ/m² for b = 200 µm, table II.2).
+    """
+    b, R, D = map(np.asarray, (b, R, D))
+    return 2.0 * D * b**2 / R**4
+
+
+def spacer_profile(x, b, Rb):
+    """Spacer-clamped bow profile u = b (3x² − 2x³/Rb) / Rb² (eq. IV.14)."""
+    x, b, Rb = map(np.asarray, (x, b, Rb))
+    return b * (3.0 * x**2 - 2.0 * x**3 / Rb) / Rb**2
+
+
+def spacer_elastic_energy(x, b, Rb, D):
+    """Local elastic energy of the spacer profile, El(x) = 18 b² D (1 − 2x/Rb)² / Rb⁴ (IV.15).
+
+    Its maximum (x = 0) is 60.8 mJ/m² for b = 200 µm, Rb = 9 cm, table II.2.
+    """
+    x, b, Rb, D = map(np.asarray, (x, b, Rb, D))
+    return 18.0 * b**2 * D * (1.0 - 2.0 * x / Rb) ** 2 / Rb**4
+
+
+def apparent_energy(Ea, wc, w):
+    """Apparent adhesion energy of a beam with cavities, Eac = Ea · wc / w (PHYSICS.md §2)."""
+    Ea, wc, w = map(np.asarray, (Ea, wc, w))
+    return Ea * wc / w
+
+
+def particle_defect_radius(tw, Ee, Ea, H):
+    """Radius of the unbonded area around a particle of height H (eq. I.2).
+
+    Rd = (tw³ Ee / (3 Ea))^(1/4) · H^(1/2), valid for Rd > 2 tw (2Rd = 0.97 cm for base
+    wafers, Ea = 40 mJ/m², H = 1 µm).
+    """
+    tw, Ee, Ea, H = map(np.asarray, (tw, Ee, Ea, H))
+    return (tw**3 * Ee / (3.0 * Ea)) ** 0.25 * np.sqrt(H)
+
+
+def kelvin_radius(rh_percent, T=296.15, gamma=WATER_SURFACE_TENSION, n=WATER_DENSITY_M3):
+    """Kelvin radius rK = −γ / (n kB T ln(RH/100)) (eq. V.1), m.
+
+    Parameters
+    ----------
+    rh_percent : float or ndarray
+        Relative humidity in percent, in (0, 100).
+    T : float
+        Temperature, K.
+    """
+    rh = np.asarray(rh_percent, dtype=float)
+    return -gamma / (n * BOLTZMANN * T * np.log(rh / 100.0))
+
+
+def scene_laws(scene: Scene) -> dict:
+    """All closed-form predictions for a scene, unit-suffixed (the ``bondlab laws`` output).
+
+    Returns
+    -------
+    dict
+        ``v1D_m_s`` (IV.1), ``v_inf_m_s`` (IV.2), ``v2D_m_s`` (IV.6 at the scene width; the
+        ``v0`` term alone when width = inf), ``v0_m_s``, ``d_m`` (IV.9), ``w_over_d``,
+        ``static_L_m`` (II.12 for the scene's blade), ``El_bow_J_m2`` (IV.16 for the scene's
+        bow), ``Ea_effective_J_m2`` (Ea − El), ``v2D_bow_m_s`` (2D law with Ea − El), and the
+        derived plate quantities ``D_J``, ``Ee_Pa``, ``G_Pa``.
+    """
+    p, a, f = scene.plate, scene.adhesion, scene.fluid
+    D = p.D
+    El = float(bow_elastic_energy(scene.substrate.bow, p.R, D))
+    if scene.substrate.shape == "spacer":
+        El = float(spacer_elastic_energy(0.0, scene.substrate.bow, scene.substrate.spacer_length, D))
+    elif scene.substrate.shape != "bow":
+        El = 0.0
+    Ea_eff = a.Ea - El
+    d = float(reduction_distance(a.Ea, a.z0, D))
+    out = {
+        "scene": scene.name,
+        "D_J": D,
+        "Ee_Pa": p.Ee,
+        "G_Pa": scene.G,
+        "v1D_m_s": float(velocity_1d(a.Ea, a.z0, f.eta, D)),
+        "v_inf_m_s": float(velocity_infinite(a.Ea, a.z0, f.eta, D)),
+        "v0_m_s": float(velocity_2d_v0(a.Ea, a.z0, f.eta, D)),
+        "v2D_m_s": float(velocity_2d(a.Ea, a.z0, f.eta, D, p.width)),
+        "d_m": d,
+        "w_over_d": p.width / d,
+        "static_L_m": float(static_unbonded_length(scene.blade.thickness, D, a.Ea)),
+        "El_bow_J_m2": El,
+        "Ea_effective_J_m2": Ea_eff,
+    }
+    if Ea_eff > 0:
+        out["v2D_bow_m_s"] = float(velocity_2d(Ea_eff, a.z0, f.eta, D, p.width))
+        out["v_inf_bow_m_s"] = float(velocity_infinite(Ea_eff, a.z0, f.eta, D))
+    else:
+        out["v2D_bow_m_s"] = 0.0
+        out["v_inf_bow_m_s"] = 0.0
+        out["note"] = "bow elastic energy exceeds Ea: the front is expected to stop"
+    return out
