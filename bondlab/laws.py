@@ -201,7 +201,8 @@ def scene_laws(scene: Scene) -> dict:
     D = p.D
     El = float(bow_elastic_energy(scene.substrate.bow, p.R, D))
     if scene.substrate.shape == "spacer":
-        El = float(spacer_elastic_energy(0.0, scene.substrate.bow, scene.substrate.spacer_length, D))
+        sub = scene.substrate
+        El = float(spacer_elastic_energy(0.0, sub.bow, sub.spacer_length, D))
     elif scene.substrate.shape != "bow":
         El = 0.0
     Ea_eff = a.Ea - El

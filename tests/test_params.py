@@ -57,7 +57,7 @@ def test_validation_names_the_key(override, field):
 def test_unknown_section_and_bad_set_syntax():
     with pytest.raises(InputError, match="platee"):
         Scene.from_dict({"platee": {}})
-    with pytest.raises(InputError, match="section.key=value"):
+    with pytest.raises(InputError, match=r"section\.key=value"):
         Scene().with_overrides(["plate.width"])
 
 
@@ -71,9 +71,9 @@ def test_cavity_outside_plate_is_refused():
 def test_file_errors(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[plate\nE = 1")
-    with pytest.raises(InputError, match="bad.toml: syntax"):
+    with pytest.raises(InputError, match=r"bad\.toml: syntax"):
         load_scene(bad)
-    with pytest.raises(InputError, match="missing.toml"):
+    with pytest.raises(InputError, match=r"missing\.toml"):
         load_scene(tmp_path / "missing.toml")
 
 
