@@ -1,0 +1,338 @@
+"""Pixel scale of the camera: from an image of a disk of known diameter, or given by hand.
+
+The disk method (sub-pixel edge + ellipse fit):
+
+1. Otsu threshold; the disk is the largest connected region (bright or dark) that does
+   not touch the image border.
+2. Inside and outside grey levels are medians well inside and well outside the region;
+   the edge is where the grey level crosses their mean.
+3. Along one ray per pixel of perimeter from the rough centre, the crossing is found with
+   sub-pixel (linear) interpolation of a bilinearly sampled, lightly smoothed profile.
+4. An ellipse is fitted to the edge points with scikit-image's
+   ``EllipseModel.from_estimate`` (total least squares, Halir & Flusser), points farther
+   than 4 robust standard deviations are dropped and the fit is repeated once.
+5. The half extents of the ellipse along x and y give ``px_mm_x = 2 r_x / D`` and
+   ``px_mm_y = 2 r_y / D`` (the disk is a circle; unequal scales make it an ellipse).
+
+Uncertainty (one standard deviation): ``u_r = s_res · sqrt(2 / N_eff)`` for each half
+extent (``s_res`` the RMS fit residual, ``N_eff`` = number of points, at most one per pixel
+of perimeter, since neighbouring rays share pixels) combined with a systematic 0.02 px
+(edge bias measured on rendered, blurred disks), and the relative uncertainty of the
+diameter: ``u_x = px_mm_x · sqrt((u_r / r_x)² + (u_D / D)²)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+from skimage.filters import threshold_otsu
+from skimage.measure import EllipseModel
+
+from bondlab.errors import InputError
+
+__all__ = [
+    "Calibration",
+    "calibrate_disk",
+    "calibrate_disk_file",
+    "manual_calibration",
+]
+
+#: Systematic edge-location uncertainty (px) of the mid-level crossing on blurred disks
+#: (bias measured on rendered disks, blur 1–2 px: ≤ 0.02 px).
+_EDGE_BIAS_PX = 0.02
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Pixel scale of an image, stored with every result that uses it.
+
+    Attributes
+    ----------
+    px_mm_x, px_mm_y : float
+        Pixels per millimetre along image x (columns) and y (rows).
+    u_x, u_y : float
+        Standard uncertainties of ``px_mm_x`` and ``px_mm_y`` (pixels per mm).
+    method : str
+        ``"manual"`` or ``"disk-ellipse"``.
+    source : str
+        Where the scale came from (calibration image path, or the option given).
+    details : dict
+        Method details (fit centre, axes, number of edge points, residual), for provenance.
+
+    Examples
+    --------
+    >>> cal = Calibration(20.0, 20.5, 0.01, 0.01, "manual", "--px-mm")
+    >>> cal.to_dict()["px_mm_y"], round(cal.m_per_px_x, 8)
+    (20.5, 5e-05)
+    """
+
+    px_mm_x: float
+    px_mm_y: float
+    u_x: float = 0.0
+    u_y: float = 0.0
+    method: str = "manual"
+    source: str = "manual"
+    details: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def m_per_px_x(self) -> float:
+        """Metres per pixel along x (SI, for use inside the pipeline)."""
+        return 1e-3 / self.px_mm_x
+
+    @property
+    def m_per_px_y(self) -> float:
+        """Metres per pixel along y."""
+        return 1e-3 / self.px_mm_y
+
+    def to_dict(self) -> dict:
+        """Plain JSON-ready dict of every field."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Calibration:
+        """Rebuild a calibration written by :meth:`to_dict`."""
+        return cls(**data)
+
+
+def _positive(value, source: str, name: str, allow_zero: bool = False) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(source, name, "a number", got=value) from None
+    ok = number >= 0 if allow_zero else number > 0
+    if not (math.isfinite(number) and ok):
+        expected = "a finite number >= 0" if allow_zero else "a positive finite number"
+        raise InputError(source, name, expected, got=value)
+    return number
+
+
+def manual_calibration(
+    px_mm_x: float,
+    px_mm_y: float | None = None,
+    *,
+    u_x: float = 0.0,
+    u_y: float | None = None,
+    source: str = "manual",
+) -> Calibration:
+    """Calibration from a scale given by hand.
+
+    Parameters
+    ----------
+    px_mm_x : float
+        Pixels per mm along x.
+    px_mm_y : float, optional
+        Pixels per mm along y (default: same as x).
+    u_x, u_y : float, optional
+        Their standard uncertainties (``u_y`` defaults to ``u_x``).
+    source : str, optional
+        Where the value came from (e.g. ``"--px-mm"``).
+
+    Returns
+    -------
+    Calibration
+
+    Examples
+    --------
+    >>> manual_calibration(12.5, u_x=0.05).px_mm_y
+    12.5
+    """
+    px_x = _positive(px_mm_x, source, "px_mm_x")
+    px_y = px_x if px_mm_y is None else _positive(px_mm_y, source, "px_mm_y")
+    ux = _positive(u_x, source, "u_x", allow_zero=True)
+    uy = ux if u_y is None else _positive(u_y, source, "u_y", allow_zero=True)
+    return Calibration(px_x, px_y, ux, uy, "manual", str(source))
+
+
+def _disk_region(image: np.ndarray, source: str) -> np.ndarray:
+    threshold = threshold_otsu(image)
+    best = None
+    for mask in (image < threshold, image > threshold):
+        labels, count = ndimage.label(mask)
+        if count == 0:
+            continue
+        border = np.unique(
+            np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
+        )
+        sizes = np.bincount(labels.ravel(), minlength=count + 1)
+        sizes[0] = 0
+        sizes[border] = 0
+        k = int(np.argmax(sizes))
+        if sizes[k] > 0 and (best is None or sizes[k] > best[1]):
+            best = (labels == k, int(sizes[k]))
+    if best is None or best[1] < 50:
+        raise InputError(
+            source, "image", "one disk fully inside the image, contrasting with the background"
+        )
+    return best[0]
+
+
+def _edge_points(image: np.ndarray, region: np.ndarray) -> tuple[np.ndarray, float]:
+    rows, cols = np.nonzero(region)
+    yc, xc = rows.mean(), cols.mean()
+    r_eq = math.sqrt(region.sum() / math.pi)
+    dist = np.hypot(*np.meshgrid(np.arange(image.shape[0]) - yc,
+                                 np.arange(image.shape[1]) - xc, indexing="ij"))
+    r_max = float(np.hypot(rows - yc, cols - xc).max()) + 1.0
+    r_min = max(float(r_eq * r_eq / r_max) - 1.0, 1.0)
+    inner = dist < 0.5 * r_min
+    outer = (dist > 1.3 * r_max) & (dist < 1.8 * r_max + 5)
+    level_in = float(np.median(image[inner])) if inner.any() else float(image[region].mean())
+    level_out = float(np.median(image[outer])) if outer.any() else float(image[~region].mean())
+    mid = 0.5 * (level_in + level_out)
+    sign = 1.0 if level_in > level_out else -1.0
+
+    n_rays = max(90, int(2 * math.pi * r_eq))
+    angles = np.linspace(0.0, 2 * math.pi, n_rays, endpoint=False)
+    step = 0.25
+    radii = np.arange(0.6 * r_min, 1.3 * r_max + 3.0, step)
+    xs = xc + np.outer(np.cos(angles), radii)
+    ys = yc + np.outer(np.sin(angles), radii)
+    profiles = ndimage.map_coordinates(image, [ys, xs], order=1, mode="nearest")
+    profiles = ndimage.gaussian_filter1d(profiles, 2.0, axis=1, mode="nearest")
+    above = sign * (profiles - mid) > 0  # True inside the disk
+    points = []
+    for k in range(n_rays):
+        crossings = np.flatnonzero(above[k, :-1] & ~above[k, 1:])
+        if crossings.size == 0:
+            continue
+        j = int(crossings[0])
+        p0, p1 = profiles[k, j], profiles[k, j + 1]
+        frac = (p0 - mid) / (p0 - p1)
+        r = radii[j] + frac * step
+        points.append((xc + r * math.cos(angles[k]), yc + r * math.sin(angles[k])))
+    return np.asarray(points, dtype=np.float64), 2 * math.pi * r_eq
+
+
+def _fit_ellipse(points: np.ndarray, source: str) -> tuple[EllipseModel, np.ndarray]:
+    model = EllipseModel.from_estimate(points)
+    if not model:
+        raise InputError(source, "disk edge", "edge points that fit an ellipse", got=str(model))
+    residuals = model.residuals(points)
+    sigma = 1.4826 * float(np.median(np.abs(residuals))) + 1e-12
+    keep = np.abs(residuals) < 4 * sigma
+    if keep.sum() >= 5 and not keep.all():
+        refit = EllipseModel.from_estimate(points[keep])
+        if refit:
+            model, points = refit, points[keep]
+            residuals = model.residuals(points)
+    return model, residuals
+
+
+def calibrate_disk(
+    image,
+    diameter_mm: float,
+    *,
+    u_diameter_mm: float = 0.0,
+    source: str = "<image>",
+) -> Calibration:
+    """Pixel scale from an image of a disk of known diameter (sub-pixel ellipse fit).
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        Grayscale image with one disk (darker or brighter than the background) fully
+        inside it.
+    diameter_mm : float
+        True diameter of the disk in mm.
+    u_diameter_mm : float, optional
+        Standard uncertainty of the diameter, in mm.
+    source : str, optional
+        Name of the image, recorded in the result and in error messages.
+
+    Returns
+    -------
+    Calibration
+        ``method="disk-ellipse"``; ``details`` holds the fit (centre, semi-axes, angle,
+        extents, edge points, RMS residual in px).
+
+    Raises
+    ------
+    InputError
+        Not a 2D image, a non-positive diameter, no disk found, or no ellipse fit.
+
+    Examples
+    --------
+    >>> from bondlab.synth import render_disk
+    >>> img = render_disk((200, 220), diameter_mm=10.0, px_mm_x=15.0, px_mm_y=14.0, rng=1)
+    >>> cal = calibrate_disk(img, 10.0)
+    >>> round(cal.px_mm_x, 1), round(cal.px_mm_y, 1)
+    (15.0, 14.0)
+    """
+    data = np.asarray(image)
+    if data.ndim != 2 or data.size == 0:
+        raise InputError(source, "image", "a 2D grayscale image", got=f"shape {data.shape}")
+    diameter = _positive(diameter_mm, source, "diameter_mm")
+    u_diameter = _positive(u_diameter_mm, source, "u_diameter_mm", allow_zero=True)
+    data = data.astype(np.float64)
+    if not np.all(np.isfinite(data)) or float(data.max() - data.min()) == 0.0:
+        raise InputError(source, "image", "finite pixels with some contrast")
+    region = _disk_region(data, source)
+    points, perimeter_px = _edge_points(data, region)
+    if points.shape[0] < 20:
+        raise InputError(source, "disk edge", "at least 20 edge points", got=points.shape[0])
+    model, residuals = _fit_ellipse(points, source)
+    a, b = (float(v) for v in model.axis_lengths)
+    theta = float(model.theta)
+    r_x = math.sqrt((a * math.cos(theta)) ** 2 + (b * math.sin(theta)) ** 2)
+    r_y = math.sqrt((a * math.sin(theta)) ** 2 + (b * math.cos(theta)) ** 2)
+    rms = float(np.sqrt(np.mean(residuals**2)))
+    n_eff = min(residuals.size, perimeter_px)
+    u_r = math.hypot(rms * math.sqrt(2.0 / n_eff), _EDGE_BIAS_PX)
+    px_x, px_y = 2 * r_x / diameter, 2 * r_y / diameter
+    rel_d = u_diameter / diameter
+    details = {
+        "diameter_mm": diameter,
+        "u_diameter_mm": u_diameter,
+        "center_px": [float(v) for v in model.center],
+        "semi_axes_px": [a, b],
+        "theta_rad": theta,
+        "half_extent_x_px": r_x,
+        "half_extent_y_px": r_y,
+        "edge_points": int(residuals.size),
+        "rms_residual_px": rms,
+    }
+    return Calibration(
+        px_mm_x=px_x,
+        px_mm_y=px_y,
+        u_x=px_x * math.hypot(u_r / r_x, rel_d),
+        u_y=px_y * math.hypot(u_r / r_y, rel_d),
+        method="disk-ellipse",
+        source=str(source),
+        details=details,
+    )
+
+
+def calibrate_disk_file(
+    path: str | Path, diameter_mm: float, *, u_diameter_mm: float = 0.0
+) -> Calibration:
+    """Read a calibration image and run :func:`calibrate_disk` on it.
+
+    Parameters
+    ----------
+    path : str or Path
+        8- or 16-bit grayscale image of the disk.
+    diameter_mm, u_diameter_mm : float
+        True diameter and its standard uncertainty, in mm.
+
+    Returns
+    -------
+    Calibration
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, tifffile
+    >>> from bondlab.synth import render_disk
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "disk.tif"
+    >>> tifffile.imwrite(p, render_disk((160, 160), 8.0, 15.0, rng=0))
+    >>> round(calibrate_disk_file(p, 8.0).px_mm_x, 1)
+    15.0
+    """
+    from bondlab.io.sequence import read_image
+
+    return calibrate_disk(
+        read_image(path), diameter_mm, u_diameter_mm=u_diameter_mm, source=str(path)
+    )
