@@ -7,11 +7,28 @@ from bondlab.synth.render import (
     render_gap_image,
     transmission,
 )
+from bondlab.synth.scene import (
+    WaveSpec,
+    front_positions_m,
+    gap_field,
+    gap_profile,
+    render_wave_frame,
+    truth_lines_px,
+)
+from bondlab.synth.sequence import choose_dropped_frames, render_sequence
 
 __all__ = [
+    "WaveSpec",
+    "choose_dropped_frames",
     "finesse_coefficient",
+    "front_positions_m",
+    "gap_field",
+    "gap_profile",
     "quantize",
     "render_disk",
     "render_gap_image",
+    "render_sequence",
+    "render_wave_frame",
     "transmission",
+    "truth_lines_px",
 ]

@@ -189,6 +189,7 @@ def render_gap_image(
     opaque_mask=None,
     outside_mask=None,
     rng=None,
+    supersample: int = 1,
 ) -> np.ndarray:
     """IR camera picture of an air-gap field (PHYSICS.md §1).
 
@@ -212,10 +213,15 @@ def render_gap_image(
         Off-beam pixels: background level.
     rng : Generator, int or None, optional
         Noise source (None: seed 0, deterministic).
+    supersample : int, optional
+        ``gap_m`` is sampled ``supersample`` times finer than the pixels along both axes;
+        the transmission is averaged over each pixel (pixel integration: fringes finer
+        than a pixel wash out instead of aliasing into moiré). Masks and illumination are
+        at pixel resolution.
 
     Returns
     -------
-    ndarray of uint8 or uint16, same shape as ``gap_m``
+    ndarray of uint8 or uint16, shape ``gap_m.shape // supersample``
 
     Raises
     ------
@@ -236,11 +242,18 @@ def render_gap_image(
     if not (blur_px >= 0 and math.isfinite(blur_px)):
         raise InputError("render_gap_image", "blur_px", "a finite number >= 0", got=blur_px)
     _full_scale(bit_depth)
+    k = int(supersample)
+    if k < 1 or gap.shape[0] % k or gap.shape[1] % k:
+        raise InputError("render_gap_image", "supersample",
+                         f"an integer >= 1 dividing the gap shape {gap.shape}", got=supersample)
     intensity = transmission(gap, wavelength_m, reflectance, coherence_gap_m)
+    if k > 1:
+        rows, cols = gap.shape[0] // k, gap.shape[1] // k
+        intensity = intensity.reshape(rows, k, cols, k).mean(axis=(1, 3))
     if illumination is not None:
         intensity = intensity * np.asarray(illumination, dtype=np.float64)
-    outside = _mask(outside_mask, gap.shape, "outside_mask")
-    opaque = _mask(opaque_mask, gap.shape, "opaque_mask")
+    outside = _mask(outside_mask, intensity.shape, "outside_mask")
+    opaque = _mask(opaque_mask, intensity.shape, "opaque_mask")
     if outside is not None:
         intensity = np.where(outside, BACKGROUND_LEVEL, intensity)
     if opaque is not None:

@@ -1,0 +1,178 @@
+"""Write a synthetic recording in the lab folder format, with its ground truth.
+
+``render_sequence(spec, folder)`` writes (DESIGN.md, "Sequence folder"):
+
+* ``<name>NNNNNN.<ext>`` for every frame the camera kept (dropped frames really missing);
+* ``<name>.txt``: one timestamp line per kept frame (recorded time = true time + jitter);
+* ``truth.json``: px_mm, true velocity, beam edges, measuring lines, dropped frame
+  numbers, and per kept frame the true time, recorded time and true contact-line position
+  on every measuring line (m and px).
+
+Everything is seeded by ``spec.seed``: the same spec writes the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import fields
+from pathlib import Path
+
+import cv2
+import numpy as np
+import tifffile
+
+from bondlab.errors import InputError
+from bondlab.io.timestamps import format_timestamps
+from bondlab.synth.scene import (
+    WaveSpec,
+    front_positions_m,
+    particle_bubbles,
+    render_wave_frame,
+    truth_lines_px,
+)
+
+__all__ = ["choose_dropped_frames", "render_sequence", "write_frame"]
+
+
+def choose_dropped_frames(spec: WaveSpec) -> list[int]:
+    """Frame numbers the camera drops: ``round(drop_fraction · n)`` of them, in runs.
+
+    Runs of 1 to ``drop_run_max`` frames are placed at seeded random places, separated by
+    at least one kept frame; frames 1 and ``n_frames`` are always kept.
+
+    Examples
+    --------
+    >>> choose_dropped_frames(WaveSpec(n_frames=50, drop_fraction=0.1, seed=3))
+    [6, 7, 8, 13, 40]
+    """
+    n = spec.n_frames
+    target = round(spec.drop_fraction * n)
+    rng = np.random.default_rng([spec.seed, 0])
+    dropped: set[int] = set()
+    attempts = 0
+    while len(dropped) < target and attempts < 100 * n:
+        attempts += 1
+        run = int(rng.integers(1, spec.drop_run_max + 1))
+        run = min(run, target - len(dropped))
+        start = int(rng.integers(2, n))
+        frames = set(range(start, start + run))
+        neighbours = {start - 1, start + run}
+        if max(frames) >= n or frames & dropped or neighbours & dropped:
+            continue
+        dropped |= frames
+    return sorted(dropped)
+
+
+def write_frame(path: Path, image: np.ndarray) -> None:
+    """Write one frame (TIFF with tifffile, others with OpenCV), via a temporary name."""
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    if path.suffix.lower() in (".tif", ".tiff"):
+        tifffile.imwrite(tmp, image, photometric="minisblack")
+    else:
+        params = [cv2.IMWRITE_JPEG_QUALITY, 95] if path.suffix.lower() == ".jpg" else []
+        if not cv2.imwrite(str(tmp), image, params):
+            raise InputError(str(path), "image", "a format OpenCV can write")
+    os.replace(tmp, path)
+
+
+def _jsonable_spec(spec: WaveSpec) -> dict:
+    out = {}
+    for f in fields(spec):
+        value = getattr(spec, f.name)
+        if callable(value) or (isinstance(value, tuple) and value and isinstance(
+            value[0], np.ndarray
+        )):
+            value = repr(value) if callable(value) else "array profile"
+        out[f.name] = value
+    return out
+
+
+def render_sequence(spec: WaveSpec, folder: str | Path) -> dict:
+    """Render a bonding-wave recording into ``folder`` and return its ground truth.
+
+    Parameters
+    ----------
+    spec : WaveSpec
+        The scene, camera and recording defects.
+    folder : str or Path
+        Output folder (created; earlier frames of the same name are removed first).
+
+    Returns
+    -------
+    dict
+        The content written to ``truth.json``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> truth = render_sequence(WaveSpec(shape=(32, 64), n_frames=6), tempfile.mkdtemp())
+    >>> truth["frame_numbers"], truth["velocity_m_s"]
+    ([1, 2, 3, 4, 5, 6], 0.02)
+    """
+    spec.validate()
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    pattern = re.compile(re.escape(spec.name) + r"\d{6,}\.(tif|tiff|png|bmp|jpg)$")
+    for old in folder.iterdir():
+        if pattern.match(old.name):
+            old.unlink()
+
+    dropped = choose_dropped_frames(spec)
+    kept = [n for n in range(1, spec.n_frames + 1) if n not in set(dropped)]
+    rng_time = np.random.default_rng([spec.seed, 3])
+    t_true = {n: (n - 1) / spec.fps for n in range(1, spec.n_frames + 1)}
+    jitter = rng_time.normal(0.0, spec.jitter_s, spec.n_frames) if spec.jitter_s > 0 else (
+        np.zeros(spec.n_frames)
+    )
+    t_recorded = {n: t_true[n] + float(jitter[n - 1]) for n in t_true}
+    bubbles = particle_bubbles(spec)
+    lines = truth_lines_px(spec)
+    frames = []
+    for n in kept:
+        image = render_wave_frame(
+            spec, t_true[n], rng=np.random.default_rng([spec.seed, 4, n]), bubbles=bubbles
+        )
+        write_frame(folder / f"{spec.name}{n:06d}.{spec.ext}", image)
+        x_m = front_positions_m(spec, t_true[n], lines)
+        frames.append({
+            "frame": n,
+            "t_true_s": t_true[n],
+            "t_recorded_s": t_recorded[n],
+            "front_x_m": x_m.tolist(),
+            "front_x_px": (x_m * spec.px_per_m_x).tolist(),
+        })
+    stamps = format_timestamps(
+        kept, [t_recorded[n] for n in kept], layout=spec.timestamp_layout,
+        separator=spec.separator, decimal_comma=spec.decimal_comma, name=spec.name,
+        ext=spec.ext, clock_start_s=spec.clock_start_s,
+    )
+    _write_text(folder / f"{spec.name}.txt", stamps)
+    top, bottom = spec.beam_edges
+    truth = {
+        "name": spec.name,
+        "n_frames": spec.n_frames,
+        "frame_numbers": kept,
+        "dropped_frames": dropped,
+        "fps": spec.fps,
+        "velocity_m_s": spec.velocity_m_s,
+        "stop_x_m": spec.stop_x_m,
+        "px_mm_x": spec.px_mm_x,
+        "px_mm_y": spec.px_per_m_y / 1e3,
+        "beam_edges_px": [top, bottom],
+        "beam_edges_m": [top / spec.px_per_m_y, bottom / spec.px_per_m_y],
+        "lines_px": lines,
+        "lines_m": [r / spec.px_per_m_y for r in lines],
+        "bubbles": [list(b) for b in bubbles],
+        "frames": frames,
+        "spec": _jsonable_spec(spec),
+    }
+    _write_text(folder / "truth.json", json.dumps(truth, indent=1, allow_nan=False) + "\n")
+    return truth
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
