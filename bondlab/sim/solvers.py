@@ -1,0 +1,300 @@
+"""Implicit time stepping and static Newton solves of a discrete bonding problem.
+
+* :class:`BDF2Stepper` — variable-step BDF2 (backward Euler for the first step) on the
+  index-1 DAE of :mod:`bondlab.sim.problem`, with a Milne-device error estimate (corrector
+  minus quadratic predictor) that sizes the steps, and Newton iterations with the analytic
+  banded Jacobian solved by LAPACK's banded LU (``scipy.linalg.solve_banded``).
+* :func:`solve_static` — the equilibrium on a blade (u_t = 0) by damped Newton, with
+  continuation in the well width β from a wide, easy well down to the scene's value.
+
+Failures raise :class:`bondlab.errors.SolverError` with a diagnostics dict; no NaN or
+negative gap is ever returned as a state.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from bondlab.errors import SolverError
+from bondlab.sim.problem import BAND
+
+__all__ = ["BDF2Stepper", "StepperOptions", "banded_solve", "solve_static"]
+
+
+def banded_solve(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve ``A x = rhs`` with ``A`` in row-band form ``J[k, off + BAND] = A[k, k + off]``.
+
+    Rows are equilibrated (scaled to unit max) first: the Reynolds rows carry the air
+    mobility g³, which spans ten decades between the bonded zone and the open gap.
+    """
+    n = J.shape[0]
+    scale = np.max(np.abs(J), axis=1)
+    if not np.all(scale > 0):
+        raise SolverError("singular Jacobian: an empty row", {"row": int(np.argmin(scale))})
+    Js = J / scale[:, None]
+    ab = np.zeros((2 * BAND + 1, n))
+    for off in range(-BAND, BAND + 1):
+        col = off + BAND
+        if off >= 0:
+            ab[BAND - off, off:] = Js[: n - off, col]
+        else:
+            ab[BAND - off, : n + off] = Js[-off:, col]
+    return solve_banded((BAND, BAND), ab, rhs / scale, overwrite_ab=True, overwrite_b=True,
+                        check_finite=False)
+
+
+@dataclass
+class StepperOptions:
+    """Tolerances of the time stepper.
+
+    Parameters
+    ----------
+    rtol : float
+        Relative tolerance on the gap per step.
+    atol : float
+        Absolute tolerance on the gap, m (default: set from z0 by the driver).
+    dt0 : float
+        First step, s.
+    dt_max : float
+        Largest step, s.
+    newton_tol : float
+        Newton stops when the update is below this fraction of the step tolerance.
+    max_newton : int
+        Newton iterations before a step is retried smaller.
+    dt_min : float
+        Smallest step before the run fails, s.
+    """
+
+    rtol: float = 1e-3
+    atol: float = 2e-9
+    dt0: float = 1e-7
+    dt_max: float = 0.05
+    newton_tol: float = 0.2
+    max_newton: int = 8
+    dt_min: float = 1e-12
+
+
+@dataclass
+class StepperStats:
+    steps: int = 0
+    rejected: int = 0
+    newton_failures: int = 0
+    newton_iterations: int = 0
+    jacobians: int = 0
+    extra: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {"steps": self.steps, "rejected_steps": self.rejected,
+                "newton_failures": self.newton_failures,
+                "newton_iterations": self.newton_iterations, "jacobians": self.jacobians,
+                **self.extra}
+
+
+class _NewtonFailed(Exception):
+    pass
+
+
+class BDF2Stepper:
+    """Adaptive BDF2 for ``F(y, u_t) = 0`` where only the u-components carry a time derivative.
+
+    Parameters
+    ----------
+    problem : BondingProblem1D
+        Provides ``residual(y, udot)``, ``jacobian(y, c_udot)``, ``n`` and the substrate
+        ``s`` (to form the gap).
+    y0 : ndarray
+        Initial state, shape (3n,).
+    options : StepperOptions
+    """
+
+    def __init__(self, problem, y0: np.ndarray, options: StepperOptions | None = None):
+        self.problem = problem
+        self.opt = options or StepperOptions()
+        self.t = 0.0
+        self.y = np.array(y0, dtype=float)
+        self.history: list[tuple[float, np.ndarray]] = [(0.0, self.y.copy())]
+        self.dt = self.opt.dt0
+        self.stats = StepperStats()
+
+    # -- helpers -------------------------------------------------------------------
+    def _u(self, y):
+        return y.reshape(-1, 3)[:, 0]
+
+    def _scale(self, y):
+        g = self._u(y) - self.problem.s
+        return self.opt.atol + self.opt.rtol * np.abs(g)
+
+    def _coefficients(self, dt):
+        """BDF coefficients (α0, α1, α2) of u_t ≈ (α0 u + α1 u_n + α2 u_{n−1}) / dt."""
+        if len(self.history) < 2:
+            return 1.0, -1.0, 0.0
+        dt_prev = self.history[-1][0] - self.history[-2][0]
+        w = dt / dt_prev
+        return (1 + 2 * w) / (1 + w), -(1 + w), w * w / (1 + w)
+
+    def _predict(self, t_new):
+        """Polynomial extrapolation of the history (up to quadratic) to t_new."""
+        pts = self.history[-3:]
+        ts = [p[0] for p in pts]
+        y = np.zeros_like(self.y)
+        for j, (tj, yj) in enumerate(pts):
+            lj = 1.0
+            for k, tk in enumerate(ts):
+                if k != j:
+                    lj *= (t_new - tk) / (tj - tk)
+            y += lj * yj
+        return y
+
+    def _error_factor(self, dt, coeffs):
+        """Milne factor turning (corrector − quadratic predictor) into the BDF2 local error."""
+        t = [self.history[-1][0], self.history[-2][0], self.history[-3][0]]
+        t_new = t[0] + dt
+        tn, tn1 = t[0] - t_new, t[1] - t_new
+        a0, a1, a2 = coeffs
+        d_est = (a1 * tn**3 + a2 * tn1**3) / (6.0 * dt)  # y = τ³/6, exact y'(0) = 0
+        c_lte = -dt * d_est / a0
+        c_pred = -(tn * tn1 * (t[2] - t_new)) / 6.0  # y_exact − y_pred for y''' = 1
+        return c_lte / (c_lte + c_pred)
+
+    def _newton(self, y, u_hist, coeffs, dt):
+        prob = self.problem
+        a0, a1, a2 = coeffs
+        c_udot = a0 / dt
+        u_const = (a1 * u_hist[0] + a2 * u_hist[1]) / dt
+        scale = self._scale(y)
+        prev = np.inf
+        for it in range(1, self.opt.max_newton + 1):
+            udot = c_udot * self._u(y) + u_const
+            F = prob.residual(y, udot)
+            if not np.all(np.isfinite(F)):
+                raise _NewtonFailed("non-finite residual")
+            J = prob.jacobian(y, c_udot)
+            self.stats.jacobians += 1
+            dy = banded_solve(J, -F)
+            self.stats.newton_iterations += 1
+            if not np.all(np.isfinite(dy)):
+                raise _NewtonFailed("non-finite Newton update")
+            y = y + dy
+            norm = np.max(np.abs(self._u(dy)) / scale)
+            if np.min(self._u(y) - prob.s) <= 0.0:
+                raise _NewtonFailed("negative gap")
+            if norm < self.opt.newton_tol:
+                return y, it
+            if norm > 2.0 * prev and it > 2:
+                raise _NewtonFailed("Newton diverging")
+            prev = norm
+        raise _NewtonFailed("Newton did not converge")
+
+    # -- one step -------------------------------------------------------------------
+    def step(self, t_limit: float) -> None:
+        """Advance by one accepted step (not beyond ``t_limit``)."""
+        opt = self.opt
+        while True:
+            dt = min(self.dt, opt.dt_max, t_limit - self.t)
+            if dt < opt.dt_min:
+                raise SolverError(
+                    f"time step fell below {opt.dt_min:g} s at t = {self.t:.6g} s",
+                    {"t_s": self.t, "dt_s": dt, **self.stats.as_dict()},
+                )
+            coeffs = self._coefficients(dt)
+            u_n = self._u(self.history[-1][1])
+            u_nm1 = self._u(self.history[-2][1]) if len(self.history) >= 2 else u_n
+            y_pred = self._predict(self.t + dt) if len(self.history) >= 2 else self.y.copy()
+            try:
+                y_new, _ = self._newton(y_pred, (u_n, u_nm1), coeffs, dt)
+            except _NewtonFailed as exc:
+                self.stats.newton_failures += 1
+                self.dt = 0.25 * dt
+                self._last_failure = str(exc)
+                if self.dt < opt.dt_min:
+                    raise SolverError(
+                        f"{exc} at t = {self.t:.6g} s with dt = {dt:.3g} s",
+                        {"t_s": self.t, "dt_s": dt, "reason": str(exc),
+                         **self.stats.as_dict()},
+                    ) from None
+                continue
+            if len(self.history) >= 3:
+                fac = self._error_factor(dt, coeffs)
+                err = np.max(np.abs(fac * self._u(y_new - y_pred)) / self._scale(y_new))
+            else:
+                err = 0.0  # start-up steps: tiny and accepted
+            if err > 1.0:
+                self.stats.rejected += 1
+                self.dt = dt * max(0.2, 0.9 * err ** (-1.0 / 3.0))
+                continue
+            self.t += dt
+            self.y = y_new
+            self.history.append((self.t, y_new))
+            if len(self.history) > 3:
+                self.history.pop(0)
+            self.stats.steps += 1
+            grow = 2.0 if err == 0.0 else min(2.0, max(0.5, 0.9 * err ** (-1.0 / 3.0)))
+            self.dt = dt * grow
+            return
+
+    def remap(self, mapping) -> None:
+        """Apply ``mapping(y) -> y_new`` to the state and history (after a regrid)."""
+        self.y = mapping(self.y)
+        self.history = [(t, mapping(y)) for t, y in self.history]
+
+
+def solve_static(problem, y0: np.ndarray, beta_stages: int = 6, tol: float = 1e-10,
+                 max_iter: int = 60) -> tuple[np.ndarray, dict]:
+    """Equilibrium (u_t = 0) by damped Newton with continuation in the well width β.
+
+    Parameters
+    ----------
+    problem : BondingProblem1D
+        Built with ``static=True`` (blade at the far edge).
+    y0 : ndarray
+        Initial guess (the cubic profile II.9).
+    beta_stages : int
+        Continuation stages from 8β down to β (geometric).
+    tol : float
+        Convergence on the gap update, m.
+
+    Returns
+    -------
+    y : ndarray
+        The equilibrium state.
+    diagnostics : dict
+    """
+    t0 = time.perf_counter()
+    beta = problem.beta
+    iters_total = 0
+    y = np.array(y0, dtype=float)
+    udot = np.zeros(problem.n)
+    s = problem.s
+    for beta_k in np.geomspace(8 * beta, beta, beta_stages):
+        problem.beta = beta_k
+        for it in range(max_iter):
+            F = problem.residual(y, udot)
+            J = problem.jacobian(y, 0.0)
+            dy = banded_solve(J, -F)
+            iters_total += 1
+            du = dy.reshape(-1, 3)[:, 0]
+            # damping: never let a step take the gap below half of what it was
+            g = y.reshape(-1, 3)[:, 0] - s
+            shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
+            lam = min(1.0, float(np.min(shrink)))
+            y = y + lam * dy
+            if not np.all(np.isfinite(y)):
+                problem.beta = beta
+                raise SolverError("static Newton produced non-finite values",
+                                  {"beta_m": beta_k, "iterations": iters_total})
+            if lam == 1.0 and np.max(np.abs(du)) < tol:
+                break
+        else:
+            problem.beta = beta
+            raise SolverError(
+                f"static Newton did not converge in {max_iter} iterations at beta = {beta_k:.3g} m",
+                {"beta_m": beta_k, "iterations": iters_total,
+                 "last_update_m": float(np.max(np.abs(du)))},
+            )
+    problem.beta = beta
+    return y, {"newton_iterations": iters_total, "beta_stages": beta_stages,
+               "wall_s": time.perf_counter() - t0}
