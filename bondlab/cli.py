@@ -171,6 +171,20 @@ def energy(
     emit(out, as_json)
 
 
+@app.command()
+@command
+def info(
+    seq: Path = typer.Argument(..., help="Sequence folder, multi-page TIFF or AVI."),
+    fps: float = typer.Option(None, "--fps", help="Frame rate when there is no timestamp file."),
+    as_json: bool = typer.Option(False, "--json", help="One JSON object on stdout."),
+) -> None:
+    """Frames, dropped frames, fps, duration, shape and dtype of a sequence."""
+    from bondlab.io.sequence import open_sequence
+
+    with open_sequence(seq, fps=fps) as sequence:
+        emit(sequence.info(), as_json)
+
+
 # -- commands end --
 
 
