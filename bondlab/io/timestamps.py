@@ -13,11 +13,12 @@ Separators: tab, semicolon, whitespace or comma. Decimal point or decimal comma.
 
 Rules (documented, tested):
 
-* The field separator of a line is a tab or semicolon if the line has one, else
-  whitespace, else a comma. A comma-only line ``a,b`` is read as two fields when any
-  comma-only line of the file has a second field containing ``.`` or ``:`` or a
-  filename, or when its first field is a filename; otherwise the comma is a decimal
-  comma (``0,083`` → 0.083 s, layout ``seconds``).
+* The field separator of a line is a tab or semicolon if the line has one; else a comma
+  if commas separate fields in this file; else whitespace. Commas separate fields when
+  some line (without tab/semicolon, whose comma-split fields hold no whitespace) has
+  more than one comma, a comma followed by a space, a filename first field, or a second
+  field containing ``.`` or ``:``. Otherwise a comma is a decimal comma (``0,083`` →
+  0.083 s, ``1 0,083`` → frame 1 at 0.083 s).
 * Every data line of a file must have the same layout; the first data line decides.
 * Clock times that decrease by more than 12 h are taken as a midnight crossing and get
   +24 h (reported in :attr:`TimestampReport.midnight_wraps`).
@@ -26,6 +27,7 @@ Rules (documented, tested):
   line. If the indices contain 0 and no file is numbered 0, the indices are 0-based and
   are shifted by +1 (reported). A ``seconds``-only file has no numbers: it pairs with the
   files in order and must then have exactly one line per file.
+* Frame numbers above :data:`MAX_FRAME_NUMBER` make a line unreadable.
 * Any other line that cannot be read raises :class:`~bondlab.errors.InputError`
   naming the file and the line.
 """
@@ -43,6 +45,7 @@ from bondlab.errors import InputError
 
 __all__ = [
     "LAYOUTS",
+    "MAX_FRAME_NUMBER",
     "TimestampReport",
     "TimestampTable",
     "detect_long_intervals",
@@ -73,6 +76,8 @@ _CLOCK = re.compile(r"^(\d{1,2}):(\d{2}):(\d{2}(?:[.,]\d+)?)$")
 _FILENAME = re.compile(r"^(.*?)(\d+)\.(tif|tiff|png|bmp|jpg|jpeg)$", re.IGNORECASE)
 _LETTER = re.compile(r"[A-Za-z]")
 _DAY_S = 86400.0
+#: Largest frame number accepted (7 digits; the camera writes 6).
+MAX_FRAME_NUMBER = 9_999_999
 _LONG_INTERVAL_FACTOR = 1.5  # "intervals > 1.5 × median" (issue, DESIGN.md)
 
 
@@ -207,23 +212,24 @@ def _split(line: str, comma_separates: bool) -> list[str]:
     for sep in ("\t", ";"):
         if sep in line:
             return [part.strip() for part in line.split(sep)]
-    parts = line.split()
-    if len(parts) > 1:
-        return parts
     if comma_separates and "," in line:
         return [part.strip() for part in line.split(",")]
-    return [line.strip()]
+    return line.split()
 
 
 def _comma_separates(data_lines: list[str]) -> bool:
-    """Decide, once per file, whether a comma in a comma-only line is a separator."""
+    """Decide, once per file, whether a comma (in lines without tab/semicolon) separates."""
     for line in data_lines:
-        if "\t" in line or ";" in line or len(line.split()) > 1 or "," not in line:
+        if "\t" in line or ";" in line or "," not in line:
             continue
-        parts = line.split(",")
-        if len(parts) != 2:
+        parts = [part.strip() for part in line.split(",")]
+        if _LETTER.search(line) and not _FILENAME.match(parts[0]):
+            continue  # a header line says nothing about the data's separator
+        if any(len(part.split()) > 1 for part in parts):
+            continue  # "1 0,083": whitespace-separated with a decimal comma
+        if len(parts) != 2 or re.search(r",\s", line):
             return True
-        first, second = parts[0].strip(), parts[1].strip()
+        first, second = parts
         if _FILENAME.match(first) or "." in second or ":" in second:
             return True
     return False
@@ -244,6 +250,8 @@ def _read_line(parts: list[str]) -> tuple[str, int | None, float] | None:
         if not match:
             return None
         kind, number = "filename", int(match.group(2))
+    if number > MAX_FRAME_NUMBER:
+        return None
     seconds = _to_float(value)
     if seconds is not None:
         return (f"{kind} seconds", number, seconds)
