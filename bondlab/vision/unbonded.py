@@ -1,0 +1,498 @@
+"""Unbonded length of a stopped front on a blade, from one IR picture (thesis III.3).
+
+Along several lines parallel to the beam (default at w/4, w/2, 3w/4 of the image height)
+the band-averaged intensity profile is read from the blade towards the bonded area:
+
+1. **blade edge** — the opaque blade is the dark end of the profile; its visible edge is the
+   sub-pixel 50 % crossing between the blade level and the level just in front of it
+   (unbiased for a symmetric optical blur);
+2. **fringe sequence** — starting from the bonded (bright) side, the alternating dark and
+   bright fringes are the extrema of the transmission: extremum ``m = 1, 2, 3, ...`` sits at
+   the gap ``m λ/4`` (odd ``m``: dark fringe ``k = (m−1)/2`` at ``(2k+1) λ/4``; even: bright).
+   Each is located to sub-pixel precision by a local quadratic fit;
+3. **contact point** — the extrema positions are fitted with the DCB opening profile
+   (eq. II.9) ``g(s) = (tb/2)(3 (s/L)² − (s/L)³)``, ``s = x − x_c``, ``L = x_load − x_c``,
+   ``x_load = x_blade + b``: linear least squares for ``x_c`` given the exact cubic roots.
+   A second, free fit of ``(x_c, L)`` tests the beam-theory profile (``L_fit`` vs ``L``).
+
+Then ``Lc = |x_blade − x_1|`` (blade edge → first dark fringe), ``a = |x_1 − x_c|``,
+``L = Lc + a + b``. Everything inside is SI; public results carry unit suffixes.
+
+References
+----------
+.. [1] D. Radisson, *Direct bonding of patterned surfaces*, thesis, Université de Grenoble
+   (2014), eq. II.9 and section III.3.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.ndimage import gaussian_filter1d
+from scipy.signal import find_peaks
+
+from bondlab.energy.dcb import _cubic_fraction
+from bondlab.errors import InputError
+
+__all__ = [
+    "UnbondedLength",
+    "annotate_unbonded",
+    "measure_unbonded",
+    "read_image",
+]
+
+_IMAGE_SUFFIXES = (".tif", ".tiff", ".png", ".bmp", ".jpg", ".jpeg")
+
+
+@dataclass(frozen=True)
+class UnbondedLength:
+    """Unbonded length measured on a stopped-front picture (SI units).
+
+    Attributes
+    ----------
+    Lc, Lc_u : float
+        Visible blade edge → first dark fringe, mean over lines, and its uncertainty (m).
+    a, a_u : float
+        First dark fringe → contact point, from the fringe-sequence fit (m).
+    a_model : float
+        ``a`` predicted by the opening profile for the measured ``L`` (m), for comparison.
+    b, b_u : float
+        Bevel length, as given (m).
+    L, L_u : float
+        ``Lc + a + b`` and its standard uncertainty (line scatter / fit, and ``b_u``) (m).
+    blade_side : str
+        ``"right"`` or ``"left"``.
+    lines : pandas.DataFrame
+        One row per line: ``line``, ``y_m``, ``x_blade_m``, ``x_fringe_m``, ``x_contact_m``,
+        ``Lc_m``, ``Lc_u_m``, ``a_m``, ``L_m``, ``L_u_m``, ``L_fit_m``, ``n_extrema``,
+        ``profile_rms_m``.
+    extrema : dict
+        Per line index: array of fringe extrema positions ``x_m`` (m) in order m = 1, 2, ...
+    px_m, tb, wavelength : float
+        Pixel size, blade thickness and wavelength used.
+    """
+
+    Lc: float
+    Lc_u: float
+    a: float
+    a_u: float
+    a_model: float
+    b: float
+    b_u: float
+    L: float
+    L_u: float
+    blade_side: str
+    lines: pd.DataFrame
+    extrema: dict = field(default_factory=dict)
+    px_m: float = math.nan
+    tb: float = math.nan
+    wavelength: float = math.nan
+
+    def as_dict(self) -> dict:
+        """Unit-suffixed plain dict (for JSON)."""
+        return {
+            "Lc_m": self.Lc, "Lc_u_m": self.Lc_u, "a_m": self.a, "a_u_m": self.a_u,
+            "a_model_m": self.a_model, "b_m": self.b, "b_u_m": self.b_u,
+            "L_m": self.L, "L_u_m": self.L_u, "blade_side": self.blade_side,
+            "lines": self.lines.to_dict("records"),
+        }
+
+
+# ---------------------------------------------------------------------------------------
+# Reading
+# ---------------------------------------------------------------------------------------
+
+
+def read_image(path: str | os.PathLike) -> np.ndarray:
+    """Read a grayscale picture read-only (TIFF via tifffile, others via OpenCV).
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.tif``/``.tiff``/``.png``/``.bmp``/``.jpg`` file, 8- or 16-bit grayscale (colour
+        pictures are averaged over their channels).
+
+    Returns
+    -------
+    ndarray
+        2D array as stored (uint8/uint16/float).
+
+    Examples
+    --------
+    >>> read_image("missing.tif")  # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    InputError: missing.tif: image: expected an existing image file
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(str(p), "image", "an existing image file")
+    suffix = p.suffix.lower()
+    if suffix not in _IMAGE_SUFFIXES:
+        raise InputError(str(p), "image", f"one of {list(_IMAGE_SUFFIXES)}", suffix)
+    try:
+        if suffix in (".tif", ".tiff"):
+            import tifffile
+
+            img = tifffile.imread(str(p))
+        else:
+            import cv2
+
+            img = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+    except Exception as exc:  # unreadable file: one clear line
+        raise InputError(str(p), "image", "a readable grayscale picture",
+                         type(exc).__name__) from None
+    if img is None:
+        raise InputError(str(p), "image", "a readable grayscale picture")
+    img = np.asarray(img)
+    if img.ndim == 3 and img.shape[-1] in (3, 4):
+        img = img[..., :3].mean(axis=-1)
+    if img.ndim != 2:
+        raise InputError(str(p), "image", "a single 2D grayscale frame", f"shape {img.shape}")
+    return img
+
+
+# ---------------------------------------------------------------------------------------
+# One line
+# ---------------------------------------------------------------------------------------
+
+
+def _quadratic_vertex(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Vertex of a least-squares parabola and its standard uncertainty (px)."""
+    xm = x.mean()
+    A = np.vstack([(x - xm) ** 2, x - xm, np.ones_like(x)]).T
+    coef, res, rank, _ = np.linalg.lstsq(A, y, rcond=None)
+    c2, c1, _ = coef
+    if rank < 3 or abs(c2) < 1e-300:
+        return float("nan"), float("nan")
+    v = xm - c1 / (2.0 * c2)
+    dof = x.size - 3
+    if dof > 0 and res.size:
+        s2 = float(res[0]) / dof
+        cov = s2 * np.linalg.inv(A.T @ A)
+        # v = xm − c1/(2 c2): gradient w.r.t. (c2, c1)
+        g = np.array([c1 / (2.0 * c2**2), -1.0 / (2.0 * c2), 0.0])
+        u = float(math.sqrt(max(g @ cov @ g, 0.0)))
+    else:
+        u = 0.25
+    return float(v), u
+
+
+def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
+                  max_extrema: int, source: str) -> dict:
+    """Measure one band-averaged profile with the blade on the right (pixel units)."""
+    n = p.size
+    ps = gaussian_filter1d(p, 1.0, mode="nearest")
+    bonded = float(gaussian_filter1d(p, 3.0, mode="nearest").max())
+    tail = max(3, n // 100)
+    opaque = float(np.median(p[-tail:]))
+    noise = float(np.std(np.diff(p[-tail * 3:])) / math.sqrt(2.0)) if n > 9 * tail else 0.0
+    if not (bonded > 0 and opaque < 0.35 * bonded):
+        raise InputError(source, "blade", "an opaque (dark) blade at one end of the image",
+                         f"end level {opaque / bonded if bonded > 0 else math.nan:.2f} "
+                         "of the bonded level")
+    contrast = bonded - opaque
+
+    # --- blade edge: 50 % crossing between the blade level and the level in front of it
+    above = np.nonzero(ps > opaque + 0.2 * contrast)[0]
+    if above.size == 0 or above[-1] < 10:
+        raise InputError(source, "blade", "a blade edge with an unbonded gap in front of it")
+    j1 = int(above[-1])
+    front = ps[max(0, j1 - 30): max(1, j1 - 4)]
+    level_front = float(np.median(front))
+    half = 0.5 * (level_front + opaque)
+    j = j1
+    while j + 1 < n and ps[j + 1] >= half:
+        j += 1
+    while j > 0 and ps[j] < half:
+        j -= 1
+    slope = float(ps[j] - ps[j + 1]) if j + 1 < n else 0.0
+    if not slope > 0:
+        raise InputError(source, "blade", "a sharp blade edge")
+    x_edge = j + (ps[j] - half) / slope
+    u_edge = max(noise / slope, 0.1)
+
+    # --- fringe extrema between the bonded area and the blade
+    stop = math.floor(x_edge) - 3
+    seg = ps[:stop]
+    thr = max(0.08 * contrast, 6.0 * noise)
+    mins, _ = find_peaks(-seg, prominence=thr)
+    maxs, _ = find_peaks(seg, prominence=0.5 * thr)
+    if mins.size == 0:
+        raise InputError(source, "fringe", "a dark interference fringe between the bonded "
+                         "area and the blade")
+    first = int(mins[0])
+    if ps[:first].max() < 0.8 * bonded:
+        raise InputError(source, "fringe", "a bonded (bright) area before the first dark "
+                         "fringe")
+    seq = [first]
+    kinds = [0]  # 0 = minimum, 1 = maximum
+    cand = sorted([(int(m), 0) for m in mins if m > first] + [(int(m), 1) for m in maxs
+                                                              if m > first])
+    for pos, kind in cand:
+        if kind == kinds[-1]:
+            break  # alternation broken: fringes no longer resolved
+        spacing = pos - seq[-1]
+        if spacing < 2:
+            break
+        if len(seq) >= 2 and spacing > 1.6 * (seq[-1] - seq[-2]) + 1:
+            break  # spacing must shrink towards the blade (chirped fringes)
+        seq.append(pos)
+        kinds.append(kind)
+        if len(seq) >= max_extrema:
+            break
+
+    # sub-pixel positions
+    xs, us = [], []
+    for i, pos in enumerate(seq):
+        left = pos - seq[i - 1] if i > 0 else seq[1] - pos if len(seq) > 1 else 8
+        right = seq[i + 1] - pos if i + 1 < len(seq) else left
+        hw = int(np.clip(round(min(left, right) / 3.0), 1, 8))
+        lo, hi = max(0, pos - hw), min(n, pos + hw + 1)
+        xv, uv = _quadratic_vertex(np.arange(lo, hi, dtype=float), p[lo:hi])
+        if not (math.isfinite(xv) and abs(xv - pos) <= hw):
+            xv, uv = float(pos), 0.5
+        xs.append(xv)
+        us.append(max(uv, 0.05))
+    xs = np.asarray(xs)
+    us = np.asarray(us)
+    orders = np.arange(1, xs.size + 1)
+    if np.any(orders * wavelength / 4.0 >= tb):
+        raise InputError(source, "wavelength", "fringe gaps m·λ/4 below the blade thickness",
+                         wavelength)
+    ufrac = np.array([_cubic_fraction(m * wavelength / (2.0 * tb)) for m in orders])
+
+    # --- contact point: x_m = x_c + (x_load − x_c) u_m, linear in x_c (eq. II.9)
+    x_load = x_edge + b_px
+    w = 1.0 / us**2
+    c = 1.0 - ufrac
+    x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
+    model = x_c + (x_load - x_c) * ufrac
+    resid = xs - model
+    rms = float(math.sqrt(np.mean(resid**2)))
+    var_c = 1.0 / float(np.sum(w * c * c))
+    if xs.size >= 3:
+        chi2 = float(np.sum(w * resid**2)) / (xs.size - 1)
+        var_c *= max(chi2, 1.0)
+    dxc_dload = -float(np.sum(w * c * ufrac) / np.sum(w * c * c))
+    u_c = math.sqrt(var_c + (dxc_dload * u_edge) ** 2)
+    L_fit = math.nan
+    if xs.size >= 3:
+        A = np.vstack([np.ones_like(ufrac), ufrac]).T * np.sqrt(w)[:, None]
+        sol = np.linalg.lstsq(A, xs * np.sqrt(w), rcond=None)[0]
+        L_fit = float(sol[1])
+    return {
+        "x_edge": x_edge, "u_edge": u_edge, "x_fringe": float(xs[0]), "u_fringe": float(us[0]),
+        "x_contact": x_c, "u_contact": u_c, "x_load": x_load, "extrema": xs,
+        "rms": rms, "L_fit": L_fit, "n": int(xs.size),
+    }
+
+
+# ---------------------------------------------------------------------------------------
+# Whole picture
+# ---------------------------------------------------------------------------------------
+
+
+def measure_unbonded(
+    image,
+    *,
+    px_mm: float,
+    tb: float,
+    b_mm: float = 1.0,
+    b_u_mm: float = 0.05,
+    wavelength: float = 1.1e-6,
+    lines: int = 3,
+    band_px: int | None = None,
+    blade_side: str = "auto",
+    max_extrema: int = 40,
+    source: str = "image",
+) -> UnbondedLength:
+    """Measure ``Lc``, ``a`` and ``L = Lc + a + b`` on a stopped-front picture.
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        Grayscale picture, rows = y, columns = x (the beam runs along x).
+    px_mm : float
+        Pixel size (mm).
+    tb : float
+        Blade thickness (m).
+    b_mm, b_u_mm : float
+        Bevelled blade edge length and its uncertainty (mm, from microscopy).
+    wavelength : float
+        IR wavelength λ (m); dark fringe k at the gap (2k+1) λ/4.
+    lines : int
+        Number of measurement lines, evenly spaced across the height (3: w/4, w/2, 3w/4).
+    band_px : int, optional
+        Half-height of the band of rows averaged for each line (default: height/(4·lines)).
+    blade_side : {"auto", "right", "left"}
+        End of the picture where the blade is (auto: the darker end).
+    max_extrema : int
+        Longest fringe sequence used in the fit.
+    source : str
+        File name reported in errors.
+
+    Returns
+    -------
+    UnbondedLength
+
+    Raises
+    ------
+    InputError
+        No blade (no dark end), no dark fringe, bad parameters.
+
+    References
+    ----------
+    .. [1] D. Radisson, thesis (2014), eq. II.9 and section III.3.
+
+    Examples
+    --------
+    >>> from bondlab.synth.blade import render_stopped_front
+    >>> sf = render_stopped_front(0.04, rows=40)
+    >>> r = measure_unbonded(sf.image, px_mm=0.05, tb=310e-6, b_mm=1.0)
+    >>> abs(r.L - 0.04) < 1e-4
+    True
+    """
+    for name, value in (("px_mm", px_mm), ("tb", tb), ("wavelength", wavelength)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise InputError(f"--{name.replace('_', '-')}", name, "a positive number", value)
+    for name, value in (("b_mm", b_mm), ("b_u_mm", b_u_mm)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise InputError(f"--{name.replace('_', '-')}", name, "a non-negative number",
+                             value)
+    if blade_side not in ("auto", "right", "left"):
+        raise InputError("--blade-side", "blade_side", "'auto', 'right' or 'left'", blade_side)
+    if int(lines) != lines or lines < 1:
+        raise InputError("--lines", "lines", "an integer ≥ 1", lines)
+    img = np.asarray(image)
+    if img.ndim != 2 or min(img.shape) < 3 or img.shape[1] < 30:
+        raise InputError(source, "image", "a 2D picture at least 3 × 30 pixels",
+                         f"shape {img.shape}")
+    img = img.astype(np.float64)
+    if not np.all(np.isfinite(img)):
+        raise InputError(source, "image", "finite pixel values")
+    px = px_mm * 1e-3
+    b = b_mm * 1e-3
+    rows, cols = img.shape
+    if blade_side == "auto":
+        k = max(3, cols // 50)
+        blade_side = "right" if np.median(img[:, -k:]) <= np.median(img[:, :k]) else "left"
+    work = img if blade_side == "right" else img[:, ::-1]
+    lines = int(lines)
+    half = band_px if band_px is not None else max(1, rows // (4 * lines))
+    if int(half) != half or half < 0:
+        raise InputError("--band-px", "band_px", "an integer ≥ 0", band_px)
+    centres = [round((i + 1) * rows / (lines + 1)) for i in range(lines)]
+
+    def to_img(x: float) -> float:
+        return x * px if blade_side == "right" else (cols - 1 - x) * px
+
+    records, extrema, failures = [], {}, []
+    for i, yc in enumerate(centres):
+        lo, hi = max(0, yc - half), min(rows, yc + half + 1)
+        prof = work[lo:hi].mean(axis=0)
+        try:
+            m = _line_measure(prof, tb=tb, wavelength=wavelength, b_px=b / px,
+                              max_extrema=max_extrema, source=source)
+        except InputError as exc:
+            failures.append(exc)
+            continue
+        Lc_px = m["x_edge"] - m["x_fringe"]
+        a_px = m["x_fringe"] - m["x_contact"]
+        L_px = m["x_load"] - m["x_contact"]
+        records.append({
+            "line": i, "y_m": yc * px,
+            "x_blade_m": to_img(m["x_edge"]), "x_fringe_m": to_img(m["x_fringe"]),
+            "x_contact_m": to_img(m["x_contact"]),
+            "Lc_m": Lc_px * px, "Lc_u_m": math.hypot(m["u_edge"], m["u_fringe"]) * px,
+            "a_m": a_px * px, "L_m": L_px * px,
+            "L_u_m": math.hypot(m["u_edge"], m["u_contact"]) * px,
+            "L_fit_m": m["L_fit"] * px if math.isfinite(m["L_fit"]) else None,
+            "n_extrema": m["n"], "profile_rms_m": m["rms"] * px,
+        })
+        extrema[i] = np.array([to_img(x) for x in m["extrema"]])
+    if not records:
+        raise failures[0]
+    df = pd.DataFrame(records)
+    nl = len(df)
+
+    def mean_u(col, ucol):
+        mean = float(df[col].mean())
+        u_fit = float(np.sqrt(np.mean(df[ucol] ** 2)) / math.sqrt(nl))
+        u_scatter = float(df[col].std(ddof=1) / math.sqrt(nl)) if nl > 1 else 0.0
+        return mean, max(u_fit, u_scatter)
+
+    Lc, Lc_u = mean_u("Lc_m", "Lc_u_m")
+    L_meas, L_stat = mean_u("L_m", "L_u_m")
+    a = float(df["a_m"].mean())
+    a_u = math.hypot(L_stat, Lc_u)
+    b_u = b_u_mm * 1e-3
+    from bondlab.energy.dcb import fringe_offset
+
+    a_model = fringe_offset(L_meas, tb, wavelength) if tb < L_meas else math.nan
+    return UnbondedLength(Lc=Lc, Lc_u=Lc_u, a=a, a_u=a_u, a_model=a_model, b=b, b_u=b_u,
+                          L=L_meas, L_u=math.hypot(L_stat, b_u), blade_side=blade_side,
+                          lines=df, extrema=extrema, px_m=px, tb=float(tb),
+                          wavelength=float(wavelength))
+
+
+def annotate_unbonded(image, result: UnbondedLength, path: str | os.PathLike) -> Path:
+    """Write a PNG of the picture with the blade edge, fringes and contact point marked.
+
+    The file is written to a temporary name in the same folder and renamed, so a failed
+    write leaves nothing behind.
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        The measured picture.
+    result : UnbondedLength
+        Output of :func:`measure_unbonded`.
+    path : str or path-like
+        Output PNG path.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    img = np.asarray(image, dtype=np.float64)
+    out = Path(path)
+    rows, cols = img.shape
+    px_mm = result.px_m * 1e3
+    fig = Figure(figsize=(10, max(2.5, 10 * rows / cols + 1.2)))
+    ax = fig.add_subplot()
+    ax.imshow(img, cmap="gray", extent=(-0.5 * px_mm, (cols - 0.5) * px_mm,
+                                        (rows - 0.5) * px_mm, -0.5 * px_mm))
+    for rec in result.lines.to_dict("records"):
+        y = rec["y_m"] * 1e3
+        ax.axhline(y, color="tab:blue", lw=0.5, alpha=0.6)
+        ex = result.extrema.get(rec["line"], np.array([]))
+        ax.plot(ex * 1e3, np.full(ex.shape, y), "|", color="tab:orange", ms=6)
+        ax.plot(rec["x_blade_m"] * 1e3, y, "v", color="tab:red", ms=7)
+        ax.plot(rec["x_fringe_m"] * 1e3, y, "o", mfc="none", color="yellow", ms=7)
+        ax.plot(rec["x_contact_m"] * 1e3, y, "x", color="cyan", ms=7)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title(f"L = {result.L * 1e3:.3f} ± {result.L_u * 1e3:.3f} mm   "
+                 f"(Lc = {result.Lc * 1e3:.3f}, a = {result.a * 1e3:.3f}, "
+                 f"b = {result.b * 1e3:.3f} mm)   ▼ blade  ○ 1st fringe  × contact")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".tmp_", dir=out.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, format="png")
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return out
