@@ -185,6 +185,60 @@ def info(
         emit(sequence.info(), as_json)
 
 
+_LC_IMAGE_ARG = typer.Argument(..., help="Stopped-front IR picture (tif, png, bmp, jpg).")
+_LC_OUT_OPT = typer.Option(None, "--out", help="Folder for the annotated PNG and CSV.")
+
+
+@app.command("lc")
+@command
+def lc(
+    image: Path = _LC_IMAGE_ARG,
+    px_mm: float = typer.Option(..., "--px-mm", help="Pixel size (mm)."),
+    tb: float = typer.Option(..., "--tb", help="Blade thickness (m)."),
+    b_mm: float = typer.Option(1.0, "--b-mm", help="Bevelled blade edge length b (mm)."),
+    b_u_mm: float = typer.Option(0.05, "--b-u-mm", help="Uncertainty of b (mm)."),
+    wavelength: float = typer.Option(1.1e-6, "--wavelength", help="IR wavelength (m)."),
+    lines: int = typer.Option(3, "--lines", help="Measurement lines across the beam."),
+    blade_side: str = typer.Option("auto", "--blade-side", help="auto | right | left."),
+    tw: float = typer.Option(725e-6, "--tw", help="Wafer thickness (m)."),
+    material: str = typer.Option("thesis", "--material", help="thesis | si100-110 | si-iso130."),
+    out: Path | None = _LC_OUT_OPT,
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """Unbonded length L = Lc + a + b of a stopped front, and its DCB energy (III.3)."""
+    import os
+    import tempfile
+
+    from bondlab.energy import energy_budget
+    from bondlab.vision.unbonded import annotate_unbonded, measure_unbonded, read_image
+
+    img = read_image(image)
+    res = measure_unbonded(img, px_mm=px_mm, tb=tb, b_mm=b_mm, b_u_mm=b_u_mm,
+                           wavelength=wavelength, lines=lines, blade_side=blade_side,
+                           source=str(image))
+    bud = energy_budget("rss", tb=tb, tw=tw, L=res.L, L_u=res.L_u, material=material)
+    result = res.as_dict()
+    result.update({"energy_J_m2": bud.energy, "energy_u_J_m2": bud.u,
+                   "energy_u_rel": bud.u_rel, "material": bud.diagnostics["material"]})
+    if out is not None:
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise InputError("--out", "out", "a folder", str(out))
+        out.mkdir(parents=True, exist_ok=True)
+        png = out / f"{Path(image).stem}_lc.png"
+        csv = out / f"{Path(image).stem}_lc_lines.csv"
+        if Path(image).resolve() in (png.resolve(), csv.resolve()):
+            raise InputError("--out", "out", "a folder that does not overwrite the input",
+                             str(out))
+        annotate_unbonded(img, res, png)
+        fd, tmp = tempfile.mkstemp(suffix=".csv", prefix=".tmp_", dir=out)
+        os.close(fd)
+        res.lines.to_csv(tmp, index=False)
+        os.replace(tmp, csv)
+        result["files"] = [str(png), str(csv)]
+    emit(result, as_json)
+
+
 # -- commands end --
 
 
