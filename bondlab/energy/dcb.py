@@ -730,6 +730,11 @@ def energy_from_fringes(
     with ``correction`` the profile is that of arms clamped ``χ tw`` inside the bonded area,
     consistently with the energy.
 
+    A consequence worth knowing: with ``a`` from the profile, the corrected effective length
+    ``L + χ tw = Lc + b + s(L + χ tw)`` obeys the same equation as the uncorrected ``L``, so
+    the correction cancels *exactly* in the energy; it changes the energy only when ``a`` (or
+    ``L``) is measured independently of the profile (``a=`` or ``L=`` given).
+
     Parameters
     ----------
     tb : float

@@ -275,3 +275,18 @@ def test_bad_inputs_raise_input_error(call, field):
         call()
     assert info.value.field == field
     assert "\n" not in str(info.value)
+
+
+def test_correction_cancels_when_a_comes_from_the_profile():
+    # L + χ tw = Lc + b + s(L + χ tw): the same equation as without the correction
+    for material in ("thesis", "si100-110"):
+        plain = energy_from_fringes(TB, Lc=60e-3, material=material)
+        corr = energy_from_fringes(TB, Lc=60e-3, material=material, correction=True)
+        chi_h = crack_length_correction(material) * TW
+        assert corr.L + chi_h == pytest.approx(plain.L, rel=1e-12)
+        assert corr.energy == pytest.approx(plain.energy, rel=1e-12)
+        # with a given independently the correction does change the energy (≈ −2.9 %)
+        fixed = energy_from_fringes(TB, Lc=60e-3, a=1.5e-3, material=material,
+                                    correction=True)
+        ref = energy_from_fringes(TB, Lc=60e-3, a=1.5e-3, material=material)
+        assert fixed.energy / ref.energy - 1 == pytest.approx(-4 * chi_h / 62.5e-3, rel=0.05)
