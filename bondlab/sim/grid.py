@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Grid1D", "adhesive_zone_length", "front_zone_grid"]
+__all__ = ["Grid1D", "adhesive_zone_length", "front_zone_grid", "zone_grid"]
 
 
 def adhesive_zone_length(D: float, beta: float, Ea: float) -> float:
@@ -33,11 +33,14 @@ class Grid1D:
         Cell size of the fine zone, m.
     x_fine : float
         End of the fine zone, m.
+    x_fine_start : float
+        Start of the fine zone, m.
     """
 
     x: np.ndarray
     h_fine: float
     x_fine: float
+    x_fine_start: float = 0.0
 
     @property
     def n(self) -> int:
@@ -63,18 +66,34 @@ class Grid1D:
         return a, -(a + c), c
 
 
-def front_zone_grid(length: float, h_fine: float, x_fine: float, growth: float = 1.08,
-                    h_max: float | None = None) -> Grid1D:
-    """A uniform fine zone ``[0, x_fine]`` then cells growing by ``growth`` up to ``length``.
+def _graded(h0: float, span: float, growth: float, h_max: float) -> np.ndarray:
+    """Offsets 0 < d1 < … = span of cells growing from h0 by ``growth`` (capped at h_max)."""
+    if span <= 0:
+        return np.zeros(0)
+    d, h, out = 0.0, h0, []
+    while d < span:
+        h = min(h * growth, h_max)
+        d += h
+        out.append(d)
+    out = np.asarray(out) * (span / out[-1])  # last node exactly at the edge
+    if out.size > 1 and out[-1] - out[-2] < 0.5 * h0:
+        out = np.delete(out, -2)
+    return out
+
+
+def zone_grid(length: float, h_fine: float, x_a: float, x_b: float, growth: float = 1.08,
+              h_max: float | None = None) -> Grid1D:
+    """A uniform fine zone ``[x_a, x_b]`` with cells growing by ``growth`` on both sides.
 
     Parameters
     ----------
     length : float
-        Far edge, m.
+        Far edge, m (the start edge is at 0).
     h_fine : float
         Fine cell size, m.
-    x_fine : float
-        End of the fine zone, m (clipped to the length).
+    x_a, x_b : float
+        The fine zone, clipped to ``[0, length]``; nodes sit at multiples of ``h_fine``
+        from 0, so a larger ``x_b`` later keeps every fine node (regridding is exact there).
     growth : float
         Ratio of successive coarse cells (≤ 1.1 keeps the three-point formulas
         second-order accurate in practice).
@@ -82,21 +101,21 @@ def front_zone_grid(length: float, h_fine: float, x_fine: float, growth: float =
         Largest coarse cell, m (default length / 100).
     """
     h_max = length / 100.0 if h_max is None else h_max
-    n_fine = int(np.ceil(min(x_fine, length) / h_fine))
-    xs = list(np.arange(n_fine + 1) * h_fine)
-    if xs[-1] >= length - 0.5 * h_fine:
-        xs = list(np.linspace(0.0, length, max(int(round(length / h_fine)), 2) + 1))
-        return Grid1D(np.asarray(xs), h_fine, length)
-    h = h_fine
-    while xs[-1] < length:
-        h = min(h * growth, h_max)
-        xs.append(xs[-1] + h)
-    x = np.asarray(xs)
-    # Put the last node on the far edge: stretch the coarse zone to fit.
-    x_end = n_fine * h_fine
-    coarse = x[n_fine:]
-    coarse = x_end + (coarse - x_end) * (length - x_end) / (coarse[-1] - x_end)
-    if coarse.size > 2 and coarse[-1] - coarse[-2] < 0.5 * (coarse[-2] - coarse[-3]):
-        coarse = np.delete(coarse, -2)
-    x = np.concatenate([x[:n_fine], coarse])
-    return Grid1D(x, h_fine, x_end)
+    i_a = max(int(np.floor(max(x_a, 0.0) / h_fine)), 0)
+    i_b = int(np.ceil(min(x_b, length) / h_fine))
+    if i_b * h_fine >= length - 0.5 * h_fine:
+        i_b = int(np.floor(length / h_fine))
+        if length - i_b * h_fine < 0.5 * h_fine:
+            i_b -= 1
+    fine = np.arange(i_a, i_b + 1) * h_fine
+    left = fine[0] - _graded(h_fine, fine[0], growth, h_max)[::-1]
+    right = fine[-1] + _graded(h_fine, length - fine[-1], growth, h_max)
+    x = np.concatenate([left, fine, right])
+    x[0] = 0.0
+    return Grid1D(x, h_fine, float(fine[-1]), float(fine[0]))
+
+
+def front_zone_grid(length: float, h_fine: float, x_fine: float, growth: float = 1.08,
+                    h_max: float | None = None) -> Grid1D:
+    """A uniform fine zone ``[0, x_fine]`` then growing cells up to ``length`` (waves)."""
+    return zone_grid(length, h_fine, 0.0, x_fine, growth, h_max)

@@ -74,10 +74,14 @@ class BondingProblem1D:
         Nodes from the start edge (x = 0) to the far edge (x = 2R).
     static : bool
         True for the static blade equilibrium (far edge pivots at z0 + tb, u_t = 0).
+    front_tol : float
+        The front is the largest x where |g − z0| < front_tol (table II.2: 15 nm).
     """
 
-    def __init__(self, scene: Scene, grid: Grid1D, static: bool = False):
+    def __init__(self, scene: Scene, grid: Grid1D, static: bool = False,
+                 front_tol: float = 15e-9):
         self.scene, self.grid, self.static = scene, grid, static
+        self.front_tol = front_tol
         pl, ad = scene.plate, scene.adhesion
         self.D, self.G, self.eta = pl.D, scene.G, scene.fluid.eta
         self.Ea, self.z0, self.beta = ad.Ea, ad.z0, ad.beta

@@ -242,9 +242,33 @@ class BDF2Stepper:
         self.history = [(t, mapping(y)) for t, y in self.history]
 
 
-def solve_static(problem, y0: np.ndarray, beta_stages: int = 6, tol: float = 1e-10,
-                 max_iter: int = 60) -> tuple[np.ndarray, dict]:
+def _static_stage(problem, y, tol, max_iter):
+    """Damped Newton at the problem's current β; returns (y, iterations) or None."""
+    udot = np.zeros(problem.n)
+    s = problem.s
+    for it in range(1, max_iter + 1):
+        F = problem.residual(y, udot)
+        dy = banded_solve(problem.jacobian(y, 0.0), -F)
+        du = dy.reshape(-1, 3)[:, 0]
+        # damping: never let one update take the gap below half of what it was
+        g = y.reshape(-1, 3)[:, 0] - s
+        shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
+        lam = min(1.0, float(np.min(shrink)))
+        y = y + lam * dy
+        if not np.all(np.isfinite(y)):
+            return None, it
+        if lam == 1.0 and np.max(np.abs(du)) < tol:
+            return y, it
+    return None, max_iter
+
+
+def solve_static(problem, y0: np.ndarray, beta_start: float = 8.0, tol: float = 1e-10,
+                 max_iter: int = 30, max_stages: int = 40) -> tuple[np.ndarray, dict]:
     """Equilibrium (u_t = 0) by damped Newton with continuation in the well width β.
+
+    The well width is lowered geometrically from ``beta_start · β`` to β; a stage that does
+    not converge is retried from the last converged state with half the step in log β
+    (on coarse grids the contact point jumps between cells and needs small stages).
 
     Parameters
     ----------
@@ -252,49 +276,60 @@ def solve_static(problem, y0: np.ndarray, beta_stages: int = 6, tol: float = 1e-
         Built with ``static=True`` (blade at the far edge).
     y0 : ndarray
         Initial guess (the cubic profile II.9).
-    beta_stages : int
-        Continuation stages from 8β down to β (geometric).
+    beta_start : float
+        First well width, in units of the scene's β.
     tol : float
         Convergence on the gap update, m.
+    max_iter : int
+        Newton iterations per stage.
+    max_stages : int
+        Stages (converged or not) before giving up.
 
     Returns
     -------
     y : ndarray
         The equilibrium state.
     diagnostics : dict
+
+    Raises
+    ------
+    SolverError
+        When the continuation cannot reach the scene's β.
     """
     t0 = time.perf_counter()
     beta = problem.beta
-    iters_total = 0
+    log_target = np.log(beta)
+    log_b = np.log(beta_start * beta)
+    step = (log_b - log_target) / 5.0
     y = np.array(y0, dtype=float)
-    udot = np.zeros(problem.n)
-    s = problem.s
-    for beta_k in np.geomspace(8 * beta, beta, beta_stages):
-        problem.beta = beta_k
-        for it in range(max_iter):
-            F = problem.residual(y, udot)
-            J = problem.jacobian(y, 0.0)
-            dy = banded_solve(J, -F)
-            iters_total += 1
-            du = dy.reshape(-1, 3)[:, 0]
-            # damping: never let a step take the gap below half of what it was
-            g = y.reshape(-1, 3)[:, 0] - s
-            shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
-            lam = min(1.0, float(np.min(shrink)))
-            y = y + lam * dy
-            if not np.all(np.isfinite(y)):
-                problem.beta = beta
-                raise SolverError("static Newton produced non-finite values",
-                                  {"beta_m": beta_k, "iterations": iters_total})
-            if lam == 1.0 and np.max(np.abs(du)) < tol:
-                break
-        else:
-            problem.beta = beta
-            raise SolverError(
-                f"static Newton did not converge in {max_iter} iterations at beta = {beta_k:.3g} m",
-                {"beta_m": beta_k, "iterations": iters_total,
-                 "last_update_m": float(np.max(np.abs(du)))},
-            )
-    problem.beta = beta
-    return y, {"newton_iterations": iters_total, "beta_stages": beta_stages,
-               "wall_s": time.perf_counter() - t0}
+    iters = stages = 0
+    converged_once = False
+    try:
+        while stages < max_stages:
+            stages += 1
+            trial_log = log_target if log_b - step <= log_target + 1e-12 else log_b - step
+            if not converged_once:
+                trial_log = log_b
+            problem.beta = float(np.exp(trial_log))
+            y_new, it = _static_stage(problem, y, tol, max_iter)
+            iters += it
+            if y_new is None:
+                if not converged_once:
+                    log_b += 0.5  # an easier (wider) first well
+                    continue
+                step *= 0.5
+                continue
+            y, log_b, converged_once = y_new, trial_log, True
+            if trial_log <= log_target + 1e-12:
+                return y, {"newton_iterations": iters, "continuation_stages": stages,
+                           "wall_s": time.perf_counter() - t0}
+            step *= 1.5
+        raise SolverError(
+            f"static Newton continuation did not reach beta = {beta:.3g} m in {max_stages} "
+            f"stages (stuck at {np.exp(log_b):.3g} m): the grid may be too coarse for the "
+            "adhesive zone",
+            {"beta_reached_m": float(np.exp(log_b)), "newton_iterations": iters,
+             "stages": stages},
+        )
+    finally:
+        problem.beta = beta

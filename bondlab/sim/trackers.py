@@ -1,0 +1,222 @@
+"""Trackers observe a running simulation (in the style of py-pde's trackers).
+
+A tracker is called after accepted time steps, on its own schedule (``interval`` in
+simulated seconds; ``None`` means every step). ``handle`` may return a stop reason
+(``"reached_end"``, ``"stopped"``, ``"regrid"``) that ends the controller's loop.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "FrontTracker",
+    "ProfileTracker",
+    "ProgressTracker",
+    "RegridTracker",
+    "SimState",
+    "StopTracker",
+    "Tracker",
+    "front_position",
+]
+
+
+def front_position(x: np.ndarray, gap: np.ndarray, z0: float, tol: float) -> float:
+    """The front: largest x where |gap − z0| < tol, interpolated to the crossing (m).
+
+    Returns ``x[0]`` when nothing is bonded but the start edge.
+    """
+    d = np.abs(gap - z0)
+    bonded = np.nonzero(d < tol)[0]
+    if bonded.size == 0:
+        return float(x[0])
+    i = int(bonded[-1])
+    if i + 1 >= x.size:
+        return float(x[-1])
+    frac = (tol - d[i]) / (d[i + 1] - d[i])
+    return float(x[i] + frac * (x[i + 1] - x[i]))
+
+
+@dataclass
+class SimState:
+    """What trackers see: time, state vector and the problem (for the grid and gap)."""
+
+    t: float
+    y: np.ndarray
+    problem: object
+    _front: float | None = field(default=None, repr=False)
+
+    @property
+    def gap(self) -> np.ndarray:
+        return self.y.reshape(-1, 3)[:, 0] - self.problem.s
+
+    @property
+    def pressure(self) -> np.ndarray:
+        return self.y.reshape(-1, 3)[:, 2]
+
+    @property
+    def front(self) -> float:
+        if self._front is None:
+            p = self.problem
+            self._front = front_position(p.grid.x, self.gap, p.z0, p.front_tol)
+        return self._front
+
+
+class Tracker:
+    """Base class: override :meth:`handle` (and optionally the others)."""
+
+    interval: float | None = None
+
+    def __init__(self, interval: float | None = None):
+        self.interval = interval
+        self._next = 0.0
+
+    def due(self, t: float) -> bool:
+        if self.interval is None:
+            return True
+        if t + 1e-12 >= self._next:
+            self._next = t + self.interval
+            return True
+        return False
+
+    def initialize(self, state: SimState) -> None:
+        """Called once before the first step."""
+
+    def handle(self, state: SimState) -> str | None:
+        """Called on schedule; return a stop reason or None."""
+        return None
+
+    def finalize(self, state: SimState) -> None:
+        """Called once after the last step."""
+
+
+class FrontTracker(Tracker):
+    """Records the front position at every step: :attr:`data` is a DataFrame."""
+
+    def __init__(self, interval: float | None = None):
+        super().__init__(interval)
+        self.t: list[float] = []
+        self.x: list[float] = []
+
+    def initialize(self, state):
+        self.handle(state)
+
+    def handle(self, state):
+        self.t.append(state.t)
+        self.x.append(state.front)
+        return None
+
+    @property
+    def data(self) -> pd.DataFrame:
+        return pd.DataFrame({"t_s": self.t, "x_front_m": self.x})
+
+
+class ProfileTracker(Tracker):
+    """Keeps snapshots of the gap and pressure profiles every ``interval`` seconds."""
+
+    def __init__(self, interval: float):
+        super().__init__(interval)
+        self.frames: list[pd.DataFrame] = []
+
+    def initialize(self, state):
+        self.handle(state)
+
+    def handle(self, state):
+        x = state.problem.grid.x
+        self.frames.append(pd.DataFrame({"t_s": state.t, "x_m": x, "gap_m": state.gap,
+                                         "pressure_Pa": state.pressure}))
+        return None
+
+    def finalize(self, state):
+        if not self.frames or self.frames[-1]["t_s"].iloc[0] < state.t:
+            self.handle(state)
+
+    @property
+    def data(self) -> pd.DataFrame:
+        return pd.concat(self.frames, ignore_index=True) if self.frames else pd.DataFrame()
+
+
+class ProgressTracker(Tracker):
+    """A rich progress bar on a terminal (silent when stderr is not a TTY or quiet)."""
+
+    def __init__(self, t_end: float, enabled: bool | None = None, interval: float = 0.02):
+        super().__init__(interval)
+        self.t_end = t_end
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self._progress = None
+
+    def initialize(self, state):
+        if not self.enabled:
+            return
+        from rich.progress import Progress
+
+        self._progress = Progress(transient=True)
+        self._progress.start()
+        self._task = self._progress.add_task("simulating", total=self.t_end)
+
+    def handle(self, state):
+        if self._progress is not None:
+            self._progress.update(self._task, completed=state.t,
+                                  description=f"front {state.front * 1e3:7.2f} mm")
+        return None
+
+    def finalize(self, state):
+        if self._progress is not None:
+            self._progress.stop()
+            self._progress = None
+
+
+class StopTracker(Tracker):
+    """Stops the run when the front reaches the far edge or has stopped.
+
+    Parameters
+    ----------
+    length : float
+        Far edge, m.
+    margin : float
+        The front "reached the end" within this distance of it, m.
+    v_scale : float
+        Expected front velocity, m/s: the front "stopped" when it moved less than
+        ``stop_fraction · v_scale · window`` during the last ``window`` seconds.
+    window : float
+        Observation window for the stop test, s.
+    """
+
+    def __init__(self, length: float, margin: float, v_scale: float, window: float = 0.5,
+                 stop_fraction: float = 0.01, interval: float | None = None):
+        super().__init__(interval)
+        self.length, self.margin = length, margin
+        self.v_scale, self.window, self.stop_fraction = v_scale, window, stop_fraction
+        self._t: list[float] = []
+        self._x: list[float] = []
+
+    def handle(self, state):
+        x = state.front
+        self._t.append(state.t)
+        self._x.append(x)
+        if x >= self.length - self.margin:
+            return "reached_end"
+        t_now = state.t
+        if t_now > 2.0 * self.window:
+            x_then = float(np.interp(t_now - self.window, self._t, self._x))
+            if abs(x - x_then) < self.stop_fraction * self.v_scale * self.window:
+                return "stopped"
+        return None
+
+
+class RegridTracker(Tracker):
+    """Asks for a larger fine zone when the front comes within ``margin`` of its end."""
+
+    def __init__(self, margin: float, interval: float | None = None):
+        super().__init__(interval)
+        self.margin = margin
+
+    def handle(self, state):
+        grid = state.problem.grid
+        if grid.x_fine < grid.x[-1] and state.front > grid.x_fine - self.margin:
+            return "regrid"
+        return None
