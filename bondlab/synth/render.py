@@ -13,7 +13,8 @@ around the incoherent mean ⟨T⟩ = 1/sqrt(1 + F) (the average of T_coh over on
     T(g) = ⟨T⟩ + V(g) (T_coh(g) − ⟨T⟩)
 
 The envelope is a modelling choice of bondlab (not from the thesis); it keeps T(0) = 1 and
-the dark fringes at g = (2k + 1) λ/4 to within a relative shift of order (λ/g_c)².
+the dark fringes at g = (2k + 1) λ/4 (the first one moves by ~1e-4 relative for
+g_c = 20 µm).
 
 Image formation: intensity = illumination × T; the blade (``opaque_mask``) is
 :data:`OPAQUE_LEVEL`, off-beam pixels (``outside_mask``) are :data:`BACKGROUND_LEVEL`;

@@ -69,7 +69,7 @@ def test_clock_crossing_midnight():
     assert table.midnight_wraps == (3,)
     np.testing.assert_allclose(np.diff(table.times_s), [0.083333, 0.083334, 0.083333],
                                atol=1e-9)
-    _, times, _, report = pair_by_number([1, 2, 3, 4], table)
+    _, _, _, report = pair_by_number([1, 2, 3, 4], table)
     assert report.midnight_wraps == [3]
     assert any("midnight" in c for c in report.corrections)
     assert report.backwards == []
@@ -111,7 +111,7 @@ def test_read_timestamps_file(tmp_path):
         read_timestamps(tmp_path / "missing.txt")
     binary = tmp_path / "bin.txt"
     binary.write_bytes(b"\x00\x01\x02")
-    with pytest.raises(InputError, match="bin.txt"):
+    with pytest.raises(InputError, match=r"bin\.txt"):
         read_timestamps(binary)
 
 
@@ -133,7 +133,7 @@ def test_pairing_missing_lines_files_and_drops():
 
 def test_duplicates_keep_first_and_backwards_reported():
     table = parse_timestamps("1 0.0\n2 0.1\n2 0.15\n3 0.05\n4 0.3\n")
-    kept, times, _, report = pair_by_number([1, 2, 3, 4], table)
+    _, times, _, report = pair_by_number([1, 2, 3, 4], table)
     assert report.duplicates == [2]
     np.testing.assert_allclose(times, [0.0, 0.1, 0.05, 0.3], atol=1e-12)
     assert report.backwards == [3]
@@ -159,12 +159,12 @@ def test_long_intervals_at_consecutive_numbers():
 
 def test_seconds_only_pairs_in_order_or_refuses():
     table = parse_timestamps("0.0\n0.1\n0.3\n")
-    kept, times, _, report = pair_by_number([1, 2, 4], table)
+    kept, _, _, report = pair_by_number([1, 2, 4], table)
     assert kept.tolist() == [1, 2, 4]
     assert report.dropped_frames == [3]
     assert any("in order" in c for c in report.corrections)
     with pytest.raises(InputError, match="4 lines"):
-        pair_by_number([1, 2, 3, 4][:3] + [5], parse_timestamps("0.0\n0.1\n"))
+        pair_by_number([1, 2, 3, 5], parse_timestamps("0.0\n0.1\n"))
 
 
 def test_no_common_frame_is_refused():
