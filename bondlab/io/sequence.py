@@ -114,11 +114,23 @@ class _FolderReader:
 
     def __init__(self, paths: list[Path]):
         self.paths = paths
+        self._held: tuple[int, np.ndarray] | None = None
 
     def source_of(self, i: int) -> str:
         return str(self.paths[i])
 
+    def read_first(self, i: int) -> np.ndarray:
+        """Read frame ``i`` and hold it for the next ``read(i)`` (one frame at most)."""
+        image = self.read(i)
+        self._held = (i, image)
+        return image
+
     def read(self, i: int) -> np.ndarray:
+        if self._held is not None:
+            held_i, image = self._held
+            self._held = None
+            if held_i == i:
+                return image
         path = self.paths[i]
         ext = path.suffix.lower()
         if ext in (".tif", ".tiff"):
@@ -538,7 +550,8 @@ def _scan_folder(folder: Path, name: str | None) -> tuple[str, list[int], list[P
 def _open_folder(folder: Path, *, fps, timestamps, name, **kwargs) -> Sequence:
     seq_name, numbers, paths = _scan_folder(folder, name)
     reader = _FolderReader(paths)
-    first = reader.read(0)
+    order = np.argsort(numbers, kind="stable")
+    first = reader.read_first(int(order[0]))  # held: the first frame is not read twice
     stamp_path = Path(timestamps) if timestamps is not None else folder / f"{seq_name}.txt"
     if stamp_path.is_file() or timestamps is not None:
         table = read_timestamps(stamp_path)

@@ -128,7 +128,11 @@ def test_reads_are_lazy_and_one_at_a_time(tmp_path, monkeypatch):
     iterator = iter(seq)
     next(iterator)
     next(iterator)
-    assert calls == ["ir000001.tif", "ir000002.tif"]
+    assert calls == ["ir000002.tif"]  # the first frame, read at opening, is held once
+    next(iterator)
+    assert calls == ["ir000002.tif", "ir000003.tif"]
+    seq[0]
+    assert calls[-1] == "ir000001.tif"  # no frame cache: read again
     assert not any(isinstance(v, np.ndarray) and v.ndim >= 2 for v in vars(seq).values())
 
 
