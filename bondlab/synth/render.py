@@ -38,7 +38,9 @@ __all__ = [
     "OPAQUE_LEVEL",
     "REFLECTANCE_SI",
     "WAVELENGTH_M",
+    "expose",
     "finesse_coefficient",
+    "pixel_transmission",
     "quantize",
     "render_gap_image",
     "transmission",
@@ -247,10 +249,62 @@ def render_gap_image(
     if k < 1 or gap.shape[0] % k or gap.shape[1] % k:
         raise InputError("render_gap_image", "supersample",
                          f"an integer >= 1 dividing the gap shape {gap.shape}", got=supersample)
-    intensity = transmission(gap, wavelength_m, reflectance, coherence_gap_m)
+    intensity = pixel_transmission(gap, k, wavelength_m, reflectance, coherence_gap_m)
+    return expose(
+        intensity, bit_depth=bit_depth, noise_rel=noise_rel, blur_px=blur_px,
+        illumination=illumination, opaque_mask=opaque_mask, outside_mask=outside_mask,
+        rng=rng,
+    )
+
+
+def pixel_transmission(
+    gap_m,
+    supersample: int = 1,
+    wavelength_m: float = WAVELENGTH_M,
+    reflectance: float = REFLECTANCE_SI,
+    coherence_gap_m: float = 20e-6,
+) -> np.ndarray:
+    """Transmission averaged over each pixel of a ``supersample``-times finer gap field.
+
+    Examples
+    --------
+    >>> pixel_transmission(np.zeros((4, 6)), 2).shape
+    (2, 3)
+    """
+    intensity = transmission(gap_m, wavelength_m, reflectance, coherence_gap_m)
+    k = int(supersample)
     if k > 1:
-        rows, cols = gap.shape[0] // k, gap.shape[1] // k
+        rows, cols = intensity.shape[0] // k, intensity.shape[1] // k
         intensity = intensity.reshape(rows, k, cols, k).mean(axis=(1, 3))
+    return intensity
+
+
+def expose(
+    intensity,
+    *,
+    bit_depth: int = 16,
+    noise_rel: float = 0.01,
+    blur_px: float = 1.0,
+    illumination=None,
+    opaque_mask=None,
+    outside_mask=None,
+    rng=None,
+) -> np.ndarray:
+    """Camera exposure of a relative transmission map: illumination, masks, blur, noise.
+
+    Parameters are those of :func:`render_gap_image`; ``intensity`` is the transmission
+    at pixel resolution.
+
+    Returns
+    -------
+    ndarray of uint8 or uint16
+
+    Examples
+    --------
+    >>> expose(np.ones((2, 2)), bit_depth=8, noise_rel=0.0, blur_px=0.0)[0, 0]
+    np.uint8(217)
+    """
+    intensity = np.asarray(intensity, dtype=np.float64)
     if illumination is not None:
         intensity = intensity * np.asarray(illumination, dtype=np.float64)
     outside = _mask(outside_mask, intensity.shape, "outside_mask")

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlab.errors import InputError
-from bondlab.synth.render import REFLECTANCE_SI, WAVELENGTH_M, render_gap_image
+from bondlab.synth.render import REFLECTANCE_SI, WAVELENGTH_M, expose, pixel_transmission
 
 __all__ = [
     "WaveSpec",
@@ -41,6 +41,8 @@ __all__ = [
     "render_wave_frame",
     "truth_lines_px",
 ]
+
+_BLOCK_SAMPLES = 2_000_000  # gap samples per rendering block (~16 MB per temporary)
 
 
 @dataclass(frozen=True)
@@ -251,17 +253,21 @@ def particle_bubbles(spec: WaveSpec) -> list[tuple[float, float, float, float]]:
     return bubbles
 
 
-def gap_field(spec: WaveSpec, t_s: float, bubbles=None, supersample: int = 1) -> np.ndarray:
+def gap_field(
+    spec: WaveSpec, t_s: float, bubbles=None, supersample: int = 1, rows=None
+) -> np.ndarray:
     """Air gap (m) over the frame at time ``t_s``: front, cavities and bubbles.
 
     With ``supersample = k`` the gap is sampled at k × k points per pixel (sub-pixel
     centres), shape ``(k rows, k cols)``, for pixel integration in
-    :func:`~bondlab.synth.render.render_gap_image`.
+    :func:`~bondlab.synth.render.render_gap_image`. ``rows = (r0, r1)`` limits the field
+    to pixel rows r0 ≤ row < r1.
     """
-    rows, cols = spec.shape
+    n_rows, cols = spec.shape
+    r0, r1 = (0, n_rows) if rows is None else rows
     k = int(supersample)
     sub_x = (np.arange(cols * k) + 0.5) / k - 0.5  # pixel coordinates of sub-pixel centres
-    sub_y = (np.arange(rows * k) + 0.5) / k - 0.5
+    sub_y = r0 + (np.arange((r1 - r0) * k) + 0.5) / k - 0.5
     x = sub_x / spec.px_per_m_x
     y = sub_y / spec.px_per_m_y
     x_front = front_positions_m(spec, t_s, sub_y)
@@ -311,7 +317,7 @@ def render_wave_frame(spec: WaveSpec, t_s: float, *, rng=None, bubbles=None) -> 
     ((40, 120), True)
     """
     spec.validate()
-    cols = spec.shape[1]
+    rows, cols = spec.shape
     top, bottom = spec.beam_edges
     outside = np.ones(spec.shape, dtype=bool)
     outside[top:bottom] = False
@@ -319,11 +325,18 @@ def render_wave_frame(spec: WaveSpec, t_s: float, *, rng=None, bubbles=None) -> 
     if spec.blade_x_m is not None:
         x = np.arange(cols) / spec.px_per_m_x
         opaque = np.broadcast_to(x >= spec.blade_x_m, spec.shape) & ~outside
-    return render_gap_image(
-        gap_field(spec, t_s, bubbles, supersample=spec.supersample),
-        wavelength_m=spec.wavelength_m,
-        reflectance=spec.reflectance,
-        coherence_gap_m=spec.coherence_gap_m,
+    k = spec.supersample
+    bubbles = particle_bubbles(spec) if bubbles is None else bubbles
+    intensity = np.empty(spec.shape)
+    block = max(1, _BLOCK_SAMPLES // (cols * k * k))  # pixel rows per block: bounded memory
+    for r0 in range(0, rows, block):
+        r1 = min(rows, r0 + block)
+        gap = gap_field(spec, t_s, bubbles, supersample=k, rows=(r0, r1))
+        intensity[r0:r1] = pixel_transmission(
+            gap, k, spec.wavelength_m, spec.reflectance, spec.coherence_gap_m
+        )
+    return expose(
+        intensity,
         bit_depth=spec.bit_depth,
         noise_rel=spec.noise_rel,
         blur_px=spec.blur_px,
@@ -331,5 +344,4 @@ def render_wave_frame(spec: WaveSpec, t_s: float, *, rng=None, bubbles=None) -> 
         opaque_mask=opaque,
         outside_mask=outside,
         rng=np.random.default_rng([spec.seed, 2]) if rng is None else rng,
-        supersample=spec.supersample,
     )
