@@ -299,3 +299,22 @@ def test_missing_path_and_unknown_type(tmp_path):
     _text(tmp_path / "bad.avi", "garbage")
     with pytest.raises(InputError, match=r"bad\.avi"):
         open_sequence(tmp_path / "bad.avi", fps=1.0)
+
+
+def test_iteration_memory_is_bounded(tmp_path):
+    import tracemalloc
+
+    folder = _write_folder(tmp_path / "big", range(1, 41), shape=(256, 256))
+    frame_bytes = 256 * 256 * 2
+    tracemalloc.start()
+    try:
+        seq = open_sequence(folder)
+        tracemalloc.reset_peak()
+        total = 0
+        for frame in seq:
+            total += int(frame[0, 0])
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert total == sum(range(1, 41))
+    assert peak < 4 * frame_bytes  # 40 frames read, never more than a few in memory
