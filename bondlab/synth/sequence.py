@@ -147,6 +147,7 @@ def render_sequence(spec: WaveSpec, folder: str | Path) -> dict:
         kept, [t_recorded[n] for n in kept], layout=spec.timestamp_layout,
         separator=spec.separator, decimal_comma=spec.decimal_comma, name=spec.name,
         ext=spec.ext, clock_start_s=spec.clock_start_s,
+        header="frame\tclock" if spec.timestamp_layout.endswith("clock") else "frame\ttime_s",
     )
     _write_text(folder / f"{spec.name}.txt", stamps)
     top, bottom = spec.beam_edges
