@@ -99,6 +99,107 @@ def laws(
     emit(scene_laws(load_scene(scene, set_ or ())), as_json)
 
 
+def _parse_window(text: str):
+    if text in ("auto", "thesis"):
+        return text
+    try:
+        t0, t1 = (float(v) for v in text.split(","))
+    except ValueError:
+        raise InputError("--window", "window", '"auto", "thesis" or "t0,t1" in seconds',
+                         text) from None
+    return (t0, t1)
+
+
+@app.command()
+@command
+def simulate(
+    scene: str = SceneArg,
+    model: str = typer.Option("auto", help="auto | law | 1d (2d and wave: not in this "
+                              "version)"),
+    set_: list[str] = SetOpt,
+    convergence: bool = typer.Option(False, help="Run the convergence study (cells x time "
+                                     "tolerance) instead of one run."),
+    levels: int = typer.Option(4, help="Resolutions in the convergence study."),
+    window: str = typer.Option("auto", help='Velocity fit window: auto, thesis or "t0,t1".'),
+    cells_per_zone: float = typer.Option(3.0, help="Cells across the adhesive zone."),
+    error_estimate: bool = typer.Option(True, help="Richardson error from a coarser run."),
+    out: Path = typer.Option(None, "--out", help="Write tables (CSV, Parquet) and figures."),
+    as_json: bool = JsonOpt,
+):
+    """Run the bonding-wave model of a scene (PHYSICS.md section 3)."""
+    from bondlab.laws import scene_laws
+    from bondlab.params import load_scene
+    from bondlab.sim.run import (
+        Resolution,
+        blade_equilibrium_1d,
+        convergence_study_1d,
+        simulate_1d,
+    )
+
+    sc = load_scene(scene, set_ or ())
+    if model not in ("auto", "law", "1d", "2d", "wave"):
+        raise InputError("--model", "model", "auto, law, 1d, 2d or wave", model)
+    if model in ("2d", "wave"):
+        raise InputError("--model", "model", "law or 1d: the 2D and travelling-wave models "
+                         "are not part of this version", model)
+    notes = []
+    if model == "auto":
+        flat = sc.substrate.shape == "flat" and not sc.cavities
+        if sc.scenario == "wave" and not sc.plate.is_1d and flat:
+            model = "law"
+            notes.append("flat uniform beam of finite width: the 2D law (IV.6) holds")
+        else:
+            model = "1d"
+            if not sc.plate.is_1d:
+                notes.append("finite width ignored: 1D model (no 2D model in this version)")
+    res = Resolution.for_scene(sc, cells_per_zone)
+    out_dir = None
+    if out is not None:
+        from bondlab._files import ensure_out_dir
+
+        out_dir = ensure_out_dir(out, (scene,))
+    if model == "law":
+        laws_out = scene_laws(sc)
+        key = "v2D_bow_m_s" if sc.substrate.shape != "flat" else "v2D_m_s"
+        result = {"scene": sc.name, "model": "law", "status": "steady",
+                  "velocity_m_s": laws_out[key], "wall_s": 0.0, "laws": laws_out}
+    elif convergence:
+        df = convergence_study_1d(sc, levels=levels,
+                                  finest=Resolution(res.h_fine / 4, res.rtol / 64),
+                                  window=_parse_window(window))
+        result = {"scene": sc.name, "model": "1d", "convergence": df.to_dict("records"),
+                  "velocity_extrapolated_m_s": float(df["velocity_extrapolated_m_s"].iloc[-1])}
+        if out_dir is not None:
+            from bondlab._files import write_table
+
+            write_table(df, out_dir, "convergence")
+        if not as_json:
+            typer.echo(df.to_string(index=False))
+            return
+    elif sc.scenario == "blade":
+        b = blade_equilibrium_1d(sc, res, error_estimate=error_estimate)
+        result = b.to_dict()
+        if out_dir is not None:
+            from bondlab._files import write_table
+
+            write_table(b.profile, out_dir, "profile")
+    else:
+        r = simulate_1d(sc, res, window=_parse_window(window), error_estimate=error_estimate,
+                        progress=not as_json,
+                        snapshot_interval=sc.run.t_end / 10 if out_dir is not None else None)
+        result = r.to_dict()
+        if out_dir is not None:
+            from bondlab._files import write_table
+            from bondlab.report.figures import save_simulation_figure
+
+            write_table(r.front, out_dir, "front")
+            write_table(r.profiles, out_dir, "profiles")
+            save_simulation_figure(r, out_dir / "simulation.png")
+    if notes:
+        result["notes"] = notes
+    emit(result, as_json)
+
+
 @app.command("energy")
 @command
 def energy(

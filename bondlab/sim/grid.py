@@ -47,6 +47,11 @@ class Grid1D:
         return self.x.size
 
     @property
+    def fully_fine(self) -> bool:
+        """True when the fine zone already reaches the far edge."""
+        return self.x_fine >= self.x[-1] - 1.5 * self.h_fine
+
+    @property
     def h(self) -> np.ndarray:
         """Cell lengths, ``n − 1`` values."""
         return np.diff(self.x)

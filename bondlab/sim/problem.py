@@ -115,17 +115,28 @@ class BondingProblem1D:
         return u - self.s + self.depth
 
     def initial_state(self) -> np.ndarray:
-        """Initial plate (II.8 parabolic or II.9 cubic) at rest; w and v start at 0."""
+        """Initial plate at rest (w and v start at 0).
+
+        ``parabolic`` (II.8, "retracting blade"): the stress-free plate pivots on the start
+        edge and is opened by the blade, u = z0 + tb x²/(4R²) on a flat substrate. On a
+        shaped substrate the stress-free plate is the straight line from the start edge
+        that clears the substrate (slope = the steepest chord s(x) − s(0) over x, the
+        tangent s_x(0) for a dome), plus the same opening: the front then has to bend the
+        plate onto the substrate, which is what costs El (IV.16).
+        ``cubic`` (II.9): the equilibrium on a blade of thickness tb at the far edge, the
+        plate following the substrate up to the contact point.
+        """
         x, R, tb, z0 = self.grid.x, self.scene.plate.R, self.tb, self.z0
+        y = np.zeros((self.n, 3))
         if self.scene.initial.profile == "cubic" or self.static:
             L = float(static_unbonded_length(tb, self.D, max(self.Ea, 1e-6)))
             L = min(L, 2.0 * R)
             sigma = (2.0 * R - x) / L
             opening = np.where(sigma < 1.0, 0.5 * tb * (2.0 - 3.0 * sigma + sigma**3), 0.0)
-        else:
-            opening = tb * x**2 / (4.0 * R**2)
-        y = np.zeros((self.n, 3))
-        y[:, 0] = self.s + z0 + opening
+            y[:, 0] = self.s + z0 + opening
+            return y.ravel()
+        slope = max(self.s_x[0], float(np.max((self.s[1:] - self.s[0]) / x[1:])))
+        y[:, 0] = self.s[0] + slope * x + z0 + tb * x**2 / (4.0 * R**2)
         return y.ravel()
 
     # -- the discrete system -----------------------------------------------------------

@@ -106,7 +106,7 @@ def _check_1d(scene: Scene, source: str = "scene") -> None:
 
 
 def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interval: float | None,
-              t_end: float):
+              t_end: float, solver_options: dict | None = None):
     """Time-integrate a wave scene; returns the trackers' data and the stepper stats."""
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
@@ -119,7 +119,7 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
     x_fine = x0 + 1.3 * v_law * t_end + 2 * margin
     grid = front_zone_grid(p.length, res.h_fine, x_fine)
     problem = BondingProblem1D(scene, grid)
-    opts = StepperOptions(rtol=res.rtol, atol=40.0 * a.z0 * res.rtol)
+    opts = StepperOptions(rtol=res.rtol, atol=40.0 * a.z0 * res.rtol, **(solver_options or {}))
     stepper = BDF2Stepper(problem, problem.initial_state(), opts)
     front = FrontTracker()
     stop = StopTracker(p.length, margin=max(5 * ell, 1e-3), v_scale=v_law,
@@ -175,7 +175,8 @@ def _fit(front: pd.DataFrame, window, length: float, reason: str | None):
 
 def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="auto",
                 error_estimate: bool = True, progress: bool = False,
-                snapshot_interval: float | None = None) -> SimulationResult:
+                snapshot_interval: float | None = None,
+                solver_options: dict | None = None) -> SimulationResult:
     """Front propagation on an infinitely wide plate (the scene's width is ignored).
 
     Parameters
@@ -192,6 +193,9 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
         Show a progress bar.
     snapshot_interval : float, optional
         Keep gap/pressure profiles every this many simulated seconds.
+    solver_options : dict, optional
+        Overrides of :class:`bondlab.sim.solvers.StepperOptions` fields (``max_newton``,
+        ``dt_max``, ``dt_min``, ...).
 
     Returns
     -------
@@ -218,7 +222,8 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
     res = resolution or Resolution.for_scene(scene)
     t_end = scene.run.t_end
     front, profiles, reason, wall, diag = _run_wave(
-        scene, res, progress=progress, snapshot_interval=snapshot_interval, t_end=t_end)
+        scene, res, progress=progress, snapshot_interval=snapshot_interval, t_end=t_end,
+        solver_options=solver_options)
     length = scene.plate.length
     status, v, u, win, stopped_at = "steady", None, None, (np.nan, np.nan), None
     if reason == "stopped":
@@ -238,7 +243,8 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
     if error_estimate and v is not None:
         coarse = res.coarser()
         c_front, _, c_reason, c_wall, _ = _run_wave(scene, coarse, progress=False,
-                                                    snapshot_interval=None, t_end=t_end)
+                                                    snapshot_interval=None, t_end=t_end,
+                                                    solver_options=solver_options)
         if c_reason != "stopped":
             c_fit = _fit(c_front, win if np.all(np.isfinite(win)) else window, length, c_reason)
             v_c = c_fit.velocity_m_s

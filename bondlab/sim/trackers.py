@@ -124,6 +124,7 @@ class ProfileTracker(Tracker):
 
     def initialize(self, state):
         self.handle(state)
+        self._next = state.t + self.interval
 
     def handle(self, state):
         x = state.problem.grid.x
@@ -203,7 +204,7 @@ class StopTracker(Tracker):
         t_now = state.t
         if t_now > 2.0 * self.window:
             x_then = float(np.interp(t_now - self.window, self._t, self._x))
-            if abs(x - x_then) < self.stop_fraction * self.v_scale * self.window:
+            if x - x_then < self.stop_fraction * self.v_scale * self.window:  # or receding
                 return "stopped"
         return None
 
@@ -217,6 +218,6 @@ class RegridTracker(Tracker):
 
     def handle(self, state):
         grid = state.problem.grid
-        if grid.x_fine < grid.x[-1] and state.front > grid.x_fine - self.margin:
+        if not grid.fully_fine and state.front > grid.x_fine - self.margin:
             return "regrid"
         return None
