@@ -1,0 +1,122 @@
+"""One entry point for every bonding-wave model: ``predict(scene, model)``.
+
+Models, cheapest first:
+
+* ``law`` — closed forms: the 2D law (IV.6) for a flat beam of finite width, v∞ = √2·v1D
+  (IV.2) for an infinitely wide one, the static length II.12 for a blade scene;
+* ``1d`` — the finite-difference simulator on an infinitely wide plate
+  (:func:`bondlab.sim.run.simulate_1d`, :func:`bondlab.sim.run.blade_equilibrium_1d`).
+
+Each :class:`Prediction` carries the answer, its cost (``wall_s``) and its error estimate,
+so the comparison layer can report them side by side.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+from bondlab.errors import InputError
+from bondlab.laws import scene_laws
+from bondlab.params import Scene
+
+__all__ = ["AVAILABLE_MODELS", "Prediction", "predict"]
+
+#: Models this version can run.
+AVAILABLE_MODELS = ("law", "1d")
+
+
+@dataclass
+class Prediction:
+    """A model's answer for a scene, with its cost and error.
+
+    Attributes
+    ----------
+    model : str
+    status : str
+        ``steady``, ``stopped``, ``reached_end``, ``unsteady`` or ``equilibrium``.
+    velocity_m_s : float or None
+        Front velocity (None when stopped or for a blade scene).
+    L_m : float or None
+        Unbonded length (blade scenes).
+    wall_s : float
+        Cost of this prediction.
+    error_estimate_rel : float or None
+        Relative error estimate (Richardson for simulators; the law's documented accuracy
+        against the converged simulators is not a discretisation error and is None here).
+    front : DataFrame or None
+        ``t_s``, ``x_front_m`` for simulated fronts.
+    details : dict
+        The model's full output (JSON-ready).
+    """
+
+    model: str
+    status: str
+    velocity_m_s: float | None
+    wall_s: float
+    error_estimate_rel: float | None = None
+    L_m: float | None = None
+    front: pd.DataFrame | None = None
+    details: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "status": self.status, "velocity_m_s": self.velocity_m_s,
+                "L_m": self.L_m, "wall_s": self.wall_s,
+                "error_estimate_rel": self.error_estimate_rel, "details": self.details}
+
+
+def _law(scene: Scene) -> Prediction:
+    t0 = time.perf_counter()
+    laws = scene_laws(scene)
+    if scene.scenario == "blade":
+        return Prediction("law", "equilibrium", None, time.perf_counter() - t0,
+                          L_m=laws["static_L_m"], details=laws)
+    shaped = scene.substrate.shape != "flat"
+    if scene.plate.is_1d:
+        v = laws["v_inf_bow_m_s"] if shaped else laws["v_inf_m_s"]
+    else:
+        v = laws["v2D_bow_m_s"] if shaped else laws["v2D_m_s"]
+    status = "stopped" if v <= 0 else "steady"
+    return Prediction("law", status, v if v > 0 else None, time.perf_counter() - t0,
+                      details=laws)
+
+
+def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
+    """Run one model on a scene.
+
+    Parameters
+    ----------
+    scene : Scene
+    model : str
+        One of :data:`AVAILABLE_MODELS`.
+    **options
+        Passed to the simulator (``resolution``, ``error_estimate``, ``window``, ...).
+
+    Returns
+    -------
+    Prediction
+
+    Examples
+    --------
+    >>> from bondlab.params import load_scene
+    >>> p = predict(load_scene("thesis_beam"), "law")
+    >>> round(p.velocity_m_s * 1e3, 2)
+    13.85
+    """
+    if model == "law":
+        return _law(scene)
+    if model != "1d":
+        raise InputError("--model", "model", "one of " + ", ".join(AVAILABLE_MODELS), model)
+    from bondlab.sim.run import blade_equilibrium_1d, simulate_1d
+
+    if scene.scenario == "blade":
+        opts = {k: v for k, v in options.items() if k in ("resolution", "error_estimate",
+                                                           "gravity")}
+        b = blade_equilibrium_1d(scene, **opts)
+        return Prediction("1d", "equilibrium", None, b.wall_s, b.error_estimate_rel,
+                          L_m=b.unbonded_length_m, details=b.to_dict())
+    r = simulate_1d(scene, **options)
+    return Prediction("1d", r.status, r.velocity_m_s, r.wall_s, r.error_estimate_rel,
+                      front=r.front, details=r.to_dict())
