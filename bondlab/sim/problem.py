@@ -28,12 +28,12 @@ import numpy as np
 from bondlab.laws import static_unbonded_length
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
+from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D
+from bondlab.sim.linalg import BAND, banded_solve
 
 __all__ = ["BondingProblem1D", "substrate_profile"]
 
-#: Band half-width of the Jacobian with interleaved unknowns.
-BAND = 5
 _EXP_CAP = 600.0  # exp(-600) is still a normal double: no underflow under seterr(all="raise")
 
 
@@ -185,6 +185,15 @@ class BondingProblem1D:
             F[-1, 2] = v[-1]
         else:
             F[-1, 2] = -2.0 * flux[-1] / he - 12.0 * self.eta * far_fluid_udot
+
+    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
+                      first: bool = True) -> np.ndarray:
+        """Newton correction −J⁻¹ F (full Newton: a new banded LU every iteration)."""
+        return banded_solve(self.jacobian(y, c_udot), -F)
+
+    def leading_front(self, gap: np.ndarray) -> float:
+        """The front (largest x with |g − z0| < tol), m."""
+        return front_position(self.grid.x, gap, self.z0, self.front_tol)
 
     def jacobian(self, y: np.ndarray, c_udot: float) -> np.ndarray:
         """∂F/∂y + c_udot · ∂F/∂u_t in row-band form ``J[k, off + 5] = ∂F_k/∂y_{k+off}``."""

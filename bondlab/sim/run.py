@@ -27,6 +27,7 @@ from bondlab.laws import (
     velocity_infinite,
 )
 from bondlab.params import Scene
+from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D, adhesive_zone_length, front_zone_grid, zone_grid
 from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.result import BladeResult, SimulationResult
@@ -38,7 +39,6 @@ from bondlab.sim.trackers import (
     RegridTracker,
     SimState,
     StopTracker,
-    front_position,
 )
 from bondlab.steady import fit_steady_velocity
 

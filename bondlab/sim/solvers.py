@@ -17,34 +17,10 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import solve_banded
 
 from bondlab.errors import SolverError
-from bondlab.sim.problem import BAND
 
-__all__ = ["BDF2Stepper", "StepperOptions", "banded_solve", "solve_static"]
-
-
-def banded_solve(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Solve ``A x = rhs`` with ``A`` in row-band form ``J[k, off + BAND] = A[k, k + off]``.
-
-    Rows are equilibrated (scaled to unit max) first: the Reynolds rows carry the air
-    mobility g³, which spans ten decades between the bonded zone and the open gap.
-    """
-    n = J.shape[0]
-    scale = np.max(np.abs(J), axis=1)
-    if not np.all(scale > 0):
-        raise SolverError("singular Jacobian: an empty row", {"row": int(np.argmin(scale))})
-    Js = J / scale[:, None]
-    ab = np.zeros((2 * BAND + 1, n))
-    for off in range(-BAND, BAND + 1):
-        col = off + BAND
-        if off >= 0:
-            ab[BAND - off, off:] = Js[: n - off, col]
-        else:
-            ab[BAND - off, : n + off] = Js[-off:, col]
-    return solve_banded((BAND, BAND), ab, rhs / scale, overwrite_ab=True, overwrite_b=True,
-                        check_finite=False)
+__all__ = ["BDF2Stepper", "StepperOptions", "solve_static"]
 
 
 @dataclass
@@ -84,14 +60,12 @@ class StepperStats:
     rejected: int = 0
     newton_failures: int = 0
     newton_iterations: int = 0
-    jacobians: int = 0
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return {"steps": self.steps, "rejected_steps": self.rejected,
                 "newton_failures": self.newton_failures,
-                "newton_iterations": self.newton_iterations, "jacobians": self.jacobians,
-                **self.extra}
+                "newton_iterations": self.newton_iterations, **self.extra}
 
 
 class _NewtonFailed(Exception):
@@ -103,9 +77,10 @@ class BDF2Stepper:
 
     Parameters
     ----------
-    problem : BondingProblem1D
-        Provides ``residual(y, udot)``, ``jacobian(y, c_udot)``, ``n`` and the substrate
-        ``s`` (to form the gap).
+    problem : BondingProblem1D or BondingProblem2D
+        Provides ``residual(y, udot)``, ``newton_update(y, c_udot, F, first)`` (the
+        Newton correction −J⁻¹F with J = ∂F/∂y + c_udot ∂F/∂u_t), ``n`` and the substrate
+        altitude ``s`` per node (to form the gap).
     y0 : ndarray
         Initial state, shape (3n,).
     options : StepperOptions
@@ -172,9 +147,7 @@ class BDF2Stepper:
             F = prob.residual(y, udot)
             if not np.all(np.isfinite(F)):
                 raise _NewtonFailed("non-finite residual")
-            J = prob.jacobian(y, c_udot)
-            self.stats.jacobians += 1
-            dy = banded_solve(J, -F)
+            dy = prob.newton_update(y, c_udot, F, first=(it == 1))
             self.stats.newton_iterations += 1
             if not np.all(np.isfinite(dy)):
                 raise _NewtonFailed("non-finite Newton update")
@@ -248,7 +221,7 @@ def _static_stage(problem, y, tol, max_iter):
     s = problem.s
     for it in range(1, max_iter + 1):
         F = problem.residual(y, udot)
-        dy = banded_solve(problem.jacobian(y, 0.0), -F)
+        dy = problem.newton_update(y, 0.0, F, first=True)
         du = dy.reshape(-1, 3)[:, 0]
         # damping: never let one update take the gap below half of what it was
         g = y.reshape(-1, 3)[:, 0] - s

@@ -21,24 +21,7 @@ __all__ = [
     "SimState",
     "StopTracker",
     "Tracker",
-    "front_position",
 ]
-
-
-def front_position(x: np.ndarray, gap: np.ndarray, z0: float, tol: float) -> float:
-    """The front: largest x where |gap − z0| < tol, interpolated to the crossing (m).
-
-    Returns ``x[0]`` when nothing is bonded but the start edge.
-    """
-    d = np.abs(gap - z0)
-    bonded = np.nonzero(d < tol)[0]
-    if bonded.size == 0:
-        return float(x[0])
-    i = int(bonded[-1])
-    if i + 1 >= x.size:
-        return float(x[-1])
-    frac = (tol - d[i]) / (d[i + 1] - d[i])
-    return float(x[i] + frac * (x[i + 1] - x[i]))
 
 
 @dataclass
@@ -61,8 +44,7 @@ class SimState:
     @property
     def front(self) -> float:
         if self._front is None:
-            p = self.problem
-            self._front = front_position(p.grid.x, self.gap, p.z0, p.front_tol)
+            self._front = self.problem.leading_front(self.gap)
         return self._front
 
 

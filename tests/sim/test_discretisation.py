@@ -5,8 +5,8 @@ import pytest
 
 from bondlab.params import Scene
 from bondlab.sim.grid import adhesive_zone_length, front_zone_grid, zone_grid
-from bondlab.sim.problem import BAND, BondingProblem1D, substrate_profile
-from bondlab.sim.solvers import banded_solve
+from bondlab.sim.linalg import BAND, banded_solve
+from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 
 def test_zone_grid_is_fine_where_asked_and_smoothly_graded():

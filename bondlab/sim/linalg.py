@@ -1,0 +1,35 @@
+"""Linear solves of the Newton systems: banded LU (1D) and sparse LU (2D)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from bondlab.errors import SolverError
+
+__all__ = ["BAND", "banded_solve"]
+
+#: Band half-width of the 1D Jacobian with the unknowns interleaved (u, w, v per node).
+BAND = 5
+
+
+def banded_solve(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve ``A x = rhs`` with ``A`` in row-band form ``J[k, off + BAND] = A[k, k + off]``.
+
+    Rows are equilibrated (scaled to unit max) first: the Reynolds rows carry the air
+    mobility g³, which spans ten decades between the bonded zone and the open gap.
+    """
+    n = J.shape[0]
+    scale = np.max(np.abs(J), axis=1)
+    if not np.all(scale > 0):
+        raise SolverError("singular Jacobian: an empty row", {"row": int(np.argmin(scale))})
+    Js = J / scale[:, None]
+    ab = np.zeros((2 * BAND + 1, n))
+    for off in range(-BAND, BAND + 1):
+        col = off + BAND
+        if off >= 0:
+            ab[BAND - off, off:] = Js[: n - off, col]
+        else:
+            ab[BAND - off, : n + off] = Js[-off:, col]
+    return solve_banded((BAND, BAND), ab, rhs / scale, overwrite_ab=True, overwrite_b=True,
+                        check_finite=False)
