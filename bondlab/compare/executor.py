@@ -1,0 +1,89 @@
+"""One ``concurrent.futures.Executor`` for sweeps and batches: local processes or Dask.
+
+* default: a :class:`~concurrent.futures.ProcessPoolExecutor` (``spawn`` start method: no
+  fork of a threaded parent);
+* ``workers=1``: run in this process, one task after the other (no pool start-up cost);
+* ``scheduler=ADDRESS`` (``tcp://host:8786``), or a ``distributed.Client`` /
+  ``LocalCluster``: the same code on a Dask cluster, through
+  ``distributed.Client.get_executor()`` (needs ``bondlab[dask]``).
+
+Examples
+--------
+>>> with open_executor(workers=1) as ex:
+...     ex.submit(pow, 2, 10).result()
+1024
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from collections.abc import Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+
+from bondlab.errors import InputError
+
+__all__ = ["InlineExecutor", "open_executor"]
+
+
+class InlineExecutor(Executor):
+    """Runs every task at once in the calling process (``workers=1``)."""
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # delivered through the future, like a pool would
+            future.set_exception(exc)
+        return future
+
+
+@contextlib.contextmanager
+def open_executor(workers: int | None = None, scheduler=None) -> Iterator[Executor]:
+    """Open the executor a sweep or batch runs on, and close it afterwards.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local worker processes (default: the CPU count); 1 runs in this process.
+    scheduler : str, distributed.Client or distributed.LocalCluster, optional
+        A Dask scheduler address, or a client/cluster object; ``workers`` is then ignored.
+
+    Yields
+    ------
+    concurrent.futures.Executor
+    """
+    if scheduler is not None:
+        try:
+            import distributed
+        except ImportError:
+            raise InputError("--scheduler", "scheduler",
+                             "bondlab[dask] installed (pip install 'bondlab[dask]')",
+                             str(scheduler)) from None
+        own_client = not isinstance(scheduler, distributed.Client)
+        if isinstance(scheduler, distributed.Client):
+            client = scheduler
+        elif isinstance(scheduler, str):
+            try:
+                client = distributed.Client(scheduler, timeout="10s")
+            except OSError as exc:
+                raise InputError("--scheduler", "scheduler",
+                                 f"a reachable Dask scheduler ({exc})", scheduler) from None
+        else:
+            client = distributed.Client(scheduler)
+        try:
+            yield client.get_executor(pure=False)
+        finally:
+            if own_client:
+                client.close()
+        return
+    if workers is not None and workers < 1:
+        raise InputError("--workers", "workers", "an integer >= 1", workers)
+    if workers == 1:
+        yield InlineExecutor()
+        return
+    n = workers or os.cpu_count() or 1
+    with ProcessPoolExecutor(max_workers=n,
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
+        yield pool

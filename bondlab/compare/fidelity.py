@@ -1,0 +1,376 @@
+"""Pick the cheapest adequate model for a scene, and say why (model fidelity).
+
+The decision rules are data: :data:`FIDELITY_RULES`, one :class:`FidelityRule` per model,
+cheapest first. A rule says which scene features the model represents faithfully; the
+first rule whose model is adequate *and* is one of
+:data:`bondlab.sim.models.AVAILABLE_MODELS` wins. When the adequate model is not part of
+this version, the choice says so plainly and names the fallback (the most faithful
+available model) and what it leaves out.
+
+Scene features (:func:`scene_features`):
+
+* ``scenario`` — ``wave`` or ``blade``;
+* ``substrate`` — ``flat``, ``bow``, ``sinusoid`` or ``spacer``;
+* ``cavities`` — ``none``; ``trench`` (every cavity spans the whole width: a 1D pattern
+  across the beam); ``stripes`` (every cavity spans the whole length: parallel to the
+  propagation, uniform along x, so a steady travelling wave exists); ``pattern`` (anything
+  else, masks included);
+* ``w_over_d`` — beam width over the reduction distance d (eq. IV.9), ``inf`` for a 1D
+  plate; ``Ea_J_m2`` — adhesion energy;
+* ``question`` — ``steady`` (the steady velocity or equilibrium) or ``transient``
+  (initiation, stalls, x(t) itself).
+
+Costs and errors reported next to a choice are the rule's figures: measured for ``law``
+and ``1d`` (BENCHMARKS.md: 1.0 s for 5 s simulated at 0.6 % error), order-of-magnitude
+estimates for ``wave`` and ``2d``, scaled with ``run.t_end`` for time stepping.
+
+Examples
+--------
+>>> from bondlab.params import load_scene
+>>> c = choose_model(load_scene("thesis_beam"))
+>>> c.model, c.fallback
+('law', False)
+>>> c = choose_model(load_scene("thesis_beam", ["substrate.shape='bow'",
+...                                             "substrate.bow=30e-6"]))
+>>> c.adequate_model, c.model, c.fallback
+('2d', 'law', True)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+from bondlab.errors import InputError
+from bondlab.laws import reduction_distance
+from bondlab.params import Scene
+from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
+
+__all__ = [
+    "FIDELITY_RULES",
+    "MISFIT_WEIGHTS",
+    "MODELS",
+    "FidelityChoice",
+    "FidelityRule",
+    "choose_model",
+    "predict_scene",
+    "rules_table",
+    "scene_features",
+]
+
+#: Every model bondlab knows of, cheapest first (not all are in every version).
+MODELS = ("law", "1d", "wave", "2d")
+_ALL_SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
+_ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
+
+#: How much a misfit weighs when a fallback must be chosen: a model that cannot answer the
+#: question (scenario, transient) is worst; ignoring cavities is worse than ignoring the
+#: width or a bow (which the law and the 1D model both approximate).
+MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "substrate": 1,
+                  "w_over_d": 1, "Ea_J_m2": 1}
+
+
+@dataclass(frozen=True)
+class FidelityRule:
+    """When one model is adequate, what it costs and how accurate it is.
+
+    Attributes
+    ----------
+    model : str
+    scenarios, substrates, cavities, questions : tuple of str
+        Feature values the model represents faithfully.
+    w_over_d : (float, float)
+        Validated range of w/d (eq. IV.9), inclusive.
+    Ea_J_m2 : (float, float)
+        Validated range of the adhesion energy.
+    cost_s : float
+        Wall time of one prediction (for 5 s simulated, for time steppers).
+    cost_scales_with_t_end : bool
+        Cost proportional to ``run.t_end`` / 5 s.
+    error_rel : float
+        Expected relative error of the answer.
+    measured : bool
+        Cost and error measured (True) or an order-of-magnitude estimate (False).
+    why : str
+        The reason given when the rule is chosen.
+    """
+
+    model: str
+    scenarios: tuple[str, ...]
+    substrates: tuple[str, ...]
+    cavities: tuple[str, ...]
+    questions: tuple[str, ...]
+    w_over_d: tuple[float, float]
+    Ea_J_m2: tuple[float, float]
+    cost_s: float
+    cost_scales_with_t_end: bool
+    error_rel: float
+    measured: bool
+    why: str
+
+    def misfits(self, features: dict) -> list[str]:
+        """The features this rule does not cover (empty: the model is adequate)."""
+        out = []
+        for key, allowed in (("scenario", self.scenarios), ("substrate", self.substrates),
+                             ("cavities", self.cavities), ("question", self.questions)):
+            if features[key] not in allowed:
+                out.append(f"{key} = {features[key]}")
+        lo, hi = self.w_over_d
+        if not lo <= features["w_over_d"] <= hi:
+            out.append(f"w/d = {features['w_over_d']:.3g} outside [{lo:g}, {hi:g}]")
+        lo, hi = self.Ea_J_m2
+        if not lo <= features["Ea_J_m2"] <= hi:
+            out.append(f"Ea = {features['Ea_J_m2']:.3g} J/m² outside [{lo:g}, {hi:g}]")
+        return out
+
+    def penalty(self, features: dict) -> int:
+        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`): how much the model leaves out."""
+        return sum(MISFIT_WEIGHTS[m.split(" ", 1)[0].replace("w/d", "w_over_d")
+                                  .replace("Ea", "Ea_J_m2")] for m in self.misfits(features))
+
+    def predicted_cost_s(self, scene: Scene) -> float:
+        """Predicted wall time for this scene."""
+        if self.cost_scales_with_t_end and scene.scenario == "wave":
+            return self.cost_s * scene.run.t_end / 5.0
+        return self.cost_s
+
+
+#: The decision table, cheapest first.
+FIDELITY_RULES: tuple[FidelityRule, ...] = (
+    FidelityRule(
+        "law", ("wave", "blade"), ("flat",), ("none",), ("steady",),
+        (1.0, math.inf), (0.005, 0.5), 1e-4, False, 0.05, True,
+        "flat uniform beam inside the validated range of the closed forms (2D law IV.6, "
+        "v∞ IV.2 at w = inf, II.12 on a blade); error = the law's fit to the 2D "
+        "simulations, not a discretisation error"),
+    FidelityRule(
+        "1d", ("wave", "blade"), _ALL_SUBSTRATES, ("none", "trench"), ("steady", "transient"),
+        (20.0, math.inf), (1e-4, 10.0), 1.0, True, 0.006, True,
+        "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
+        "1D simulator resolves shaped substrates, trenches and transients"),
+    FidelityRule(
+        "wave", ("wave",), ("flat",), ("none", "stripes"), ("steady",),
+        (0.0, math.inf), (1e-4, 10.0), 30.0, False, 0.01, False,
+        "steady front on a flat beam, uniform along the propagation: a travelling wave "
+        "in the co-moving frame (2D cross-section)"),
+    FidelityRule(
+        "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
+        (0.0, math.inf), (1e-4, 10.0), 600.0, True, 0.01, False,
+        "cavities, bow, trenches or transients on a beam of finite width: 2D time "
+        "stepping"),
+)
+
+
+def rules_table():
+    """The decision table as a DataFrame (one row per model), for reports and docs.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns of :class:`FidelityRule` plus ``available``.
+
+    Examples
+    --------
+    >>> list(rules_table()["model"])
+    ['law', '1d', 'wave', '2d']
+    """
+    import pandas as pd
+
+    rows = []
+    for rule in FIDELITY_RULES:
+        row = asdict(rule)
+        for key in ("scenarios", "substrates", "cavities", "questions"):
+            row[key] = ", ".join(row[key])
+        row["w_over_d"] = f"{rule.w_over_d[0]:g} … {rule.w_over_d[1]:g}"
+        row["Ea_J_m2"] = f"{rule.Ea_J_m2[0]:g} … {rule.Ea_J_m2[1]:g}"
+        row["available"] = rule.model in AVAILABLE_MODELS
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _cavity_kind(scene: Scene) -> str:
+    if not scene.cavities:
+        return "none"
+    p = scene.plate
+    kinds = set()
+    for c in scene.cavities:
+        if c.kind != "rect":
+            kinds.add("pattern")
+        elif c.y0 <= 0.0 and c.y1 >= p.width:
+            kinds.add("trench")
+        elif c.x0 <= 0.0 and c.x1 >= p.length:
+            kinds.add("stripes")
+        else:
+            kinds.add("pattern")
+    return kinds.pop() if len(kinds) == 1 else "pattern"
+
+
+def scene_features(scene: Scene, question: str = "steady") -> dict:
+    """The features the decision table looks at.
+
+    Parameters
+    ----------
+    scene : Scene
+    question : {"steady", "transient"}
+        What is asked: the steady velocity (or equilibrium), or the transient itself.
+
+    Returns
+    -------
+    dict
+        ``scenario``, ``substrate``, ``cavities``, ``question``, ``w_over_d``, ``d_m``,
+        ``Ea_J_m2``.
+    """
+    if question not in ("steady", "transient"):
+        raise InputError("--question", "question", "'steady' or 'transient'", question)
+    a, p = scene.adhesion, scene.plate
+    d = float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 else math.inf
+    return {
+        "scenario": scene.scenario,
+        "substrate": scene.substrate.shape,
+        "cavities": _cavity_kind(scene),
+        "question": question,
+        "w_over_d": math.inf if p.is_1d else p.width / d,
+        "d_m": d,
+        "Ea_J_m2": a.Ea,
+    }
+
+
+@dataclass(frozen=True)
+class FidelityChoice:
+    """Which model answers a scene, and why.
+
+    Attributes
+    ----------
+    model : str
+        The model that will run.
+    adequate_model : str
+        The cheapest adequate model (may not be available in this version).
+    fallback : bool
+        True when ``model`` is not adequate: the adequate one is not available.
+    forced : bool
+        True when the model was given by the user (``--model``).
+    reason : str
+        One plain sentence.
+    left_out : tuple of str
+        Scene features the chosen model does not represent.
+    predicted_cost_s, predicted_error_rel : float
+        The rule's figures for the chosen model.
+    cost_measured : bool
+        Whether those figures are measured or estimates.
+    features : dict
+        From :func:`scene_features`.
+    """
+
+    model: str
+    adequate_model: str
+    fallback: bool
+    forced: bool
+    reason: str
+    left_out: tuple[str, ...]
+    predicted_cost_s: float
+    predicted_error_rel: float
+    cost_measured: bool
+    features: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict with unit-suffixed keys."""
+        out = asdict(self)
+        out["left_out"] = list(self.left_out)
+        return out
+
+
+_RULES = {r.model: r for r in FIDELITY_RULES}
+
+
+def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
+                 available: tuple[str, ...] = AVAILABLE_MODELS) -> FidelityChoice:
+    """Choose the cheapest adequate model among the available ones.
+
+    Parameters
+    ----------
+    scene : Scene
+    model : str
+        ``"auto"``, or a model name to force (the ``--model`` override): the choice then
+        still reports the adequate model and what the forced one leaves out.
+    question : {"steady", "transient"}
+        See :func:`scene_features`.
+    available : tuple of str
+        Models that can run (default :data:`~bondlab.sim.models.AVAILABLE_MODELS`).
+
+    Returns
+    -------
+    FidelityChoice
+
+    Examples
+    --------
+    >>> from bondlab.params import load_scene
+    >>> c = choose_model(load_scene("thesis_beam_1d"), "1d")
+    >>> c.model, c.forced, round(c.predicted_cost_s, 1)
+    ('1d', True, 1.0)
+    """
+    features = scene_features(scene, question)
+    adequate = [r for r in FIDELITY_RULES if not r.misfits(features)]
+    cheapest = adequate[0] if adequate else _RULES["2d"]
+    if model != "auto":
+        if model not in available:
+            raise InputError("--model", "model", "auto or one of " + ", ".join(available),
+                             model)
+        rule = _RULES[model]
+        left = tuple(rule.misfits(features))
+        reason = f"model {model} forced (--model)"
+        if left:
+            reason += f"; it leaves out {', '.join(left)} (adequate: {cheapest.model})"
+        return FidelityChoice(model, cheapest.model, bool(left), True, reason, left,
+                              rule.predicted_cost_s(scene), rule.error_rel, rule.measured,
+                              features)
+    for rule in adequate:
+        if rule.model in available:
+            reason = rule.why
+            skipped = [r.model for r in adequate if r is not rule and
+                       FIDELITY_RULES.index(r) < FIDELITY_RULES.index(rule)]
+            if skipped:
+                reason += (f" (cheaper adequate model {', '.join(skipped)} not available in "
+                           "this version)")
+            return FidelityChoice(rule.model, cheapest.model, False, False, reason, (),
+                                  rule.predicted_cost_s(scene), rule.error_rel,
+                                  rule.measured, features)
+    # No adequate model can run: take the available one that leaves out the least.
+    candidates = [r for r in FIDELITY_RULES if r.model in available]
+    if not candidates:
+        raise InputError("available", "models", "at least one known model", available)
+    best = min(candidates, key=lambda r: (r.penalty(features), FIDELITY_RULES.index(r)))
+    left = tuple(best.misfits(features))
+    reason = (f"the adequate model ({cheapest.model}: {cheapest.why}) is not available in "
+              f"this version; fallback: {best.model}, which leaves out {', '.join(left)}")
+    return FidelityChoice(best.model, cheapest.model, True, False, reason, left,
+                          best.predicted_cost_s(scene), best.error_rel, best.measured,
+                          features)
+
+
+def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady",
+                  **options) -> tuple[FidelityChoice, Prediction]:
+    """Choose a model (:func:`choose_model`) and run it (:func:`bondlab.sim.models.predict`).
+
+    Parameters
+    ----------
+    scene : Scene
+    model : str
+        ``"auto"`` or a model to force.
+    question : {"steady", "transient"}
+    **options
+        Passed to :func:`~bondlab.sim.models.predict` for simulators (ignored by ``law``).
+
+    Returns
+    -------
+    (FidelityChoice, Prediction)
+
+    Examples
+    --------
+    >>> from bondlab.params import load_scene
+    >>> choice, pred = predict_scene(load_scene("thesis_beam"))
+    >>> choice.model, round(pred.velocity_m_s * 1e3, 2)
+    ('law', 13.85)
+    """
+    choice = choose_model(scene, model, question=question)
+    opts = {} if choice.model == "law" else options
+    return choice, predict(scene, choice.model, **opts)
