@@ -1,0 +1,160 @@
+"""Chronograph of a bonding front (thesis Fig. III.5) and x(t), v(t) plots per line.
+
+:func:`plot_chronograph` draws the front at every time over the first frame, coloured by
+time (the whole contour when it was tracked, else the points on the measuring lines);
+:func:`plot_velocity` plots the front position against the timestamps with the steady fit
+of every line, and the local velocity (sliding linear fits) against time. Matplotlib is
+imported on first use (Agg backend, via :mod:`bondlab.report.figures`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from bondlab.steady import local_velocity
+
+__all__ = ["plot_chronograph", "plot_velocity"]
+
+
+def _pyplot():
+    from bondlab.report import figures  # sets the Agg backend
+
+    return figures.plt, figures.save_figure
+
+
+def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int = 60):
+    """The front at every time drawn over the first frame (thesis Fig. III.5).
+
+    Parameters
+    ----------
+    track : FrontTrack
+        From :func:`bondlab.vision.track.track_fronts` (with ``contour=True`` for whole
+        fronts).
+    path : str or Path, optional
+        PNG to write (atomically); the figure is closed then.
+    max_fronts : int, optional
+        At most this many fronts drawn (evenly spread in time).
+
+    Returns
+    -------
+    Figure or Path
+        The figure, or the written path when ``path`` is given.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from bondlab.io import open_sequence
+    >>> from bondlab.synth import WaveSpec, render_sequence
+    >>> from bondlab.vision.track import track_fronts
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=6, supersample=1), d / "s")
+    >>> tr = track_fronts(open_sequence(d / "s", px_mm=10.0), contour=True)
+    >>> plot_chronograph(tr, d / "chrono.png").name
+    'chrono.png'
+    """
+    plt, save_figure = _pyplot()
+    img = np.asarray(track.reference_frame, dtype=np.float64)
+    rows, cols = img.shape
+    px_x, px_y = track.px_per_m
+    extent = (-0.5 / px_x * 1e3, (cols - 0.5) / px_x * 1e3,
+              (rows - 0.5) / px_y * 1e3, -0.5 / px_y * 1e3)
+    fig, ax = plt.subplots(figsize=(8, max(2.5, 8 * rows / cols + 1)))
+    lo, hi = np.percentile(img, (1, 99.5))
+    ax.imshow(img, cmap="gray", extent=extent, vmin=lo, vmax=hi if hi > lo else lo + 1,
+              aspect="equal")
+    times = np.asarray(track.times_s, dtype=np.float64)
+    t_span = max(float(times[-1] - times[0]), 1e-12) if times.size else 1.0
+    cmap = plt.get_cmap("viridis")
+    frames = list(track.frame_numbers)
+    step = max(1, int(np.ceil(len(frames) / max_fronts)))
+    chosen = set(frames[::step])
+    if track.contours is not None and len(track.contours):
+        for frame, grp in track.contours.groupby("frame"):
+            if frame not in chosen:
+                continue
+            colour = cmap((float(grp["t_s"].iloc[0]) - times[0]) / t_span)
+            ax.plot(grp["x_m"] * 1e3, grp["y_m"] * 1e3, color=colour, lw=0.8)
+    fronts = track.fronts[track.fronts["frame"].isin(chosen)]
+    ax.scatter(fronts["x_m"] * 1e3, fronts["y_m"] * 1e3, c=(fronts["t_s"] - times[0]),
+               cmap=cmap, vmin=0.0, vmax=t_span, s=8, marker="o", edgecolors="none")
+    for y_m in track.lines["y_m"]:
+        ax.axhline(y_m * 1e3, color="w", lw=0.4, ls=":")
+    mappable = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0.0, t_span))
+    fig.colorbar(mappable, ax=ax, label="t (s)", shrink=0.8)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title("bonding front chronograph")
+    fig.tight_layout()
+    if path is None:
+        return fig
+    return save_figure(fig, path)
+
+
+def plot_velocity(track, velocity, path: str | Path | None = None):
+    """Front position x(t) with the steady fits, and local velocity v(t), per line.
+
+    Parameters
+    ----------
+    track : FrontTrack
+    velocity : VelocityResult
+        From :func:`bondlab.vision.track.front_velocity`.
+    path : str or Path, optional
+        PNG to write (atomically).
+
+    Returns
+    -------
+    Figure or Path
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from bondlab.io import open_sequence
+    >>> from bondlab.synth import WaveSpec, render_sequence
+    >>> from bondlab.vision.track import front_velocity, track_fronts
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=10, supersample=1), d / "s")
+    >>> tr = track_fronts(open_sequence(d / "s", px_mm=10.0))
+    >>> plot_velocity(tr, front_velocity(tr), d / "v.png").name
+    'v.png'
+    """
+    plt, save_figure = _pyplot()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    by_line = {ln.line: ln for ln in velocity.lines}
+    for line, grp in track.fronts.groupby("line"):
+        grp = grp[np.isfinite(grp["x_m"])].sort_values("t_s")
+        res = by_line.get(line)
+        label = f"line {line}"
+        if res is not None:
+            label += f" ({res.status})"
+        t = grp["t_s"].to_numpy(float)
+        x = grp["x_m"].to_numpy(float)
+        (handle,) = ax1.plot(t, x * 1e3, "o", ms=3, label=label)
+        if res is not None and res.velocity_m_s is not None:
+            sel = (t >= res.t_start_s) & (t <= res.t_end_s)
+            if sel.sum() >= 2:
+                intercept = float(np.mean(x[sel] - res.velocity_m_s * t[sel]))
+                tt = np.array([res.t_start_s, res.t_end_s])
+                ax1.plot(tt, (intercept + res.velocity_m_s * tt) * 1e3, "-",
+                         color=handle.get_color(), lw=1)
+        if t.size >= 3:
+            v_loc = local_velocity(t, x, span=5)
+            ax2.plot(t, v_loc * 1e3, "-", color=handle.get_color(), lw=1, label=label)
+    if velocity.velocity_m_s is not None:
+        ax2.axhline(velocity.velocity_m_s * 1e3, color="k", ls="--", lw=1,
+                    label=f"steady {velocity.velocity_m_s * 1e3:.3g} mm/s")
+    ax1.set_xlabel("t (s)")
+    ax1.set_ylabel("front position x (mm)")
+    ax1.set_title(f"front position ({velocity.status})")
+    ax2.set_xlabel("t (s)")
+    ax2.set_ylabel("local velocity (mm/s)")
+    ax2.set_title("front velocity")
+    if ax1.lines:
+        ax1.legend(fontsize=7)
+    if ax2.lines:
+        ax2.legend(fontsize=7)
+    fig.tight_layout()
+    if path is None:
+        return fig
+    return save_figure(fig, path)

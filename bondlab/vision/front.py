@@ -1,0 +1,431 @@
+"""Sub-pixel position of a bonding front on one IR frame (PHYSICS.md §1).
+
+The bonded area is bright; the unbonded gap ahead of the contact line shows interference
+fringes of equal thickness that fade into the mean transmission of the air cushion. Along a
+line parallel to the propagation (+x after :func:`bondlab.io.open_sequence` has turned the
+frame) the intensity therefore *falls* across the front. The front is located in three
+steps:
+
+1. **profile** — the intensity averaged across a band of rows (``width_px``), as a wide-line
+   kymograph does: noise and small particles average out;
+2. **candidates** — local minima of the Gaussian-smoothed derivative (scale ``sigma_px``).
+   Smoothing at ``sigma_px`` ≈ 2 px wipes out the fine fringes ahead of the front and the
+   slow vignetting; a candidate must exceed ``min_snr`` times the derivative noise
+   (estimated from the profile itself), and falls closer than ``4 sigma_px`` to a stronger
+   one (a fringe next to the edge) are suppressed. The front is the **rightmost** strong
+   fall (strength ≥ ``rel_strength`` × the strongest): particle bubbles, which also
+   darken the bonded area, are behind it. A search window (the temporal prior from the
+   previous frames, see :mod:`bondlab.vision.track`) restricts the candidates;
+3. **sub-pixel** — a parabola through the derivative minimum (``method="peak"``),
+   optionally refined (``method="erf"``) by a Gauss–Newton fit of a blurred step
+   ``I(x) = a − b Φ((x − x0)/s)`` to the raw profile around it.
+
+The intensity edge sits a constant distance ahead of the true contact line (the first dark
+fringe is at g = λ/4): that offset cancels in a velocity, and is reported, not corrected.
+
+:func:`front_contour` locates the front on every row of a frame (the front shape) with the
+same derivative filter, vectorised over rows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.ndimage import gaussian_filter1d
+from scipy.special import ndtr
+
+from bondlab.errors import InputError
+
+__all__ = [
+    "FRONT_METHODS",
+    "FrontPoint",
+    "front_contour",
+    "front_position",
+    "line_profile",
+]
+
+#: Sub-pixel methods of :func:`front_position`.
+FRONT_METHODS = ("peak", "erf")
+_SQRT_2PI = math.sqrt(2.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class FrontPoint:
+    """One front position on one profile.
+
+    Attributes
+    ----------
+    x_px : float
+        Sub-pixel position of the intensity edge (column, pixel centres at integers);
+        NaN when no front was found.
+    quality : float
+        Edge contrast ``(I_bonded − I_ahead) / I_bonded`` in [0, 1] (0 when no front).
+    snr : float
+        Derivative peak over the derivative noise.
+    step : float
+        Intensity step across the edge (counts).
+    """
+
+    x_px: float
+    quality: float
+    snr: float
+    step: float
+
+    @property
+    def found(self) -> bool:
+        """True when a front was located."""
+        return math.isfinite(self.x_px)
+
+    def to_dict(self) -> dict:
+        """Plain dict of the fields."""
+        return asdict(self)
+
+
+_NO_FRONT = FrontPoint(float("nan"), 0.0, 0.0, 0.0)
+
+
+def line_profile(image, row: float, width_px: int = 9) -> np.ndarray:
+    """Mean intensity across a band of ``width_px`` rows centred on ``row``.
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        Frame, rows = y, columns = x (front along +x).
+    row : float
+        Centre row of the line.
+    width_px : int, optional
+        Rows averaged (clipped to the image).
+
+    Returns
+    -------
+    ndarray of float64, shape (cols,)
+
+    Examples
+    --------
+    >>> img = np.arange(12, dtype=np.uint16).reshape(4, 3)
+    >>> line_profile(img, 1, 3).tolist()
+    [3.0, 4.0, 5.0]
+    """
+    image = np.asarray(image)
+    if image.ndim != 2:
+        raise InputError("line_profile", "image", "a 2D frame", got=f"shape {image.shape}")
+    width = max(1, int(width_px))
+    r0 = round(row - (width - 1) / 2)
+    r0 = min(max(r0, 0), max(image.shape[0] - width, 0))
+    band = image[r0:r0 + width]
+    return band.mean(axis=0, dtype=np.float64)
+
+
+def _derivative_noise_gain(sigma_px: float) -> float:
+    """RMS of the Gaussian-derivative response to unit white noise."""
+    radius = int(4 * sigma_px + 0.5)
+    x = np.arange(-radius, radius + 1, dtype=np.float64)
+    kernel = -x / sigma_px**2 * np.exp(-0.5 * (x / sigma_px) ** 2)
+    kernel /= np.exp(-0.5 * (x / sigma_px) ** 2).sum()
+    return float(np.sqrt(np.sum(kernel * kernel)))
+
+
+def _noise_sigma(profile: np.ndarray) -> float:
+    """Robust pixel noise of a profile from its second differences (edges barely count)."""
+    if profile.size < 5:
+        return 0.0
+    d2 = profile[2:] - 2.0 * profile[1:-1] + profile[:-2]
+    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6.0))
+
+
+def _parabola_vertex(ym: float, y0: float, yp: float) -> float:
+    den = ym - 2.0 * y0 + yp
+    if den == 0.0:
+        return 0.0
+    return float(np.clip(0.5 * (ym - yp) / den, -0.5, 0.5))
+
+
+def _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level,
+                    min_fraction: float = 0.8) -> bool:
+    """True when the fall ``eligible[n_k]`` has the bonded area's bright plateau behind it.
+
+    A fall inside a fringe train has a bright *fringe* behind it, shorter than the fringe
+    spacing; the front has the whole bonded area. The window behind the fall is
+    ``max(6 sigma, 1.5 × distance to the next fall ahead)`` long and at least
+    ``min_fraction`` of it must stay in the upper quarter of the fall (bubbles may cover
+    the rest). The bright side must also reach ``bonded_level`` (70 % of the brightest
+    part of the profile): the far edge of the fringe zone, where the gap becomes
+    constant, is a darker fall.
+    """
+    i = int(idx[eligible[n_k]])
+    n = smooth.size
+    reach = max(round(4 * sigma_px), 2)
+    bright = float(smooth[max(i - reach, 0):i + 1].max())
+    dark = float(smooth[i:min(i + reach, n - 1) + 1].min())
+    if bright <= dark or bright < bonded_level:
+        return False
+    length = 6.0 * sigma_px
+    if n_k + 1 < len(eligible):
+        length = max(length, 1.5 * float(idx[eligible[n_k + 1]] - i))
+    lo = max(round(i - length), 0)
+    hi = max(round(i - 2 * sigma_px), 0)
+    if hi - lo < 3:
+        return False
+    window = smooth[lo:hi]
+    return bool(np.mean(window > dark + 0.75 * (bright - dark)) >= min_fraction)
+
+
+def _erf_refine(profile: np.ndarray, x_start: float, sigma_px: float) -> float:
+    """Gauss–Newton fit of ``a − b Φ((x − x0)/s)`` around ``x_start``; returns x0."""
+    n = profile.size
+    lo = max(math.floor(x_start - 3.0 * sigma_px - 2), 0)
+    hi = min(math.ceil(x_start + 2.0 * sigma_px + 2) + 1, n)
+    if hi - lo < 6:
+        return x_start
+    x = np.arange(lo, hi, dtype=np.float64)
+    y = profile[lo:hi]
+    a = float(y[:2].mean())
+    b = a - float(y[-2:].mean())
+    if b <= 0:
+        return x_start
+    x0, s = float(x_start), max(0.8 * sigma_px, 0.5)
+    for _ in range(8):
+        z = np.clip((x - x0) / s, -8.0, 8.0)
+        cdf = ndtr(z)
+        pdf = np.exp(-0.5 * z * z) / _SQRT_2PI
+        r = y - (a - b * cdf)
+        jac = np.column_stack((np.ones_like(x), -cdf, b * pdf / s, b * pdf * z / s))
+        step, *_ = np.linalg.lstsq(jac, r, rcond=None)
+        a += step[0]
+        b += step[1]
+        x0 += float(np.clip(step[2], -1.0, 1.0))
+        s = float(np.clip(s + step[3], 0.3, 4.0 * sigma_px))
+        if abs(step[2]) < 1e-4:
+            break
+    if not (math.isfinite(x0) and abs(x0 - x_start) < 1.5 and b > 0):
+        return x_start
+    return x0
+
+
+def front_position(
+    profile,
+    *,
+    sigma_px: float = 2.0,
+    search_px: tuple[float, float] | None = None,
+    method: str = "erf",
+    min_snr: float = 6.0,
+    rel_strength: float = 0.4,
+    min_contrast: float = 0.1,
+    expect_px: float | None = None,
+    expect_tol_px: float = 8.0,
+    edge_margin_px: float | None = None,
+) -> FrontPoint:
+    """Sub-pixel position of the bonding front (bright → dark fall) on one profile.
+
+    Parameters
+    ----------
+    profile : array_like, 1D
+        Intensity along the line (e.g. from :func:`line_profile`), front along +x.
+    sigma_px : float, optional
+        Scale of the Gaussian derivative (px); ≈ 2 px wipes out fine fringes.
+    search_px : (lo, hi), optional
+        Only falls with lo ≤ x ≤ hi are candidates (the temporal prior).
+    method : {"erf", "peak"}, optional
+        ``"peak"``: parabola through the derivative minimum; ``"erf"``: refined by a
+        blurred-step fit.
+    min_snr : float, optional
+        A candidate's derivative must exceed this many derivative-noise sigmas.
+    rel_strength : float, optional
+        The front is the rightmost candidate at least this fraction of the strongest.
+    min_contrast : float, optional
+        Smallest edge contrast ``(I_bonded − I_ahead) / I_bonded`` of a front (vignetting
+        and slow shading are weaker).
+    expect_px, expect_tol_px : float, optional
+        Where the temporal prior expects the front, and how far from it a fall may be to
+        be preferred: the candidate closest to ``expect_px`` within ``expect_tol_px`` is
+        taken if it passes a relaxed plateau test (a bubble just behind the front darkens
+        part of its bonded plateau, maybe all of its bright side); otherwise the
+        rightmost candidate with a full bonded plateau.
+    edge_margin_px : float, optional
+        Falls closer than this to either end of the profile are ignored (default
+        ``3 sigma_px + 2``): the filter is not trustworthy there.
+
+    Returns
+    -------
+    FrontPoint
+        ``x_px`` is NaN when no fall passes the tests.
+
+    Examples
+    --------
+    >>> x = np.arange(200.0)
+    >>> p = 1000.0 - 600.0 * (x > 80.3)   # bright bonded | dark gap
+    >>> round(front_position(p).x_px, 2)
+    80.5
+    """
+    if method not in FRONT_METHODS:
+        raise InputError("front_position", "method", f"one of {FRONT_METHODS}", got=method)
+    if not (math.isfinite(sigma_px) and sigma_px > 0):
+        raise InputError("front_position", "sigma_px", "a positive number of pixels",
+                         got=sigma_px)
+    p = np.asarray(profile, dtype=np.float64)
+    if p.ndim != 1:
+        raise InputError("front_position", "profile", "a 1D profile", got=f"shape {p.shape}")
+    n = p.size
+    margin = 3.0 * sigma_px + 2.0 if edge_margin_px is None else float(edge_margin_px)
+    if n < 2 * margin + 3:
+        return _NO_FRONT
+    deriv = gaussian_filter1d(p, sigma_px, order=1, mode="nearest")
+    noise = _noise_sigma(p) * _derivative_noise_gain(sigma_px)
+    lo, hi = margin, n - 1 - margin
+    if search_px is not None:
+        lo, hi = max(lo, float(search_px[0])), min(hi, float(search_px[1]))
+    if hi < lo:
+        return _NO_FRONT
+    i0, i1 = max(math.ceil(lo), 1), min(math.floor(hi), n - 2)
+    if i1 < i0:
+        return _NO_FRONT
+    seg = deriv[i0 - 1:i1 + 2]
+    core = seg[1:-1]
+    is_min = (core < seg[:-2]) & (core <= seg[2:]) & (core < 0)
+    idx = np.nonzero(is_min)[0] + i0
+    strength = -deriv[idx]
+    threshold = max(min_snr * noise, 1e-12 * float(np.max(np.abs(p))) if n else 0.0)
+    keep = strength > threshold
+    idx, strength = idx[keep], strength[keep]
+    if idx.size == 0:
+        return _NO_FRONT
+    smooth = gaussian_filter1d(p, sigma_px, mode="nearest")
+    # non-maximum suppression: a weaker fall within 4 sigma of a stronger one is a fringe
+    order = np.argsort(-strength, kind="stable")
+    chosen: list[int] = []
+    radius = 4.0 * sigma_px
+    for k in order:
+        if all(abs(int(idx[k]) - int(idx[j])) > radius for j in chosen):
+            chosen.append(int(k))
+    chosen.sort(key=lambda j: idx[j])
+    best = float(strength[max(chosen, key=lambda j: strength[j])])
+    eligible = [k for k in chosen if strength[k] >= rel_strength * best]
+    bonded_level = 0.7 * float(smooth[int(margin):n - int(margin)].max())
+    reach = round(3 * sigma_px)
+
+    def contrast(j: int) -> tuple[float, float, float]:
+        i = int(idx[j])
+        bright = float(smooth[max(i - reach, 0)])
+        dark = float(smooth[min(i + reach, n - 1)])
+        step = bright - dark
+        return (float(np.clip(step / bright, 0.0, 1.0)) if bright > 0 else 0.0), step, bright
+
+    eligible = [k for k in eligible if contrast(k)[0] >= min_contrast]
+    k = None
+    if expect_px is not None:
+        near = [(abs(float(idx[j]) - expect_px), j) for n_k, j in enumerate(eligible)
+                if abs(float(idx[j]) - expect_px) <= expect_tol_px
+                and _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, 0.0,
+                                    min_fraction=0.25)]
+        if near:
+            k = min(near)[1]
+    if k is None:
+        plateau = [j for n_k, j in enumerate(eligible)
+                   if _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level)]
+        if not plateau:
+            return _NO_FRONT
+        k = plateau[-1]
+    i = int(idx[k])
+    x_px = i + _parabola_vertex(deriv[i - 1], deriv[i], deriv[i + 1])
+    if method == "erf":
+        x_px = _erf_refine(p, x_px, sigma_px)
+    quality, step, _ = contrast(k)
+    snr = float(strength[k] / noise) if noise > 0 else float("inf")
+    return FrontPoint(float(x_px), quality, snr, step)
+
+
+def front_contour(
+    image,
+    *,
+    sigma_px: float = 2.0,
+    sigma_rows_px: float = 1.0,
+    rows: tuple[int, int] | None = None,
+    search_px=None,
+    min_snr: float = 6.0,
+) -> np.ndarray:
+    """Front position on every row of a frame (the front shape), sub-pixel.
+
+    The frame is smoothed across rows (``sigma_rows_px``) and differentiated along x with a
+    Gaussian derivative; on each row the strongest fall inside the search window is taken
+    and refined by a parabola.
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        Frame, front along +x.
+    sigma_px : float, optional
+        Scale of the Gaussian derivative along x (px).
+    sigma_rows_px : float, optional
+        Smoothing across rows (px, 0: none).
+    rows : (r0, r1), optional
+        Rows to process (half-open, default all): e.g. the beam.
+    search_px : (lo, hi) or (lo_array, hi_array), optional
+        Column window, the same for every row or one per row (length ``r1 − r0``). Only
+        the columns inside the overall window are filtered, so a tight prior is fast.
+    min_snr : float, optional
+        Rows whose fall is weaker than this many derivative-noise sigmas get NaN.
+
+    Returns
+    -------
+    ndarray of float64, shape (r1 − r0,)
+        Column of the front on each row (NaN where none).
+
+    Examples
+    --------
+    >>> y, x = np.mgrid[0:40, 0:120]
+    >>> img = 600.0 - 300.0 * np.tanh((x - 50.0 - 0.2 * y) / 1.5)   # tilted front
+    >>> c = front_contour(img)
+    >>> bool(np.all(np.abs(c[5:-5] - (50.0 + 0.2 * np.arange(5, 35))) < 0.05))
+    True
+    """
+    img = np.asarray(image)
+    if img.ndim != 2:
+        raise InputError("front_contour", "image", "a 2D frame", got=f"shape {img.shape}")
+    n_rows, n_cols = img.shape
+    r0, r1 = (0, n_rows) if rows is None else (int(rows[0]), int(rows[1]))
+    if not (0 <= r0 < r1 <= n_rows):
+        raise InputError("front_contour", "rows", f"0 <= r0 < r1 <= {n_rows}", got=rows)
+    m = r1 - r0
+    margin = math.ceil(3.0 * sigma_px + 2.0)
+    if search_px is None:
+        lo_r = np.full(m, float(margin))
+        hi_r = np.full(m, float(n_cols - 1 - margin))
+    else:
+        lo_r = np.broadcast_to(np.asarray(search_px[0], dtype=np.float64), (m,)).copy()
+        hi_r = np.broadcast_to(np.asarray(search_px[1], dtype=np.float64), (m,)).copy()
+        lo_r = np.maximum(lo_r, margin)
+        hi_r = np.minimum(hi_r, n_cols - 1 - margin)
+    valid_rows = hi_r >= lo_r
+    out = np.full(m, np.nan)
+    if not valid_rows.any():
+        return out
+    pad = math.ceil(4.0 * sigma_px) + 2
+    c0 = max(math.floor(lo_r[valid_rows].min()) - pad, 0)
+    c1 = min(math.ceil(hi_r[valid_rows].max()) + pad + 1, n_cols)
+    block = img[r0:r1, c0:c1].astype(np.float32)
+    if sigma_rows_px > 0:
+        block = gaussian_filter1d(block, sigma_rows_px, axis=0, mode="nearest")
+    deriv = gaussian_filter1d(block, sigma_px, axis=1, order=1, mode="nearest")
+    cols = np.arange(c0, c1)
+    inside = (cols[None, :] >= lo_r[:, None]) & (cols[None, :] <= hi_r[:, None])
+    masked = np.where(inside, deriv, np.float32(np.inf))
+    j = np.argmin(masked, axis=1)
+    j = np.clip(j, 1, c1 - c0 - 2)
+    r = np.arange(m)
+    ym, y0, yp = (deriv[r, j - 1].astype(np.float64), deriv[r, j].astype(np.float64),
+                  deriv[r, j + 1].astype(np.float64))
+    den = ym - 2.0 * y0 + yp
+    safe = np.where(den > 0, den, 1.0)
+    offset = np.where(den > 0, np.clip(0.5 * (ym - yp) / safe, -0.5, 0.5), 0.0)
+    # noise per row from the raw second difference (robust), as in front_position
+    raw = img[r0:r1, c0:c1].astype(np.float32)
+    d2 = raw[:, 2:] - 2.0 * raw[:, 1:-1] + raw[:, :-2]
+    mad = np.median(np.abs(d2 - np.median(d2, axis=1, keepdims=True)), axis=1)
+    row_gain = 1.0 / math.sqrt(1.0 + 2.0 * math.sqrt(math.pi) * sigma_rows_px) if (
+        sigma_rows_px > 0) else 1.0
+    noise = 1.4826 * mad / math.sqrt(6.0) * _derivative_noise_gain(sigma_px) * row_gain
+    ok = valid_rows & np.isfinite(y0) & (-y0 > min_snr * noise) & (y0 < 0)
+    out[ok] = (c0 + j + offset)[ok]
+    return out

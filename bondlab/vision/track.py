@@ -1,0 +1,802 @@
+"""Bonding-front tracking on an IR sequence, and the front velocity (PHYSICS.md §1).
+
+Two stages, like trackpy's locate → link → analyse, each a plain function:
+
+* :func:`track_fronts` — sequence → :class:`FrontTrack`: a tidy table with one row per
+  frame and measuring line (``frame``, ``t_s``, ``line``, ``y_m``, ``x_m``, ``quality``),
+  the optional whole-front contour, and a metadata record of every parameter used. The
+  beam's long edges are found on the frames; measuring lines lie at ``(i+1)/(n+1)`` of the
+  width (w/4, w/2, 3w/4 for three lines); on a beam with cavity stripes parallel to the
+  propagation, one line is put on every bonded strip. Each line is followed with a
+  temporal prior: the next position is searched between the last one and its
+  extrapolation at the recent velocity (using timestamps), so bubbles left behind the
+  front and fringes ahead of it are not taken for it.
+* :func:`front_velocity` — :class:`FrontTrack` → :class:`VelocityResult`: per line the
+  slope of x against the *timestamps* (never the frame index) over the steady window
+  (:func:`bondlab.steady.fit_steady_velocity`: end of the initiation transient → the front
+  leaves the field or stops), outliers removed against a running median, an uncertainty,
+  and a status:
+
+  ``steady``    a velocity was measured;
+  ``stopped``   the front came to rest (``stop_x_m``, ``stop_t_s``); the velocity of the
+                moving part is given when it was seen on enough frames;
+  ``too_fast``  the front was seen on fewer than 3 frames: only a lower bound
+                (``velocity_lower_bound_m_s``) is given, no velocity;
+  ``no_front``  no front was seen.
+
+Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
+``u_stat = max(u_fit, |v| σ_t / sqrt(Σ (t − t̄)²))`` — the fit standard error (position
+noise and timestamp jitter both show in the residuals) floored by the slope error that the
+timestamp jitter σ_t alone would cause (σ_t: robust scatter of the intervals between
+consecutive frames / √2) — and ``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The
+overall velocity is the mean over lines, ``u² = Σ u_i² / n² + s² / n`` (s: scatter between
+lines).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.ndimage import gaussian_filter, median_filter
+
+from bondlab.errors import InputError
+from bondlab.steady import fit_steady_velocity
+from bondlab.vision.front import FRONT_METHODS, front_contour, front_position, line_profile
+
+__all__ = [
+    "STATUSES",
+    "FrontTrack",
+    "LineVelocity",
+    "VelocityResult",
+    "beam_edges",
+    "bonded_strips",
+    "front_velocity",
+    "measuring_lines",
+    "track_fronts",
+]
+
+#: Status of a velocity measurement.
+STATUSES = ("steady", "stopped", "too_fast", "no_front")
+_FRONT_COLUMNS = ["frame", "t_s", "line", "y_m", "x_m", "quality"]
+
+
+# -- geometry: beam edges, bonded strips, measuring lines -------------------------------
+
+
+def beam_edges(image) -> tuple[int, int]:
+    """Rows of the beam's long edges (half-open ``top, bottom``) on an oriented frame.
+
+    Off-beam rows (holder, background) are darker than the beam; the beam is the longest
+    run of rows whose mean is above the midpoint between the background and beam levels.
+    A frame filled by the beam gives ``(0, rows)``.
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        Frame with the front along +x (beam along x).
+
+    Returns
+    -------
+    (int, int)
+
+    Examples
+    --------
+    >>> img = np.full((50, 80), 100.0); img[10:40] = 900.0
+    >>> beam_edges(img)
+    (10, 40)
+    """
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 2:
+        raise InputError("beam_edges", "image", "a 2D frame", got=f"shape {img.shape}")
+    rows = img.mean(axis=1)
+    low, high = np.percentile(rows, 2), np.percentile(rows, 80)
+    if high <= 0 or (high - low) < 0.25 * high:
+        return 0, img.shape[0]
+    above = rows > 0.5 * (low + high)
+    runs = _runs(above)
+    if not runs:
+        return 0, img.shape[0]
+    top, bottom = max(runs, key=lambda r: r[1] - r[0])
+    return int(top), int(bottom)
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Half-open (start, stop) of every run of True."""
+    padded = np.concatenate(([False], np.asarray(mask, bool), [False]))
+    change = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    return [(int(a), int(b)) for a, b in zip(change[::2], change[1::2], strict=True)]
+
+
+def bonded_strips(image, edges: tuple[int, int], *, min_rows: int = 3,
+                  bonded_rel: float = 0.75) -> list[tuple[int, int]]:
+    """Bonded strips of a beam with cavity stripes parallel to the propagation.
+
+    On a frame where part of the beam is bonded (use the last one), a pixel is bonded when
+    it is brighter than ``bonded_rel`` × the beam's bright level (99th percentile): a
+    cavity never bonds, so its rows stay darker. Rows bonded over at least half as many
+    columns as the best row form the strips.
+
+    Parameters
+    ----------
+    image : array_like, 2D
+        Oriented frame.
+    edges : (top, bottom)
+        Beam rows, from :func:`beam_edges`.
+    min_rows : int, optional
+        Narrower runs are ignored.
+    bonded_rel : float, optional
+        Bonded threshold relative to the bright level.
+
+    Returns
+    -------
+    list of (row0, row1)
+        Half-open row ranges; ``[edges]`` for a flat beam (or when nothing is bonded yet).
+
+    Examples
+    --------
+    >>> img = np.full((60, 100), 500.0); img[:, :50] = 1000.0   # bonded left half
+    >>> img[20:30, :50] = 550.0                                 # a cavity stripe
+    >>> bonded_strips(img, (0, 60))
+    [(0, 20), (30, 60)]
+    """
+    top, bottom = int(edges[0]), int(edges[1])
+    beam = gaussian_filter(np.asarray(image, dtype=np.float64)[top:bottom], 1.5,
+                           mode="nearest")
+    bright = float(np.percentile(beam, 99))
+    if bright <= 0:
+        return [(top, bottom)]
+    frac = (beam > bonded_rel * bright).mean(axis=1)
+    if frac.max() < 0.03:
+        return [(top, bottom)]
+    runs = [(a + top, b + top) for a, b in _runs(frac >= 0.5 * frac.max())
+            if b - a >= min_rows]
+    covered = sum(b - a for a, b in runs)
+    if len(runs) <= 1 or covered >= 0.95 * (bottom - top):
+        return [(top, bottom)]
+    return runs
+
+
+def measuring_lines(strips: list[tuple[int, int]], n_lines: int = 3,
+                    width_px: int | None = None) -> pd.DataFrame:
+    """Rows and widths of the measuring lines.
+
+    One strip (a flat beam): ``n_lines`` lines at ``top + round(w (i+1)/(n+1))`` (w/4,
+    w/2, 3w/4 for three). Several strips (cavities): one line at the centre of each strip,
+    as wide as the strip less 2 px on each side.
+
+    Parameters
+    ----------
+    strips : list of (row0, row1)
+        From :func:`bonded_strips`.
+    n_lines : int, optional
+        Lines on a flat beam.
+    width_px : int, optional
+        Rows averaged per line (default: w / (2 (n + 1)), at most 15, at least 1).
+
+    Returns
+    -------
+    DataFrame
+        ``line``, ``strip``, ``row``, ``width_px``.
+
+    Examples
+    --------
+    >>> measuring_lines([(20, 180)], 3)["row"].tolist()
+    [60, 100, 140]
+    """
+    if int(n_lines) < 1:
+        raise InputError("--lines", "lines", "at least one measuring line", got=n_lines)
+    records = []
+    if len(strips) == 1:
+        top, bottom = strips[0]
+        w = bottom - top
+        default = max(1, min(15, int(w / (2 * (n_lines + 1)))))
+        width = default if width_px is None else max(1, int(width_px))
+        for i in range(int(n_lines)):
+            records.append((i, 0, int(top + round(w * (i + 1) / (n_lines + 1))), width))
+    else:
+        for s, (r0, r1) in enumerate(strips):
+            width = max(1, min(r1 - r0 - 4, 15 if width_px is None else int(width_px)))
+            records.append((s, s, int((r0 + r1 - 1) // 2), width))
+    return pd.DataFrame(records, columns=["line", "strip", "row", "width_px"])
+
+
+# -- tracking ---------------------------------------------------------------------------
+
+
+@dataclass
+class FrontTrack:
+    """Front positions on every frame and line of a sequence (output of
+    :func:`track_fronts`).
+
+    Attributes
+    ----------
+    fronts : DataFrame
+        ``frame`` (camera number), ``t_s`` (timestamp), ``line``, ``y_m``, ``x_m`` (NaN
+        where no front), ``quality`` (edge contrast, 0 where none).
+    lines : DataFrame
+        ``line``, ``strip``, ``row``, ``width_px``, ``y_m``.
+    contours : DataFrame or None
+        Whole front per frame: ``frame``, ``t_s``, ``y_m``, ``x_m``.
+    frame_numbers, times_s : ndarray
+        Frames tracked and their timestamps.
+    dropped_frames : list of int
+        Camera frames missing from the sequence.
+    frame_interval_s : float or None
+        Median interval between consecutive frames.
+    field_m : (float, float)
+        x of the first and last pixel column (m): the field of view along the beam.
+    px_per_m : (float, float)
+        Scale along x and y.
+    scale_u_rel : float
+        Relative standard uncertainty of the x scale.
+    reference_frame : ndarray
+        The first frame (oriented), for the chronograph.
+    metadata : dict
+        Every parameter used, the calibration, beam edges and strips.
+    """
+
+    fronts: pd.DataFrame
+    lines: pd.DataFrame
+    contours: pd.DataFrame | None
+    frame_numbers: np.ndarray
+    times_s: np.ndarray
+    dropped_frames: list
+    frame_interval_s: float | None
+    field_m: tuple[float, float]
+    px_per_m: tuple[float, float]
+    scale_u_rel: float
+    reference_frame: np.ndarray = field(repr=False)
+    metadata: dict = field(default_factory=dict)
+
+
+def _scale(sequence, calibration) -> tuple[float, float, float, dict | None]:
+    """Pixels per metre (x, y), relative scale uncertainty, calibration record."""
+    record = None
+    u_rel = 0.0
+    if calibration is None:
+        px_x, px_y = getattr(sequence, "px_mm_x", None), getattr(sequence, "px_mm_y", None)
+        cal = getattr(sequence, "calibration", None)
+        if cal is not None:
+            record = cal.to_dict()
+            u_rel = cal.u_x / cal.px_mm_x if cal.px_mm_x else 0.0
+    elif hasattr(calibration, "px_mm_x"):
+        px_x, px_y = calibration.px_mm_x, calibration.px_mm_y
+        if getattr(sequence, "direction", "+x") in ("+y", "-y"):
+            px_x, px_y = px_y, px_x
+        record = calibration.to_dict()
+        u_rel = calibration.u_x / calibration.px_mm_x if calibration.px_mm_x else 0.0
+    else:
+        px_x = px_y = float(calibration)
+    if px_x is None or not (math.isfinite(px_x) and px_x > 0):
+        raise InputError(getattr(sequence, "source", "sequence"), "px_mm",
+                         "a pixel scale (--px-mm or --calib IMG --diameter-mm D)", got=px_x)
+    px_y = px_x if px_y is None else px_y
+    if record is None:
+        record = {"px_mm_x": float(px_x), "px_mm_y": float(px_y), "u_x": 0.0, "u_y": 0.0,
+                  "method": "manual", "source": "px_mm"}
+    return float(px_x) * 1e3, float(px_y) * 1e3, float(u_rel), record
+
+
+class _LineFollower:
+    """Temporal prior of one measuring line: where to search on the next frame."""
+
+    def __init__(self, n_cols: int, sigma_px: float):
+        self.t: list[float] = []
+        self.x: list[float] = []
+        self.n_cols = n_cols
+        self.back = 3.0 * sigma_px + 2.0
+        self.ahead_min = max(10.0, 6.0 * sigma_px)
+        self.exited = False
+
+    def window(self, t_s: float) -> tuple[tuple[float, float] | None, float | None, float]:
+        """Search window, expected position (or None) and its tolerance at ``t_s``."""
+        if not self.x:
+            return None, None, 0.0
+        x_last, t_last = self.x[-1], self.t[-1]
+        if len(self.x) == 1:
+            return (x_last - self.back, float(self.n_cols)), None, 0.0
+        tt, xx = np.array(self.t[-6:]), np.array(self.x[-6:])
+        slopes = np.diff(xx) / np.maximum(np.diff(tt), 1e-300)
+        v = max(0.0, float(np.median(slopes)))  # robust: one bad position does not stall it
+        dt = t_s - t_last
+        x_pred = x_last + v * dt
+        if x_pred - self.back > self.n_cols:
+            self.exited = True
+        tol = self.back + 0.3 * v * dt
+        return (x_last - self.back, x_pred + max(self.ahead_min, 0.5 * v * dt + self.back)), (
+            x_pred), tol
+
+    def add(self, t_s: float, x_px: float) -> None:
+        self.t.append(t_s)
+        self.x.append(x_px)
+
+
+def _consensus_fix(points, profiles, rows, followers, locate) -> None:
+    """Re-locate a line whose front lags far behind the other lines' (a particle bubble
+    on the front took its place), expecting it where the others see the front.
+
+    The front is nearly straight across the beam (tilt, bow: a few px between lines), so
+    with at least two other lines, a line more than ``back + 0.1 |Δrow|`` px behind their
+    median is searched again with that median as the expected position; the new point is
+    kept only if it is found there.
+    """
+    xs = np.array([p.x_px if (p is not None and p.found) else np.nan for p in points])
+    for i, (point, follower) in enumerate(zip(points, followers, strict=True)):
+        if point is None or follower.exited:
+            continue
+        others = np.delete(xs, i)
+        other_rows = np.delete(rows, i)
+        ok = np.isfinite(others)
+        if ok.sum() < 2:
+            continue
+        consensus = float(np.median(others[ok]))
+        tol = follower.back + 0.1 * float(np.median(np.abs(other_rows[ok] - rows[i])))
+        if point.found and point.x_px >= consensus - tol:
+            continue
+        profile, window = profiles[i]
+        lo = consensus - tol if window is None else max(window[0], consensus - tol)
+        retry = front_position(profile, search_px=(lo, consensus + tol), expect_px=consensus,
+                               expect_tol_px=tol, **locate)
+        if retry.found and abs(retry.x_px - consensus) <= tol:
+            points[i] = retry
+
+
+def track_fronts(
+    sequence,
+    *,
+    lines: int = 3,
+    width_px: int | None = None,
+    strips: str = "auto",
+    sigma_px: float = 2.0,
+    method: str = "peak",
+    min_snr: float = 6.0,
+    rel_strength: float = 0.4,
+    min_contrast: float = 0.1,
+    contour: bool = False,
+    calibration=None,
+    progress=None,
+) -> FrontTrack:
+    """Track the bonding front on every frame of a sequence.
+
+    Parameters
+    ----------
+    sequence : bondlab.io.Sequence
+        Oriented frames (front along +x), timestamps and pixel scale (``px_mm``). Any
+        object with ``len``, integer indexing, ``times_s`` and ``frame_numbers`` works.
+    lines : int, optional
+        Measuring lines on a flat beam (3: w/4, w/2, 3w/4).
+    width_px : int, optional
+        Rows averaged per line (default: see :func:`measuring_lines`).
+    strips : {"auto", "off"}, optional
+        ``"auto"``: one line per bonded strip when cavity stripes are found.
+    sigma_px, method, min_snr, rel_strength, min_contrast
+        Front locator settings, see :func:`bondlab.vision.front.front_position`.
+    contour : bool, optional
+        Also locate the front on every beam row (for the front shape).
+    calibration : Calibration or float, optional
+        Pixel scale (a float: pixels per mm) overriding the sequence's.
+    progress : callable, optional
+        Called with the number of frames done.
+
+    Returns
+    -------
+    FrontTrack
+
+    Raises
+    ------
+    InputError
+        No pixel scale, an empty sequence, bad options.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from bondlab.io import open_sequence
+    >>> from bondlab.synth import WaveSpec, render_sequence
+    >>> d = tempfile.mkdtemp()
+    >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=8, supersample=1), d)
+    >>> tr = track_fronts(open_sequence(d, px_mm=10.0))
+    >>> list(tr.fronts.columns), len(tr.fronts)
+    (['frame', 't_s', 'line', 'y_m', 'x_m', 'quality'], 24)
+    """
+    if method not in FRONT_METHODS:
+        raise InputError("--method", "method", f"one of {FRONT_METHODS}", got=method)
+    if strips not in ("auto", "off"):
+        raise InputError("--strips", "strips", '"auto" or "off"', got=strips)
+    n = len(sequence)
+    if n == 0:
+        raise InputError(getattr(sequence, "source", "sequence"), "frames", "at least one")
+    px_x, px_y, u_rel, cal_record = _scale(sequence, calibration)
+    first = np.asarray(sequence[0])
+    last = np.asarray(sequence[n - 1]) if n > 1 else first
+    if first.ndim != 2:
+        raise InputError("track", "frame", "2D grayscale frames", got=first.shape)
+    edges = beam_edges(0.5 * (first.astype(np.float64) + last))
+    strip_rows = bonded_strips(last, edges) if strips == "auto" else [edges]
+    geometry = measuring_lines(strip_rows, lines, width_px)
+    geometry["y_m"] = geometry["row"] / px_y
+    n_cols = first.shape[1]
+    followers = [_LineFollower(n_cols, sigma_px) for _ in range(len(geometry))]
+    times = np.asarray(sequence.times_s, dtype=np.float64)
+    numbers = np.asarray(sequence.frame_numbers, dtype=np.int64)
+    rows_out = []
+    contour_parts = []
+    beam_rows = np.arange(edges[0], edges[1])
+    in_strip = np.zeros(beam_rows.size, dtype=bool)
+    for r0, r1 in strip_rows:
+        in_strip[(beam_rows >= r0) & (beam_rows < r1)] = True
+    for k in range(n):
+        frame = first if k == 0 else (last if k == n - 1 else np.asarray(sequence[k]))
+        t = float(times[k])
+        locate = {"sigma_px": sigma_px, "method": method, "min_snr": min_snr,
+                  "rel_strength": rel_strength, "min_contrast": min_contrast}
+        profiles, points = [], []
+        for line, follower in zip(geometry.itertuples(index=False), followers, strict=True):
+            window, expect, tol = follower.window(t)
+            profile = line_profile(frame, line.row, line.width_px)
+            point = None
+            if not follower.exited:
+                point = front_position(profile, search_px=window, expect_px=expect,
+                                       expect_tol_px=tol, **locate)
+            profiles.append((profile, window))
+            points.append(point)
+        _consensus_fix(points, profiles, geometry["row"].to_numpy(float), followers, locate)
+        found = []
+        for line, follower, point in zip(geometry.itertuples(index=False), followers, points,
+                                         strict=True):
+            if point is not None and point.found:
+                follower.add(t, point.x_px)
+                found.append(point.x_px)
+                rows_out.append((int(numbers[k]), t, int(line.line), float(line.y_m),
+                                 point.x_px / px_x, point.quality))
+            else:
+                rows_out.append((int(numbers[k]), t, int(line.line), float(line.y_m),
+                                 float("nan"), 0.0))
+        if contour and found:
+            spread = max(found) - min(found)
+            margin = max(20.0, spread)
+            x_rows = front_contour(
+                frame, sigma_px=sigma_px, rows=edges, min_snr=min_snr,
+                search_px=(min(found) - margin, max(found) + margin),
+            )
+            x_rows[~in_strip] = np.nan
+            contour_parts.append(pd.DataFrame({
+                "frame": int(numbers[k]), "t_s": t, "y_m": beam_rows / px_y,
+                "x_m": x_rows / px_x,
+            }))
+        if progress is not None:
+            progress(k + 1)
+    fronts = pd.DataFrame(rows_out, columns=_FRONT_COLUMNS)
+    contours = pd.concat(contour_parts, ignore_index=True) if contour_parts else (
+        pd.DataFrame(columns=["frame", "t_s", "y_m", "x_m"]) if contour else None)
+    interval = getattr(sequence, "frame_interval_s", None)
+    metadata = {
+        "source": str(getattr(sequence, "source", "")),
+        "frames": n,
+        "shape": list(first.shape),
+        "dtype": str(first.dtype),
+        "direction": getattr(sequence, "direction", "+x"),
+        "roi": None if getattr(sequence, "roi", None) is None else list(sequence.roi),
+        "calibration": cal_record,
+        "px_per_m_x": px_x,
+        "px_per_m_y": px_y,
+        "beam_edges_px": list(edges),
+        "strips_px": [list(s) for s in strip_rows],
+        "lines": geometry[["line", "strip", "row", "width_px", "y_m"]].to_dict("records"),
+        "n_lines": int(lines),
+        "width_px": width_px,
+        "strips": strips,
+        "sigma_px": sigma_px,
+        "method": method,
+        "min_snr": min_snr,
+        "rel_strength": rel_strength,
+        "min_contrast": min_contrast,
+        "contour": contour,
+        "timestamps": getattr(getattr(sequence, "report", None), "source", None),
+    }
+    return FrontTrack(
+        fronts=fronts, lines=geometry, contours=contours, frame_numbers=numbers,
+        times_s=times, dropped_frames=list(getattr(sequence, "dropped_frames", [])),
+        frame_interval_s=None if interval is None else float(interval),
+        field_m=(0.0, (n_cols - 1) / px_x), px_per_m=(px_x, px_y), scale_u_rel=u_rel,
+        reference_frame=first, metadata=metadata,
+    )
+
+
+# -- velocity ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LineVelocity:
+    """Velocity of the front on one measuring line (SI units).
+
+    Attributes
+    ----------
+    line : int
+    y_m : float
+        Line position across the beam.
+    status : str
+        One of :data:`STATUSES`.
+    velocity_m_s, velocity_u_m_s : float or None
+        Steady velocity and its standard uncertainty (None when not measurable).
+    t_start_s, t_end_s : float or None
+        Steady window.
+    n_points : int
+        Positions in the fit.
+    frames_seen : int
+        Frames on which the front was located.
+    outliers : int
+        Positions rejected against the running median.
+    residual_rms_m : float or None
+        RMS of the fit residuals.
+    velocity_lower_bound_m_s : float or None
+        ``too_fast`` only: the front moved at least this fast.
+    stop_x_m, stop_t_s : float or None
+        ``stopped`` only: where and from when the front rested.
+    """
+
+    line: int
+    y_m: float
+    status: str
+    velocity_m_s: float | None = None
+    velocity_u_m_s: float | None = None
+    t_start_s: float | None = None
+    t_end_s: float | None = None
+    n_points: int = 0
+    frames_seen: int = 0
+    outliers: int = 0
+    residual_rms_m: float | None = None
+    velocity_lower_bound_m_s: float | None = None
+    stop_x_m: float | None = None
+    stop_t_s: float | None = None
+    frames_fitted: tuple = field(default=(), repr=False)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``frames_fitted`` left out)."""
+        out = asdict(self)
+        out.pop("frames_fitted")
+        return out
+
+
+@dataclass(frozen=True)
+class VelocityResult:
+    """Front velocity of a sequence: per line and overall (output of
+    :func:`front_velocity`).
+
+    Attributes
+    ----------
+    velocity_m_s, velocity_u_m_s : float or None
+        Mean over the lines with a velocity, and its standard uncertainty.
+    status : str
+        ``no_front`` if no line saw a front; ``too_fast`` if any line saw it on fewer
+        than 3 frames; ``stopped`` if every line with a front saw it stop; else ``steady``.
+    lines : list of LineVelocity
+    frames_used : int
+        Frames whose positions entered a velocity fit.
+    dropped_frames : list of int
+    velocity_lower_bound_m_s : float or None
+        Largest lower bound over ``too_fast`` lines.
+    stop_x_m, stop_t_s : float or None
+        Mean stop position and earliest stop time over ``stopped`` lines.
+    timestamp_jitter_s : float
+        Estimated timestamp jitter σ_t.
+    metadata : dict
+        Tracking parameters plus the velocity settings.
+    """
+
+    velocity_m_s: float | None
+    velocity_u_m_s: float | None
+    status: str
+    lines: list
+    frames_used: int
+    dropped_frames: list
+    velocity_lower_bound_m_s: float | None = None
+    stop_x_m: float | None = None
+    stop_t_s: float | None = None
+    timestamp_jitter_s: float = 0.0
+    metadata: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict: SI units, unit-suffixed keys, ``lines`` as a list of dicts."""
+        return {
+            "velocity_m_s": self.velocity_m_s,
+            "velocity_u_m_s": self.velocity_u_m_s,
+            "status": self.status,
+            "lines": [ln.to_dict() for ln in self.lines],
+            "frames_used": self.frames_used,
+            "dropped_frames": list(self.dropped_frames),
+            "velocity_lower_bound_m_s": self.velocity_lower_bound_m_s,
+            "stop_x_m": self.stop_x_m,
+            "stop_t_s": self.stop_t_s,
+            "timestamp_jitter_s": self.timestamp_jitter_s,
+            "metadata": self.metadata,
+        }
+
+
+def _timestamp_jitter(frame_numbers: np.ndarray, times_s: np.ndarray) -> float:
+    """Robust scatter of consecutive-frame intervals / √2 (σ of one timestamp)."""
+    if frame_numbers.size < 4:
+        return 0.0
+    dn = np.diff(frame_numbers)
+    dt = np.diff(times_s)[dn == 1]
+    if dt.size < 3:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(dt - np.median(dt))) / math.sqrt(2.0))
+
+
+def _theil_sen_predict(tt: np.ndarray, xx: np.ndarray, t0: float) -> float:
+    dt = tt[:, None] - tt[None, :]
+    dx = xx[:, None] - xx[None, :]
+    upper = np.triu(np.ones_like(dt, dtype=bool), 1) & (dt != 0)
+    slope = float(np.median(dx[upper] / dt[upper])) if upper.any() else 0.0
+    return float(np.median(xx - slope * tt)) + slope * t0
+
+
+def _outliers(t: np.ndarray, x: np.ndarray, floor: float, side: int = 4) -> np.ndarray:
+    """Positions inconsistent with the Theil–Sen lines through both their ``side`` previous
+    and ``side`` next neighbours (one side at the ends of the record): a misdetection on a
+    bubble or a fringe. A kink (the front stops) agrees with one side and is kept."""
+    n = x.size
+    if n < 5:
+        return np.zeros(n, dtype=bool)
+    resid = np.full(n, np.inf)
+    for i in range(n):
+        for lo, hi in ((max(i - side, 0), i), (i + 1, min(i + 1 + side, n))):
+            if hi - lo >= 3:
+                r = abs(x[i] - _theil_sen_predict(t[lo:hi], x[lo:hi], t[i]))
+                resid[i] = min(resid[i], r)
+    finite = np.isfinite(resid)
+    sigma = 1.4826 * float(np.median(resid[finite])) if finite.any() else 0.0
+    return finite & (resid > max(floor, 5.0 * sigma))
+
+
+def _lower_bound(t, x, t_all, x_end) -> float | None:
+    """Lower bound of the speed of a front seen on fewer than 3 frames."""
+    bounds = []
+    if t.size >= 2 and t[-1] > t[0]:
+        bounds.append((x[-1] - x[0]) / (t[-1] - t[0]))
+    later = t_all[t_all > t[-1]] if t.size else t_all[:0]
+    if t.size and later.size:  # gone on the next frame: it crossed the rest of the field
+        bounds.append((x_end - x[-1]) / (later[0] - t[-1]))
+    bounds = [b for b in bounds if b > 0]
+    return float(max(bounds)) if bounds else None
+
+
+def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
+                   jitter_s, scale_u_rel) -> LineVelocity:
+    seen = np.isfinite(x)
+    t, x, frames = t[seen], x[seen], frames[seen]
+    n_seen = int(t.size)
+    if n_seen == 0:
+        return LineVelocity(line, y_m, "no_front")
+    if n_seen < 3:
+        return LineVelocity(line, y_m, "too_fast", frames_seen=n_seen,
+                            velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end))
+    bad = _outliers(t, x, 3.0 * m_per_px)
+    t, x, frames = t[~bad], x[~bad], frames[~bad]
+    n_out = int(bad.sum())
+    # stopped: a trailing block of >= 3 positions at rest, where a moving front would
+    # clearly have advanced
+    resid_sigma = 0.0
+    if x.size >= 5:
+        r = x - median_filter(x, size=5, mode="nearest")
+        resid_sigma = 1.4826 * float(np.median(np.abs(r)))
+    tol = max(1.5 * m_per_px, 4.0 * resid_sigma)
+    x_final = float(np.median(x[-3:]))
+    k_stop = x.size
+    while k_stop > 0 and abs(x[k_stop - 1] - x_final) <= tol:
+        k_stop -= 1
+    stopped = False
+    if x.size - k_stop >= 3:
+        if k_stop < 2:
+            stopped = True
+        else:
+            v_move = (x[k_stop - 1] - x[0]) / max(t[k_stop - 1] - t[0], 1e-300)
+            stopped = v_move * (t[-1] - t[k_stop]) > 4.0 * tol
+    stop_x = stop_t = None
+    if stopped:
+        stop_x, stop_t = x_final, float(t[k_stop])
+        t, x, frames = t[:k_stop], x[:k_stop], frames[:k_stop]
+    status = "stopped" if stopped else "steady"
+    if t.size < 3:
+        return LineVelocity(line, y_m, status, frames_seen=n_seen, outliers=n_out,
+                            stop_x_m=stop_x, stop_t_s=stop_t)
+    if t.size >= 8:
+        fit = fit_steady_velocity(t, x, window, tol_rel=tol_rel, min_points=5,
+                                  source=f"line {line}")
+    else:
+        win = (float(t[0]), float(t[-1])) if isinstance(window, str) else window
+        fit = fit_steady_velocity(t, x, win, tol_rel=tol_rel, min_points=3,
+                                  source=f"line {line}")
+    v = fit.velocity_m_s
+    sel = (t >= fit.t_start_s) & (t <= fit.t_end_s)
+    ts = t[sel]
+    sxx = float(np.sum((ts - ts.mean()) ** 2))
+    u_jitter = abs(v) * jitter_s / math.sqrt(sxx) if sxx > 0 else 0.0
+    u = math.hypot(max(fit.velocity_u_m_s, u_jitter), abs(v) * scale_u_rel)
+    return LineVelocity(
+        line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
+        t_end_s=fit.t_end_s, n_points=fit.n_points, frames_seen=n_seen, outliers=n_out,
+        residual_rms_m=fit.residual_rms_m, stop_x_m=stop_x, stop_t_s=stop_t,
+        frames_fitted=tuple(int(f) for f in frames[sel]),
+    )
+
+
+def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -> VelocityResult:
+    """Front velocity per line and overall, from the timestamps.
+
+    Parameters
+    ----------
+    track : FrontTrack
+        From :func:`track_fronts`.
+    window : "auto", "thesis" or (t0, t1), optional
+        Steady window (see :func:`bondlab.steady.fit_steady_velocity`); "auto" starts at
+        the end of the initiation transient and ends where the front leaves the field or
+        stops.
+    tol_rel : float, optional
+        Relative band that defines "steady".
+
+    Returns
+    -------
+    VelocityResult
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from bondlab.io import open_sequence
+    >>> from bondlab.synth import WaveSpec, render_sequence
+    >>> d = tempfile.mkdtemp()
+    >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=12, supersample=1,
+    ...                              velocity_m_s=0.01), d)
+    >>> res = front_velocity(track_fronts(open_sequence(d, px_mm=10.0)))
+    >>> res.status, round(res.velocity_m_s * 1e3, 1)
+    ('steady', 10.0)
+    """
+    fronts = track.fronts
+    m_per_px = 1.0 / track.px_per_m[0]
+    jitter = _timestamp_jitter(track.frame_numbers, track.times_s)
+    per_line = []
+    for geom in track.lines.itertuples(index=False):
+        d = fronts[fronts["line"] == geom.line].sort_values("t_s")
+        per_line.append(_line_velocity(
+            int(geom.line), float(geom.y_m), d["t_s"].to_numpy(float),
+            d["x_m"].to_numpy(float), track.times_s, d["frame"].to_numpy(np.int64),
+            x_end=track.field_m[1], m_per_px=m_per_px, window=window, tol_rel=tol_rel,
+            jitter_s=jitter, scale_u_rel=track.scale_u_rel,
+        ))
+    with_v = [ln for ln in per_line if ln.velocity_m_s is not None]
+    v = u = None
+    if with_v:
+        vs = np.array([ln.velocity_m_s for ln in with_v])
+        us = np.array([ln.velocity_u_m_s for ln in with_v])
+        v = float(vs.mean())
+        scatter2 = float(np.var(vs, ddof=1)) / vs.size if vs.size > 1 else 0.0
+        u = math.sqrt(float(np.sum(us**2)) / vs.size**2 + scatter2)
+    statuses = [ln.status for ln in per_line if ln.status != "no_front"]
+    if not statuses:
+        status = "no_front"
+    elif "too_fast" in statuses:
+        status = "too_fast"
+    elif all(s == "stopped" for s in statuses):
+        status = "stopped"
+    else:
+        status = "steady"
+    bounds = [ln.velocity_lower_bound_m_s for ln in per_line
+              if ln.velocity_lower_bound_m_s is not None]
+    stops = [ln for ln in per_line if ln.status == "stopped"]
+    if status == "too_fast":
+        v = u = None
+    frames_used = len({f for ln in per_line for f in ln.frames_fitted})
+    metadata = dict(track.metadata)
+    metadata.update({"window": window if isinstance(window, str) else list(window),
+                     "tol_rel": tol_rel})
+    return VelocityResult(
+        velocity_m_s=v, velocity_u_m_s=u, status=status, lines=per_line,
+        frames_used=frames_used, dropped_frames=list(track.dropped_frames),
+        velocity_lower_bound_m_s=max(bounds) if bounds else None,
+        stop_x_m=float(np.mean([s.stop_x_m for s in stops])) if stops else None,
+        stop_t_s=float(min(s.stop_t_s for s in stops)) if stops else None,
+        timestamp_jitter_s=jitter, metadata=metadata,
+    )
