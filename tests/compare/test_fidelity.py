@@ -1,0 +1,109 @@
+"""Model fidelity: the decision table picks the cheapest adequate available model."""
+
+import math
+
+import pytest
+
+from bondlab.compare.fidelity import (
+    FIDELITY_RULES,
+    MODELS,
+    choose_model,
+    predict_scene,
+    rules_table,
+    scene_features,
+)
+from bondlab.errors import InputError
+from bondlab.params import load_scene
+from bondlab.sim.models import AVAILABLE_MODELS
+from bondlab.sim.run import Resolution
+
+
+def test_table_is_data_cheapest_first():
+    assert tuple(r.model for r in FIDELITY_RULES) == MODELS
+    costs = [r.cost_s for r in FIDELITY_RULES]
+    assert costs == sorted(costs)
+    df = rules_table()
+    assert list(df["available"]) == [m in AVAILABLE_MODELS for m in MODELS]
+
+
+def test_flat_beam_takes_the_law():
+    c = choose_model(load_scene("thesis_beam"))
+    assert (c.model, c.adequate_model, c.fallback, c.forced) == ("law", "law", False, False)
+    assert c.predicted_cost_s < 1e-2
+    assert c.features["w_over_d"] == pytest.approx(5.2127, rel=1e-4)
+
+
+def test_wide_plate_takes_the_law_and_transient_takes_1d():
+    scene = load_scene("thesis_beam_1d")
+    assert choose_model(scene).model == "law"
+    c = choose_model(scene, question="transient")
+    assert (c.model, c.fallback) == ("1d", False)
+    assert c.predicted_cost_s == pytest.approx(1.0)
+
+
+def test_law_out_of_range_goes_to_1d_when_w_much_larger_than_d():
+    scene = load_scene("thesis_beam", ["plate.width=0.5", "adhesion.Ea=0.0001"])
+    feats = scene_features(scene)
+    assert feats["w_over_d"] > 20
+    c = choose_model(scene)
+    assert c.model == "1d" and not c.fallback
+    assert "w ≫ d" in c.reason
+
+
+@pytest.mark.parametrize(("overrides", "adequate", "model"), [
+    (["substrate.shape='bow'", "substrate.bow=30e-6"], "2d", "law"),
+    (["plate.width=inf", "substrate.shape='bow'", "substrate.bow=30e-6"], "1d", "1d"),
+])
+def test_shaped_substrates(overrides, adequate, model):
+    c = choose_model(load_scene("thesis_beam", overrides))
+    assert (c.adequate_model, c.model) == (adequate, model)
+    assert c.fallback == (adequate not in AVAILABLE_MODELS)
+
+
+def test_trench_on_finite_beam_falls_back_to_1d_and_says_so():
+    scene = load_scene("thesis_beam").with_overrides([]).__class__.from_dict(
+        {**load_scene("thesis_beam").to_dict(),
+         "cavity": [{"kind": "rect", "x0": 0.05, "x1": 0.06, "depth": 10e-6}]})
+    c = choose_model(scene)
+    assert scene_features(scene)["cavities"] == "trench"
+    assert c.adequate_model == "2d" and c.model == "1d" and c.fallback
+    assert "not available in this version" in c.reason and "fallback: 1d" in c.reason
+    assert any(m.startswith("w/d") for m in c.left_out)
+
+
+def test_stripes_are_a_travelling_wave_case():
+    data = load_scene("thesis_beam").to_dict()
+    data["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.005, "y1": 0.006}]
+    scene = load_scene("thesis_beam").from_dict(data)
+    c = choose_model(scene)
+    assert c.adequate_model == "wave"
+    assert c.fallback == ("wave" not in AVAILABLE_MODELS)
+    # with the wave model available, it is chosen as adequate, not a fallback
+    c2 = choose_model(scene, available=("law", "1d", "wave"))
+    assert (c2.model, c2.fallback) == ("wave", False)
+
+
+def test_forced_model_reports_what_it_leaves_out():
+    c = choose_model(load_scene("thesis_beam"), "1d")
+    assert c.forced and c.fallback and c.model == "1d" and c.adequate_model == "law"
+    assert "forced" in c.reason
+    with pytest.raises(InputError, match="--model"):
+        choose_model(load_scene("thesis_beam"), "2d", available=("law", "1d"))
+
+
+def test_blade_scene_law_and_cost_scaling():
+    c = choose_model(load_scene("thesis_blade"))
+    assert c.model == "law"
+    scene = load_scene("thesis_beam_1d", ["run.t_end=1.0"])
+    assert choose_model(scene, "1d").predicted_cost_s == pytest.approx(0.2)
+
+
+def test_predict_scene_runs_the_choice():
+    scene = load_scene("thesis_beam_1d", ["run.t_end=1.0"])
+    choice, pred = predict_scene(scene, "1d", resolution=Resolution.for_scene(scene, 2.0),
+                                 error_estimate=False)
+    assert choice.model == pred.model == "1d"
+    assert pred.velocity_m_s == pytest.approx(0.0128, rel=0.05)
+    choice, pred = predict_scene(load_scene("thesis_beam"))
+    assert pred.velocity_m_s == pytest.approx(13.85e-3, rel=1e-3)
+    assert math.isfinite(choice.predicted_error_rel)
