@@ -191,6 +191,11 @@ class BondingProblem1D:
         """Newton correction −J⁻¹ F (full Newton: a new banded LU every iteration)."""
         return banded_solve(self.jacobian(y, c_udot), -F)
 
+    def profile(self, y: np.ndarray):
+        """(x, gap, pressure) along the beam."""
+        Y = y.reshape(self.n, 3)
+        return self.grid.x, Y[:, 0] - self.s, Y[:, 2]
+
     def leading_front(self, gap: np.ndarray) -> float:
         """The front (largest x with |g − z0| < tol), m."""
         return front_position(self.grid.x, gap, self.z0, self.front_tol)

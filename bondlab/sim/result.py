@@ -58,6 +58,8 @@ class SimulationResult:
     error_estimate_rel: float | None = None
     stopped_at_m: float | None = None
     velocity_extrapolated_m_s: float | None = None
+    lines: pd.DataFrame | None = None
+    extra: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON-ready summary (unit-suffixed keys; no arrays but the front table's tail)."""
@@ -77,6 +79,7 @@ class SimulationResult:
         }
         if self.stopped_at_m is not None:
             out["stopped_at_m"] = self.stopped_at_m
+        out.update(self.extra)
         return {k: (None if isinstance(v, float) and math.isnan(v) else v)
                 for k, v in out.items()}
 

@@ -106,8 +106,15 @@ def _check_1d(scene: Scene, source: str = "scene") -> None:
 
 
 def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interval: float | None,
-              t_end: float, solver_options: dict | None = None):
-    """Time-integrate a wave scene; returns the trackers' data and the stepper stats."""
+              t_end: float, solver_options: dict | None = None, make_problem=None,
+              remap=None, extra_trackers=()):
+    """Time-integrate a wave scene; returns the trackers' data and the stepper stats.
+
+    ``make_problem(grid)`` builds the discrete problem on an x-grid (default: 1D) and
+    ``remap(old_problem, new_problem)`` maps a state when the front zone is extended.
+    """
+    make_problem = make_problem or (lambda g: BondingProblem1D(scene, g))
+    remap = remap or (lambda old, new: _remap(old.grid, new.grid))
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
     v_law = float(velocity_infinite(max(a.Ea, 1e-6), a.z0, scene.fluid.eta, p.D))
@@ -118,14 +125,15 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
     margin = max(10 * ell, 2e-3)
     x_fine = x0 + 1.3 * v_law * t_end + 2 * margin
     grid = front_zone_grid(p.length, res.h_fine, x_fine)
-    problem = BondingProblem1D(scene, grid)
+    problem = make_problem(grid)
     opts = StepperOptions(rtol=res.rtol, atol=40.0 * a.z0 * res.rtol, **(solver_options or {}))
     stepper = BDF2Stepper(problem, problem.initial_state(), opts)
     front = FrontTracker()
     stop = StopTracker(p.length, margin=max(5 * ell, 1e-3), v_scale=v_law,
                        window=min(0.5, t_end / 5))
     regrid = RegridTracker(margin)
-    trackers = [front, stop, regrid, ProgressTracker(t_end, enabled=progress)]
+    trackers = [front, stop, regrid, ProgressTracker(t_end, enabled=progress),
+                *extra_trackers]
     profiles = ProfileTracker(snapshot_interval) if snapshot_interval else None
     if profiles:
         trackers.append(profiles)
@@ -143,11 +151,10 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
                     r = tr.handle(state)
                     reason = reason or r
             if reason == "regrid":
-                new = front_zone_grid(p.length, res.h_fine, grid.x_fine + 0.3 * p.length)
-                stepper.remap(_remap(grid, new))
-                grid = new
-                problem = BondingProblem1D(scene, grid)
-                stepper.problem = problem
+                grid = front_zone_grid(p.length, res.h_fine, grid.x_fine + 0.3 * p.length)
+                new = make_problem(grid)
+                stepper.remap(remap(problem, new))
+                problem = stepper.problem = new
                 regrids += 1
                 reason = None
             elif reason is not None:
@@ -156,7 +163,7 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
         for tr in trackers:
             tr.finalize(SimState(stepper.t, stepper.y, problem))
     wall = time.perf_counter() - t_start
-    diag = {**stepper.stats.as_dict(), "nodes": grid.n, "h_fine_m": res.h_fine,
+    diag = {**stepper.stats.as_dict(), "nodes": problem.n, "h_fine_m": res.h_fine,
             "rtol": res.rtol, "atol_m": opts.atol, "regrids": regrids,
             "adhesive_zone_m": ell, "versions": _versions()}
     return front.data, (profiles.data if profiles else pd.DataFrame()), reason, wall, diag

@@ -142,12 +142,14 @@ class BDF2Stepper:
         u_const = (a1 * u_hist[0] + a2 * u_hist[1]) / dt
         scale = self._scale(y)
         prev = np.inf
+        refresh = True
         for it in range(1, self.opt.max_newton + 1):
             udot = c_udot * self._u(y) + u_const
             F = prob.residual(y, udot)
             if not np.all(np.isfinite(F)):
                 raise _NewtonFailed("non-finite residual")
-            dy = prob.newton_update(y, c_udot, F, first=(it == 1))
+            # a problem may reuse its factorisation (chord Newton) unless told to refresh
+            dy = prob.newton_update(y, c_udot, F, first=refresh)
             self.stats.newton_iterations += 1
             if not np.all(np.isfinite(dy)):
                 raise _NewtonFailed("non-finite Newton update")
@@ -159,6 +161,7 @@ class BDF2Stepper:
                 return y, it
             if norm > 2.0 * prev and it > 2:
                 raise _NewtonFailed("Newton diverging")
+            refresh = norm > 0.25 * prev  # slow contraction: take a fresh Jacobian
             prev = norm
         raise _NewtonFailed("Newton did not converge")
 

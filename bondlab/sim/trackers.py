@@ -15,6 +15,7 @@ import pandas as pd
 
 __all__ = [
     "FrontTracker",
+    "LinesTracker",
     "ProfileTracker",
     "ProgressTracker",
     "RegridTracker",
@@ -109,9 +110,9 @@ class ProfileTracker(Tracker):
         self._next = state.t + self.interval
 
     def handle(self, state):
-        x = state.problem.grid.x
-        self.frames.append(pd.DataFrame({"t_s": state.t, "x_m": x, "gap_m": state.gap,
-                                         "pressure_Pa": state.pressure}))
+        x, gap, pressure = state.problem.profile(state.y)
+        self.frames.append(pd.DataFrame({"t_s": state.t, "x_m": x, "gap_m": gap,
+                                         "pressure_Pa": pressure}))
         return None
 
     def finalize(self, state):
@@ -202,4 +203,21 @@ class RegridTracker(Tracker):
         grid = state.problem.grid
         if not grid.fully_fine and state.front > grid.x_fine - self.margin:
             return "regrid"
+        return None
+
+
+class LinesTracker(Tracker):
+    """Records the front on every row of a 2D problem (centre, edge, strips)."""
+
+    def __init__(self, interval: float | None = None):
+        super().__init__(interval)
+        self.t: list[float] = []
+        self.rows: list[np.ndarray] = []
+
+    def initialize(self, state):
+        self.handle(state)
+
+    def handle(self, state):
+        self.t.append(state.t)
+        self.rows.append(state.problem.row_fronts(state.gap))
         return None

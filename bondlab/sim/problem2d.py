@@ -1,0 +1,328 @@
+"""A scene turned into the discrete 2D system on a tensor grid (finite volumes).
+
+The same mixed form as the 1D model (:mod:`bondlab.sim.problem`), with the curvature
+unknown ``w = Δu`` (the thesis's P + Q, eq. II.15)::
+
+    w − Δu = 0
+    D Δw − v − G − Matt(g) = 0                 (plate, eq. II.7)
+    ∇·(m ∇v) − 12 η u_t = 0,  m = (g + p)³     (Reynolds, eq. II.7)
+
+Nodes sit on a tensor grid ``x_i × y_j`` (both non-uniform); every operator is the
+five-point finite-volume Laplacian on the dual cells, with zero normal flux as the natural
+condition (symmetry line, watertight edges). Free edges (table II.1) take the Kirchhoff
+conditions with Poisson's ratio: zero bending moment, ``u_nn + ν u_tt = 0``, written
+``w = (1 − ν) u_tt`` (u_tt is a tangential difference along the edge), and zero effective
+shear, ``∂n(u_nn + (2 − ν) u_tt) = 0``, which enters the plate equation's boundary flux
+as ``∂n w = −(1 − ν) ∂n u_tt``. At a free–free corner both moments vanish: w = 0.
+
+The Jacobian is assembled sparse (its linear part once), and factorised by SuperLU; within
+a time step the factorisation is reused (chord Newton).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from bondlab.errors import SolverError
+from bondlab.masks import cavity_depth
+from bondlab.params import Scene
+from bondlab.sim.fronts import front_position
+from bondlab.sim.grid import Grid1D
+from bondlab.sim.problem import BondingProblem1D, substrate_profile
+
+__all__ = ["BondingProblem2D"]
+
+_EXP_CAP = 600.0
+
+
+def _dual_widths(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    h = np.diff(z)
+    dc = np.empty(z.size)
+    dc[1:-1] = 0.5 * (h[:-1] + h[1:])
+    dc[0], dc[-1] = 0.5 * h[0], 0.5 * h[-1]
+    return h, dc
+
+
+def _second_difference_1d(z: np.ndarray, mirror_first: bool) -> sp.csr_matrix:
+    """Three-point f'' on nodes z; end rows copy their neighbour's stencil (one-sided),
+    or mirror (f'(z0) = 0) on the first node when ``mirror_first``."""
+    n = z.size
+    h = np.diff(z)
+    rows, cols, vals = [], [], []
+    for i in range(n):
+        c = min(max(i, 1), n - 2)
+        hm, hp = h[c - 1], h[c]
+        a, cc = 2.0 / (hm * (hm + hp)), 2.0 / (hp * (hm + hp))
+        if i == 0 and mirror_first:
+            rows += [0, 0]
+            cols += [0, 1]
+            vals += [-2.0 / h[0] ** 2, 2.0 / h[0] ** 2]
+            continue
+        rows += [i, i, i]
+        cols += [c - 1, c, c + 1]
+        vals += [a, -(a + cc), cc]
+    return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+
+
+class BondingProblem2D:
+    """The discrete 2D bonding problem of a scene.
+
+    Parameters
+    ----------
+    scene : Scene
+        A scene of finite width.
+    grid : Grid1D
+        Nodes along the propagation (x, from the start edge).
+    y : ndarray
+        Nodes across the beam, in the scene's frame (0 = lower long edge). For a
+        ``symmetric`` problem they run from the centre line w/2 to the free edge w.
+    symmetric : bool
+        Solve half the beam with a symmetry line at y[0].
+    static : bool
+        The static blade equilibrium (far edge pivots at z0 + tb, u_t = 0).
+    front_tol : float
+        Threshold of the front definition, m (table II.2: 15 nm).
+    """
+
+    def __init__(self, scene: Scene, grid: Grid1D, y: np.ndarray, symmetric: bool,
+                 static: bool = False, front_tol: float = 15e-9):
+        self.scene, self.grid, self.static = scene, grid, static
+        self.y = np.asarray(y, dtype=float)
+        self.symmetric, self.front_tol = symmetric, front_tol
+        pl, ad = scene.plate, scene.adhesion
+        self.D, self.G, self.eta, self.nu = pl.D, scene.G, scene.fluid.eta, pl.nu
+        self.Ea, self.z0, self.beta = ad.Ea, ad.z0, ad.beta
+        self.tb = scene.blade.thickness
+        x = grid.x
+        self.nx, self.ny = x.size, self.y.size
+        self.n = self.nx * self.ny
+        s1, sx1 = substrate_profile(scene, x)
+        self.s = np.tile(s1, self.ny)
+        self._s1, self._sx0 = s1, sx1[0]
+        self.depth = cavity_depth(scene, x, self.y).ravel()
+        self.adhesive = (self.depth == 0.0).astype(float)
+        ed = scene.edges
+        self.far = "blade" if static else ed.far
+        self.start = ed.start
+        self._classify(ed, static)
+        self._faces()
+        self._build_linear()
+        self._lu = None
+        self.factorizations = 0
+
+    # -- geometry -------------------------------------------------------------------
+    def _classify(self, ed, static):
+        nx, ny = self.nx, self.ny
+        k = np.arange(self.n)
+        i, j = k % nx, k // nx
+        self.i_of, self.j_of = i, j
+        sides_free = ed.sides == "free"
+        top_free = (j == ny - 1) & sides_free
+        bottom_free = (j == 0) & sides_free & (not self.symmetric)
+        self.top_free, self.bottom_free = top_free, bottom_free
+        self.side_free = top_free | bottom_free
+        self.start_node = i == 0
+        self.far_node = i == nx - 1
+        self.far_free = self.far_node & (self.far == "free")
+        self.u_fixed = self.start_node | (self.far_node & (self.far != "free"))
+        fluid_res = np.zeros(self.n, bool)
+        if ed.start_fluid == "reservoir":
+            fluid_res |= self.start_node
+        if ("reservoir" if static else ed.far_fluid) == "reservoir":
+            fluid_res |= self.far_node
+        if ed.sides_fluid == "reservoir":
+            fluid_res |= self.side_free
+        self.v_fixed = fluid_res
+
+    def _faces(self):
+        nx, ny = self.nx, self.ny
+        hx, dxc = _dual_widths(self.grid.x)
+        hy, dyc = _dual_widths(self.y)
+        self.hx, self.dxc, self.hy, self.dyc = hx, dxc, hy, dyc
+        ix, jx = (a.ravel() for a in np.meshgrid(np.arange(nx - 1), np.arange(ny)))
+        iy, jy = (a.ravel() for a in np.meshgrid(np.arange(nx), np.arange(ny - 1)))
+        ax, ay = jx * nx + ix, jy * nx + iy
+        self.fa = np.concatenate([ax, ay])
+        self.fb = np.concatenate([ax + 1, ay + nx])
+        self.fh = np.concatenate([hx[ix], hy[jy]])
+        self.fdca = np.concatenate([dxc[ix], dyc[jy]])
+        self.fdcb = np.concatenate([dxc[ix + 1], dyc[jy + 1]])
+
+    def _laplacian(self) -> sp.csr_matrix:
+        fa, fb, fh = self.fa, self.fb, self.fh
+        ca, cb = 1.0 / (fh * self.fdca), 1.0 / (fh * self.fdcb)
+        rows = np.concatenate([fa, fa, fb, fb])
+        cols = np.concatenate([fb, fa, fa, fb])
+        vals = np.concatenate([ca, -ca, cb, -cb])
+        return sp.csr_matrix((vals, (rows, cols)), shape=(self.n, self.n))
+
+    def _tangential(self):
+        """u_xx along x (for edges parallel to x) and u_yy along y, at every node."""
+        Txx1 = _second_difference_1d(self.grid.x, mirror_first=False)
+        Tyy1 = _second_difference_1d(self.y, mirror_first=self.symmetric or
+                                     self.scene.edges.sides == "symmetry")
+        Txx = sp.kron(sp.identity(self.ny), Txx1, format="csr")
+        Tyy = sp.kron(Tyy1, sp.identity(self.nx), format="csr")
+        return Txx, Tyy
+
+    def _build_linear(self):
+        """Linear part of the residual, F = A y + b + (nonlinear terms)."""
+        n, D, nu = self.n, self.D, self.nu
+        L0 = self._laplacian()
+        Txx, Tyy = self._tangential()
+        eye = sp.identity(n, format="csr")
+        Z = sp.csr_matrix((n, n))
+
+        def rows(mask, M):
+            return sp.diags(mask.astype(float)) @ M
+
+        def shifted_difference(M, shift):
+            """(M u)_k − (M u)_{k−shift} as a matrix."""
+            S = sp.eye(n, k=-shift, format="csr")
+            return M - S @ M
+
+        # curvature rows (slot 1)
+        interior_def = ~(self.u_fixed | self.far_free | self.side_free)
+        corner = self.far_free & self.side_free
+        far_only = self.far_free & ~self.side_free
+        side_only = self.side_free & ~self.far_free & ~self.u_fixed
+        w_zero = self.u_fixed | corner
+        Cu = -rows(interior_def, L0) - (1 - nu) * (rows(far_only, Tyy) + rows(side_only, Txx))
+        Cw = rows(interior_def | far_only | side_only | w_zero, eye)
+        b_c = np.zeros(n)
+        if self.start == "clamped":  # w = 2 ((u1 − u0)/h0 − s_x)/h0 on the start edge
+            h0 = self.hx[0]
+            k0 = np.nonzero(self.start_node & ~(self.far_node & (self.far != "free")))[0]
+            Cu = Cu.tolil()
+            for k in k0:
+                Cu[k, k] += 2.0 / h0**2
+                Cu[k, k + 1] += -2.0 / h0**2
+            Cu = Cu.tocsr()
+            b_c[k0] = 2.0 * self._sx0 / h0
+        # plate rows (slot 2)
+        plate = ~self.u_fixed
+        Pw = D * rows(plate, L0)
+        shear = sp.csr_matrix((n, n))
+        if self.far_free.any():
+            g = sp.diags(np.where(self.far_free, 1.0 / (self.hx[-1] * self.dxc[-1]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Tyy, 1))
+        if self.top_free.any():
+            g = sp.diags(np.where(self.top_free, 1.0 / (self.hy[-1] * self.dyc[-1]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, self.nx))
+        if self.bottom_free.any():
+            g = sp.diags(np.where(self.bottom_free, 1.0 / (self.hy[0] * self.dyc[0]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, -self.nx))
+        Pu = D * rows(plate, shear) + rows(self.u_fixed, eye)
+        Pv = -rows(plate, eye)
+        lift = np.where(self.far_node & (self.far == "blade"), self.tb, 0.0)
+        b_p = np.where(plate, -self.G, -(self.s + self.z0 + lift))
+        # fluid rows (slot 0): v = 0 on reservoir edges; Reynolds elsewhere (nonlinear)
+        Fv = rows(self.v_fixed, eye)
+        blocks = [[Z, Z, Fv], [Cu, Cw, Z], [Pu, Pw, Pv]]
+        A = sp.bmat(blocks, format="csr")
+        # interleave: row slot r of node k -> 3k + r, unknown c of node k -> 3k + c
+        perm = np.arange(3 * n).reshape(3, n).T.ravel()
+        self._A = A[perm][:, perm].tocsr()
+        self._b = np.column_stack([np.zeros(n), b_c, b_p]).ravel()
+        self._reynolds_rows = ~self.v_fixed
+        self._plate_rows = plate
+
+    # -- model pieces ------------------------------------------------------------------
+    attraction = BondingProblem1D.attraction
+
+    def _reynolds(self, u, v):
+        """Face mobilities, fluxes and the rows they feed."""
+        ga = u - self.s + self.depth
+        m = ga**3
+        mf = 0.5 * (m[self.fa] + m[self.fb])
+        grad = (v[self.fb] - v[self.fa]) / self.fh
+        return ga, mf, grad
+
+    def residual(self, y: np.ndarray, udot: np.ndarray) -> np.ndarray:
+        """Residual F(y, u_t), shape (3n,), unknowns interleaved (u, w, v) per node."""
+        Y = y.reshape(self.n, 3)
+        u, v = Y[:, 0], Y[:, 2]
+        F = (self._A @ y + self._b).reshape(self.n, 3)
+        matt, _ = self.attraction(u - self.s)
+        F[:, 2] -= np.where(self._plate_rows, matt, 0.0)
+        _, mf, grad = self._reynolds(u, v)
+        flux = mf * grad
+        div = np.zeros(self.n)
+        np.add.at(div, self.fa, flux / self.fdca)
+        np.add.at(div, self.fb, -flux / self.fdcb)
+        F[:, 0] += np.where(self._reynolds_rows, div - 12.0 * self.eta * udot, 0.0)
+        return F.ravel()
+
+    def jacobian(self, y: np.ndarray, c_udot: float) -> sp.csc_matrix:
+        """Sparse ∂F/∂y + c_udot ∂F/∂u_t."""
+        n = self.n
+        Y = y.reshape(n, 3)
+        u, v = Y[:, 0], Y[:, 2]
+        _, dmatt = self.attraction(u - self.s)
+        ga, mf, grad = self._reynolds(u, v)
+        dm = 1.5 * ga**2
+        fa, fb = self.fa, self.fb
+        keep_a, keep_b = self._reynolds_rows[fa], self._reynolds_rows[fb]
+        ra, rb = 3 * fa, 3 * fb
+        ua, ub, va, vb = 3 * fa, 3 * fb, 3 * fa + 2, 3 * fb + 2
+        ca, cb = 1.0 / self.fdca, 1.0 / self.fdcb
+        gv = mf / self.fh
+        rows = [ra, ra, ra, ra, rb, rb, rb, rb]
+        cols = [vb, va, ua, ub, vb, va, ua, ub]
+        vals = [gv * ca, -gv * ca, grad * dm[fa] * ca, grad * dm[fb] * ca,
+                -gv * cb, gv * cb, -grad * dm[fa] * cb, -grad * dm[fb] * cb]
+        masks = [keep_a] * 4 + [keep_b] * 4
+        r = np.concatenate([a[m] for a, m in zip(rows, masks, strict=True)])
+        c = np.concatenate([a[m] for a, m in zip(cols, masks, strict=True)])
+        d = np.concatenate([a[m] for a, m in zip(vals, masks, strict=True)])
+        k = np.arange(n)
+        rr = self._reynolds_rows
+        pr = self._plate_rows
+        r = np.concatenate([r, 3 * k[rr], 3 * k[pr] + 2])
+        c = np.concatenate([c, 3 * k[rr], 3 * k[pr]])
+        d = np.concatenate([d, np.full(rr.sum(), -12.0 * self.eta * c_udot), -dmatt[pr]])
+        J = self._A + sp.csr_matrix((d, (r, c)), shape=(3 * n, 3 * n))
+        return J.tocsc()
+
+    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
+                      first: bool = True) -> np.ndarray:
+        """−J⁻¹F with SuperLU; the factorisation is reused after the first iteration."""
+        if first or self._lu is None:
+            J = self.jacobian(y, c_udot)
+            rs = np.asarray(abs(J).max(axis=1).todense()).ravel()
+            if not np.all(rs > 0):
+                raise SolverError("singular Jacobian: an empty row", {})
+            self._row_scale = 1.0 / rs
+            try:
+                self._lu = splu((sp.diags(self._row_scale) @ J).tocsc(), permc_spec="COLAMD")
+            except RuntimeError as exc:
+                raise SolverError(f"sparse LU failed: {exc}", {"unknowns": 3 * self.n}) from None
+            self.factorizations += 1
+        return self._lu.solve(-F * self._row_scale)
+
+    # -- fronts -------------------------------------------------------------------------
+    def row_fronts(self, gap: np.ndarray) -> np.ndarray:
+        """Front position on every row y_j, m."""
+        G = gap.reshape(self.ny, self.nx)
+        return np.array([front_position(self.grid.x, G[j], self.z0, self.front_tol)
+                         for j in range(self.ny)])
+
+    def profile(self, y: np.ndarray):
+        """(x, gap, pressure) along the centre row (y[0] for a symmetric problem)."""
+        j = 0 if self.symmetric else self.ny // 2
+        Y = y.reshape(self.ny, self.nx, 3)[j]
+        return self.grid.x, Y[:, 0] - self._s1, Y[:, 2]
+
+    def leading_front(self, gap: np.ndarray) -> float:
+        """The front furthest from the start edge, m."""
+        return float(np.max(self.row_fronts(gap)))
+
+    def initial_state(self) -> np.ndarray:
+        """The 1D initial profile (II.8 or II.9) on every row; w and v start at 0."""
+        one = BondingProblem1D(self.scene, self.grid, static=self.static)
+        u1 = one.initial_state().reshape(-1, 3)[:, 0]
+        y = np.zeros((self.n, 3))
+        y[:, 0] = np.tile(u1, self.ny)
+        return y.ravel()

@@ -1,0 +1,180 @@
+"""Driver of the 2D bonding-wave model: finite beams, free long edges, cavities.
+
+Half the beam is solved with a symmetry line on the centre when the scene is symmetric
+(no cavities, or a cavity pattern symmetric about the centre line), the full width
+otherwise. Across the beam the nodes are graded towards the free edges, where the air
+escapes sideways and the front bends; along the beam the front zone is the 1D one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from bondlab.errors import InputError
+from bondlab.masks import cavity_depth
+from bondlab.params import Scene
+from bondlab.sim.grid import _graded
+from bondlab.sim.problem2d import BondingProblem2D
+from bondlab.sim.result import SimulationResult
+from bondlab.sim.run import Resolution, _fit, _run_wave
+from bondlab.sim.trackers import LinesTracker
+from bondlab.steady import fit_steady_velocity
+
+__all__ = ["is_symmetric", "simulate_2d", "y_nodes"]
+
+
+def is_symmetric(scene: Scene, samples: int = 801) -> bool:
+    """True when the cavity pattern is symmetric about the centre line y = w/2."""
+    if not scene.cavities:
+        return True
+    w = scene.plate.width
+    x = np.linspace(0.0, scene.plate.length, samples)
+    y = (np.arange(samples) + 0.5) * w / samples
+    d = cavity_depth(scene, x, y)
+    return bool(np.array_equal(d, d[::-1]))
+
+
+def y_nodes(scene: Scene, h_edge: float, symmetric: bool, growth: float = 1.2,
+            h_max: float | None = None) -> np.ndarray:
+    """Nodes across the beam, graded from ``h_edge`` at each free edge (m, scene frame).
+
+    Parameters
+    ----------
+    scene : Scene
+    h_edge : float
+        Node spacing at a free edge, m.
+    symmetric : bool
+        Half beam (centre line to the upper edge) or full width.
+    growth : float
+        Ratio of successive spacings away from the edge.
+    h_max : float, optional
+        Largest spacing (default: a sixth of the half width).
+    """
+    w = scene.plate.width
+    half = 0.5 * w
+    h_max = half / 6.0 if h_max is None else h_max
+    if scene.edges.sides == "symmetry":
+        n = max(int(np.ceil(half / h_max)), 2)
+        return np.linspace(half, w, n + 1) if symmetric else np.linspace(0, w, 2 * n + 1)
+    offsets = _graded(h_edge, half, growth, h_max)  # from the edge inwards
+    from_edge = np.concatenate([[0.0], offsets])
+    upper = w - from_edge[::-1]  # centre ... edge
+    if symmetric:
+        return upper
+    lower = from_edge[:-1]
+    return np.concatenate([lower, upper])
+
+
+def _remap2d(old: BondingProblem2D, new: BondingProblem2D):
+    def mapping(y):
+        Y = y.reshape(old.ny, old.nx, 3)
+        out = np.empty((new.ny, new.nx, 3))
+        for j in range(old.ny):
+            for c in range(3):
+                out[j, :, c] = np.interp(new.grid.x, old.grid.x, Y[j, :, c])
+        return out.ravel()
+    return mapping
+
+
+def _lines_table(tracker: LinesTracker, y: np.ndarray) -> pd.DataFrame:
+    t = np.repeat(tracker.t, y.size)
+    yy = np.tile(y, len(tracker.t))
+    x = np.concatenate(tracker.rows)
+    return pd.DataFrame({"t_s": t, "y_m": yy, "x_front_m": x})
+
+
+def _run(scene, res, *, progress, snapshot_interval, solver_options, y_edge_cells):
+    symmetric = is_symmetric(scene)
+    y = y_nodes(scene, y_edge_cells * res.h_fine, symmetric)
+    lines = LinesTracker()
+    front, profiles, reason, wall, diag = _run_wave(
+        scene, res, progress=progress, snapshot_interval=snapshot_interval,
+        t_end=scene.run.t_end, solver_options=solver_options,
+        make_problem=lambda g: BondingProblem2D(scene, g, y, symmetric),
+        remap=_remap2d, extra_trackers=(lines,))
+    diag.update({"ny": int(y.size), "symmetric": symmetric})
+    return front, profiles, reason, wall, diag, _lines_table(lines, y), y, symmetric
+
+
+def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="auto",
+                error_estimate: bool = True, progress: bool = False,
+                snapshot_interval: float | None = None, solver_options: dict | None = None,
+                y_edge_cells: float = 2.0) -> SimulationResult:
+    """Front propagation on a beam of finite width (PHYSICS.md §3, table II.1 edges).
+
+    Parameters
+    ----------
+    scene : Scene
+        A ``wave`` scene with a finite ``plate.width``.
+    resolution : Resolution, optional
+        Cells along x (default :meth:`Resolution.for_scene`); across the beam the spacing
+        at a free edge is ``y_edge_cells`` times the x cell.
+    window, error_estimate, progress, snapshot_interval, solver_options
+        As in :func:`bondlab.sim.run.simulate_1d`.
+
+    Returns
+    -------
+    SimulationResult
+        ``front`` is the leading front; ``lines`` holds the front on every row
+        (``t_s``, ``y_m``, ``x_front_m``); the velocities of the centre line and of the
+        free edge are in ``velocity_m_s`` and ``extra["velocity_edge_m_s"]``.
+    """
+    if scene.scenario != "wave":
+        raise InputError(scene.source, "scenario", '"wave" for a time run', scene.scenario)
+    if scene.plate.is_1d:
+        raise InputError(scene.source, "plate.width", "a finite width for the 2D model "
+                         "(use the 1d model for width = inf)", scene.plate.width)
+    res = resolution or Resolution.for_scene(scene)
+    front, profiles, reason, wall, diag, lines, y, symmetric = _run(
+        scene, res, progress=progress, snapshot_interval=snapshot_interval,
+        solver_options=solver_options, y_edge_cells=y_edge_cells)
+    length = scene.plate.length
+    centre_y = y[0] if symmetric else y[y.size // 2]
+    edge_y = y[-1]
+
+    def line(yv):
+        sel = lines[np.isclose(lines["y_m"], yv)]
+        return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"]
+                             .to_numpy()})
+
+    centre, edge = line(centre_y), line(edge_y)
+    extra = {"front_center_m": float(centre["x_front_m"].iloc[-1]),
+             "front_edge_m": float(edge["x_front_m"].iloc[-1]),
+             "y_center_m": float(centre_y), "y_edge_m": float(edge_y)}
+    status, v, u, win, stopped_at = "steady", None, None, (np.nan, np.nan), None
+    if reason == "stopped":
+        status, stopped_at = "stopped", float(centre["x_front_m"].iloc[-1])
+        win = (float(front["t_s"].iloc[-1]),) * 2
+    else:
+        fit = _fit(centre, window, length, reason)
+        v, u, win = fit.velocity_m_s, fit.velocity_u_m_s, (fit.t_start_s, fit.t_end_s)
+        t = edge["t_s"].to_numpy()
+        tu = np.linspace(t[0], t[-1], 400)
+        xe = np.interp(tu, t, edge["x_front_m"].to_numpy())
+        efit = fit_steady_velocity(tu, xe, win, source="simulated edge front")
+        extra["velocity_edge_m_s"] = efit.velocity_m_s
+        if reason == "reached_end":
+            status = "reached_end"
+        elif fit.drift_rel > 0.1:
+            status = "unsteady"
+        diag["drift_rel"] = fit.drift_rel
+    result = SimulationResult(scene, "2d", status, v, u, win, centre, profiles, wall, diag,
+                              stopped_at_m=stopped_at)
+    result.lines, result.extra = lines, extra
+    if error_estimate and v is not None:
+        coarse = res.coarser()
+        c = _run(scene, coarse, progress=False, snapshot_interval=None,
+                 solver_options=solver_options, y_edge_cells=y_edge_cells)
+        c_lines, c_y = c[5], c[6]
+        c_centre = c_lines[np.isclose(c_lines["y_m"], c_y[0] if symmetric else
+                                      c_y[c_y.size // 2])]
+        c_front = pd.DataFrame({"t_s": c_centre["t_s"].to_numpy(),
+                                "x_front_m": c_centre["x_front_m"].to_numpy()})
+        if c[2] != "stopped":
+            v_c = _fit(c_front, win, length, c[2]).velocity_m_s
+            result.error_estimate_rel = abs(v - v_c) / 3.0 / abs(v)
+            result.velocity_extrapolated_m_s = v + (v - v_c) / 3.0
+            diag["companion"] = {"h_fine_m": coarse.h_fine, "rtol": coarse.rtol,
+                                 "velocity_m_s": v_c, "wall_s": c[3]}
+    return result
