@@ -16,9 +16,11 @@ steps:
    fall (strength ≥ ``rel_strength`` × the strongest): particle bubbles, which also
    darken the bonded area, are behind it. A search window (the temporal prior from the
    previous frames, see :mod:`bondlab.vision.track`) restricts the candidates;
-3. **sub-pixel** — a parabola through the derivative minimum (``method="peak"``),
-   optionally refined (``method="erf"``) by a Gauss–Newton fit of a blurred step
-   ``I(x) = a − b Φ((x − x0)/s)`` to the raw profile around it.
+3. **sub-pixel** — a parabola through the derivative minimum (``method="peak"``, the
+   default), optionally refined (``method="erf"``) by a Gauss–Newton fit of a blurred
+   step ``I(x) = a − b Φ((x − x0)/s)`` to the raw profile around it. Measured on rendered
+   fronts, the refinement is *less* accurate (the fringes right after the edge are not a
+   blurred step): it is kept for comparison only.
 
 The intensity edge sits a constant distance ahead of the true contact line (the first dark
 fringe is at g = λ/4): that offset cancels in a velocity, and is reported, not corrected.
@@ -209,7 +211,7 @@ def front_position(
     *,
     sigma_px: float = 2.0,
     search_px: tuple[float, float] | None = None,
-    method: str = "erf",
+    method: str = "peak",
     min_snr: float = 6.0,
     rel_strength: float = 0.4,
     min_contrast: float = 0.1,
@@ -227,9 +229,11 @@ def front_position(
         Scale of the Gaussian derivative (px); ≈ 2 px wipes out fine fringes.
     search_px : (lo, hi), optional
         Only falls with lo ≤ x ≤ hi are candidates (the temporal prior).
-    method : {"erf", "peak"}, optional
-        ``"peak"``: parabola through the derivative minimum; ``"erf"``: refined by a
-        blurred-step fit.
+    method : {"peak", "erf"}, optional
+        ``"peak"``: parabola through the derivative minimum (default); ``"erf"``: refined
+        by a blurred-step fit. On rendered IR fronts ``"peak"`` is the more accurate: the
+        fringes just ahead of the edge are not a blurred step, and the fit's result
+        wanders with the vignetting (see ``bench/track_results.md``).
     min_snr : float, optional
         A candidate's derivative must exceed this many derivative-noise sigmas.
     rel_strength : float, optional

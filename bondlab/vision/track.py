@@ -29,8 +29,8 @@ Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
 noise and timestamp jitter both show in the residuals) floored by the slope error that the
 timestamp jitter σ_t alone would cause (σ_t: robust scatter of the intervals between
 consecutive frames / √2) — and ``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The
-overall velocity is the mean over lines, ``u² = Σ u_i² / n² + s² / n`` (s: scatter between
-lines).
+overall velocity is the mean over lines, ``u² = Σ u_stat,i² / n² + s² / n + u_cal²`` (s:
+scatter between lines; the calibration term is common to all lines).
 """
 
 from __future__ import annotations
@@ -771,9 +771,12 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
     if with_v:
         vs = np.array([ln.velocity_m_s for ln in with_v])
         us = np.array([ln.velocity_u_m_s for ln in with_v])
+        u_cal = np.abs(vs) * track.scale_u_rel   # common to every line: not averaged down
+        u_stat = np.sqrt(np.maximum(us**2 - u_cal**2, 0.0))
         v = float(vs.mean())
         scatter2 = float(np.var(vs, ddof=1)) / vs.size if vs.size > 1 else 0.0
-        u = math.sqrt(float(np.sum(us**2)) / vs.size**2 + scatter2)
+        u = math.sqrt(float(np.sum(u_stat**2)) / vs.size**2 + scatter2
+                      + (abs(v) * track.scale_u_rel) ** 2)
     statuses = [ln.status for ln in per_line if ln.status != "no_front"]
     if not statuses:
         status = "no_front"
