@@ -1,0 +1,622 @@
+"""Campaigns: a folder of experiments → one results table (``bondlab batch ROOT --out DIR``).
+
+Every folder under ROOT that holds an ``experiment.toml`` is one experiment: either a
+**sequence folder** (the lab camera's frames + timestamp file, DESIGN.md) of a bonding
+wave, or a **stopped image** of a front on a blade (``image = ...``). Experiments run in
+parallel over a ``concurrent.futures`` executor (:func:`bondlab.compare.executor.
+open_executor`: a process pool by default, Dask with ``scheduler=``). A bad experiment is
+listed as failed with its reason (the :class:`~bondlab.errors.InputError` message) and
+never stops the batch. The batch is resumable: an experiment whose result is already in
+DIR and whose inputs did not change (same ``experiment.toml`` bytes, same file names,
+sizes and modification times) is not run again.
+
+experiment.toml
+---------------
+All lengths in metres unless the key says otherwise; paths relative to the experiment
+folder::
+
+    sample = "B12"            # required: cycles of one sample are averaged together
+    cycle = 1                 # bonding cycle (integer, default 1)
+    kind = "wave"             # "wave" (a sequence in this folder) or "blade" (a stopped
+                              # image); default: "blade" when image is given, else "wave"
+    width_m = 0.02            # beam width w (sets plate.width of the scene)
+    direction = "+x"          # direction of the front in the raw frames (wave)
+    lines = 3                 # measuring lines across the beam
+    image = "stopped.tif"     # blade: the stopped-front picture
+    tb_m = 310e-6             # blade thickness tb (blade)
+    tb_u_m = 5e-6
+    b_m = 1.0e-3              # bevelled blade edge b, from microscopy (blade)
+    b_u_m = 50e-6
+    time_s = 600.0            # blade: time since bonding, for Ea(t) (optional)
+
+    [wafers]
+    material = "thesis"       # thesis | si100-110 | si-iso130 (bondlab.energy)
+    thickness_m = 725e-6      # tw (sets plate.thickness of the scene)
+    thickness_u_m = 5e-6
+
+    [calibration]             # exactly one of:
+    px_mm = 0.2               #   pixel size in mm per pixel (as ``bondlab track --px-mm``)
+    disk = "../disk.tif"      #   or a calibration disk image ...
+    diameter_mm = 8.0         #   ... and its true diameter
+
+    [scene]                   # the scene this experiment is compared with (optional)
+    base = "thesis_beam"      # scene TOML (relative path) or bundled name
+    set = ["adhesion.Ea=0.04"]
+
+Outputs in DIR
+--------------
+``results.parquet``/``.csv``: one row per experiment and line (a failed experiment: one row,
+``status = "failed"`` and ``error``); ``samples.*``: per sample, the velocity averaged over
+cycles with its spread (``velocity_std_m_s``) and uncertainty, and the mean energy;
+``budgets.*``: the energy budget of every blade experiment; ``batch.json``: the metadata
+record (every setting, the failed experiments); ``experiments/<id>/``: the per-experiment
+result record, fronts table, chronograph and x(t)/v(t) figures.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from bondlab import __version__
+from bondlab._files import atomic_write, ensure_out_dir, write_table
+from bondlab.compare.executor import open_executor
+from bondlab.errors import InputError
+
+__all__ = [
+    "EXPERIMENT_FILE",
+    "BatchResult",
+    "ExperimentConfig",
+    "find_experiments",
+    "process_experiment",
+    "read_experiment",
+    "run_batch",
+    "summarise_samples",
+]
+
+#: Name of the file that marks an experiment folder.
+EXPERIMENT_FILE = "experiment.toml"
+_TOP_KEYS = {"sample", "cycle", "kind", "width_m", "direction", "lines", "image", "tb_m",
+             "tb_u_m", "b_m", "b_u_m", "time_s", "wafers", "calibration", "scene"}
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """A parsed ``experiment.toml`` (see the module docstring), SI units.
+
+    Attributes
+    ----------
+    folder : Path
+    sample : str
+    cycle : int
+    kind : {"wave", "blade"}
+    width_m : float or None
+    direction : str
+    lines : int
+    image : Path or None
+    tb_m, tb_u_m, b_m, b_u_m : float
+    time_s : float or None
+    material : str
+    tw_m, tw_u_m : float
+    px_mm : float or None
+        Pixel size (mm per pixel).
+    disk : Path or None
+    diameter_mm : float or None
+    scene_base : str
+    scene_set : tuple of str
+        Overrides of the base scene, with ``plate.width`` and ``plate.thickness`` appended.
+    """
+
+    folder: Path
+    sample: str
+    cycle: int = 1
+    kind: str = "wave"
+    width_m: float | None = None
+    direction: str = "+x"
+    lines: int = 3
+    image: Path | None = None
+    tb_m: float = 310e-6
+    tb_u_m: float = 5e-6
+    b_m: float = 1e-3
+    b_u_m: float = 50e-6
+    time_s: float | None = None
+    material: str = "thesis"
+    tw_m: float = 725e-6
+    tw_u_m: float = 5e-6
+    px_mm: float | None = None
+    disk: Path | None = None
+    diameter_mm: float | None = None
+    scene_base: str = "thesis_beam"
+    scene_set: tuple = field(default=())
+
+
+def _number(data: dict, key: str, src: str, default=None, positive=True):
+    value = data.get(key, default)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
+            value) or (positive and value <= 0):
+        raise InputError(src, key, "a finite number > 0" if positive else "a number", value)
+    return float(value)
+
+
+def read_experiment(folder: str | Path) -> ExperimentConfig:
+    """Parse and check the ``experiment.toml`` of an experiment folder.
+
+    Parameters
+    ----------
+    folder : str or Path
+
+    Returns
+    -------
+    ExperimentConfig
+
+    Raises
+    ------
+    InputError
+        One line naming the file, the key and what was expected.
+    """
+    folder = Path(folder)
+    path = folder / EXPERIMENT_FILE
+    src = str(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise InputError(src, "file", "an experiment.toml in the experiment folder") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(src, "syntax", f"valid TOML ({exc})") from None
+    for key in data:
+        if key not in _TOP_KEYS:
+            raise InputError(src, key, "one of " + ", ".join(sorted(_TOP_KEYS)) +
+                             " (unknown key)")
+    sample = data.get("sample")
+    if not isinstance(sample, str) or not sample:
+        raise InputError(src, "sample", "a sample id string", sample)
+    cycle = data.get("cycle", 1)
+    if isinstance(cycle, bool) or not isinstance(cycle, int) or cycle < 0:
+        raise InputError(src, "cycle", "an integer >= 0", cycle)
+    image = data.get("image")
+    if image is not None and not isinstance(image, str):
+        raise InputError(src, "image", "a file name", image)
+    kind = data.get("kind", "blade" if image else "wave")
+    if kind not in ("wave", "blade"):
+        raise InputError(src, "kind", "'wave' or 'blade'", kind)
+    if kind == "blade" and not image:
+        raise InputError(src, "image", "the stopped-front picture of a blade experiment")
+    lines = data.get("lines", 3)
+    if isinstance(lines, bool) or not isinstance(lines, int) or lines < 1:
+        raise InputError(src, "lines", "an integer >= 1", lines)
+    direction = data.get("direction", "+x")
+    if direction not in ("+x", "-x", "+y", "-y"):
+        raise InputError(src, "direction", "+x, -x, +y or -y", direction)
+    wafers = data.get("wafers", {})
+    cal = data.get("calibration", {})
+    scene = data.get("scene", {})
+    for name, table in (("wafers", wafers), ("calibration", cal), ("scene", scene)):
+        if not isinstance(table, dict):
+            raise InputError(src, name, f"a table [{name}]", table)
+    material = wafers.get("material", "thesis")
+    if not isinstance(material, str):
+        raise InputError(src, "wafers.material", "a material name", material)
+    px_mm = _number(cal, "px_mm", f"{src}: calibration")
+    disk = cal.get("disk")
+    if (px_mm is None) == (disk is None):
+        raise InputError(src, "calibration", "exactly one of px_mm (mm per pixel) and disk "
+                         "(+ diameter_mm)", "both" if disk is not None else "neither")
+    diameter = _number(cal, "diameter_mm", f"{src}: calibration")
+    if disk is not None and diameter is None:
+        raise InputError(src, "calibration.diameter_mm", "the disk diameter in mm")
+    base = scene.get("base", "thesis_beam")
+    overrides = scene.get("set", [])
+    if not isinstance(overrides, list) or not all(isinstance(s, str) for s in overrides):
+        raise InputError(src, "scene.set", 'a list of "section.key=value" strings', overrides)
+    width = _number(data, "width_m", src)
+    tw = _number(wafers, "thickness_m", f"{src}: wafers", 725e-6)
+    extra = ([f"plate.width={width!r}"] if width is not None else []) + [
+        f"plate.thickness={tw!r}"]
+    base_file = folder / base
+    return ExperimentConfig(
+        folder=folder, sample=sample, cycle=cycle, kind=kind, width_m=width,
+        direction=direction, lines=lines, image=folder / image if image else None,
+        tb_m=_number(data, "tb_m", src, 310e-6), tb_u_m=_number(data, "tb_u_m", src, 5e-6),
+        b_m=_number(data, "b_m", src, 1e-3), b_u_m=_number(data, "b_u_m", src, 50e-6),
+        time_s=_number(data, "time_s", src), material=material, tw_m=tw,
+        tw_u_m=_number(wafers, "thickness_u_m", f"{src}: wafers", 5e-6), px_mm=px_mm,
+        disk=folder / disk if disk is not None else None, diameter_mm=diameter,
+        scene_base=str(base_file) if base_file.is_file() else base,
+        scene_set=tuple(overrides) + tuple(extra),
+    )
+
+
+def find_experiments(root: str | Path) -> list[Path]:
+    """Experiment folders under ``root`` (every folder holding an experiment.toml), sorted."""
+    root = Path(root)
+    if not root.is_dir():
+        raise InputError(str(root), "ROOT", "an existing campaign folder")
+    return sorted(p.parent for p in root.rglob(EXPERIMENT_FILE))
+
+
+def _fingerprint(folder: Path) -> str:
+    """Hash of the experiment's inputs: experiment.toml bytes, names/sizes/mtimes of files."""
+    h = hashlib.sha256(__version__.encode())
+    toml = folder / EXPERIMENT_FILE
+    if toml.is_file():
+        h.update(toml.read_bytes())
+    files = sorted(p for p in folder.iterdir() if p.is_file() and p.name != EXPERIMENT_FILE)
+    try:
+        cfg = read_experiment(folder)
+        if cfg.disk is not None and cfg.disk.is_file():
+            files.append(cfg.disk)
+    except InputError:
+        pass
+    for p in files:
+        st = p.stat()
+        h.update(f"{p.name}\0{st.st_size}\0{st.st_mtime_ns}\n".encode())
+    return h.hexdigest()[:20]
+
+
+def _experiment_id(folder: Path, root: Path) -> str:
+    rel = folder.resolve().relative_to(root.resolve())
+    return rel.as_posix() if rel.parts else folder.name
+
+
+def _safe(exp_id: str) -> str:
+    return exp_id.replace("/", "__")
+
+
+def _calibration(cfg: ExperimentConfig):
+    from bondlab.io.calibration import calibrate_disk_file, manual_calibration
+
+    if cfg.disk is not None:
+        return calibrate_disk_file(cfg.disk, cfg.diameter_mm)
+    return manual_calibration(1.0 / cfg.px_mm, source=f"{cfg.folder / EXPERIMENT_FILE}: px_mm")
+
+
+def _wave(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, list, dict]:
+    from bondlab.io.sequence import open_sequence
+    from bondlab.vision.track import front_velocity, track_fronts
+
+    cal = _calibration(cfg)
+    with open_sequence(cfg.folder, direction=cfg.direction, px_mm=cal) as seq:
+        tracked = track_fronts(seq, lines=cfg.lines)
+    vel = front_velocity(tracked)
+    exp = {"exp_status": vel.status, "exp_velocity_m_s": vel.velocity_m_s,
+           "exp_velocity_u_m_s": vel.velocity_u_m_s,
+           "velocity_lower_bound_m_s": vel.velocity_lower_bound_m_s,
+           "px_mm_x": cal.px_mm_x, "calibration_method": cal.method,
+           "dropped_frames": len(vel.dropped_frames), "frames_used": vel.frames_used}
+    rows = []
+    for ln in vel.lines:
+        rows.append({**base, **exp, "line": ln.line, "y_m": ln.y_m, "status": ln.status,
+                     "velocity_m_s": ln.velocity_m_s, "velocity_u_m_s": ln.velocity_u_m_s,
+                     "t_start_s": ln.t_start_s, "t_end_s": ln.t_end_s,
+                     "n_points": ln.n_points, "error": None})
+    files = {}
+    if out is not None:
+        from bondlab.vision.chronograph import plot_chronograph, plot_velocity
+
+        write_table(tracked.fronts, out, "fronts")
+        files["fronts"] = "fronts.parquet"
+        plot_chronograph(tracked, out / "chronograph.png")
+        plot_velocity(tracked, vel, out / "velocity.png")
+        files.update({"chronograph": "chronograph.png", "velocity": "velocity.png"})
+    return rows, [], files
+
+
+def _blade(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, list, dict]:
+    from bondlab.energy import energy_budget
+    from bondlab.vision.unbonded import measure_unbonded, read_image
+
+    if cfg.disk is not None:
+        cal = _calibration(cfg)
+        px_mm = 1.0 / cal.px_mm_x
+    else:
+        px_mm = cfg.px_mm
+    img = read_image(cfg.image)
+    res = measure_unbonded(img, px_mm=px_mm, tb=cfg.tb_m, b_mm=cfg.b_m * 1e3,
+                           b_u_mm=cfg.b_u_m * 1e3, lines=cfg.lines, source=str(cfg.image))
+    bud = energy_budget("rss", tb=cfg.tb_m, tb_u=cfg.tb_u_m, tw=cfg.tw_m, tw_u=cfg.tw_u_m,
+                        L=res.L, L_u=res.L_u, material=cfg.material)
+    exp = {"exp_status": "stopped", "L_m": res.L, "L_u_m": res.L_u, "Lc_m": res.Lc,
+           "a_m": res.a, "energy_J_m2": bud.energy, "energy_u_J_m2": bud.u,
+           "energy_u_rel": bud.u_rel, "px_mm_x": 1.0 / px_mm}
+    rows = []
+    for rec in res.lines.to_dict("records"):
+        rows.append({**base, **exp, "line": int(rec["line"]), "y_m": rec["y_m"],
+                     "status": "stopped", "line_L_m": rec["L_m"], "error": None})
+    budget = [{"experiment": base["experiment"], "sample": cfg.sample, **r}
+              for r in bud.rows()]
+    files = {}
+    if out is not None:
+        from bondlab.vision.unbonded import annotate_unbonded
+
+        annotate_unbonded(img, res, out / "unbonded.png")
+        files["unbonded"] = "unbonded.png"
+    return rows, budget, files
+
+
+def process_experiment(folder: str, root: str, out_dir: str | None = None) -> dict:
+    """Measure one experiment; never raises for a bad input (runs in a worker).
+
+    Parameters
+    ----------
+    folder : str
+        The experiment folder.
+    root : str
+        The campaign root (the experiment id is the folder relative to it).
+    out_dir : str, optional
+        Batch output folder: the record and figures go to ``experiments/<id>/``.
+
+    Returns
+    -------
+    dict
+        ``experiment``, ``status`` (``ok`` or ``failed``), ``error``, ``cacheable``,
+        ``rows`` (results rows), ``budget`` (budget rows), ``files``, ``wall_s``,
+        ``fingerprint``.
+    """
+    from bondlab.params import load_scene
+
+    t0 = time.perf_counter()
+    folder_p, root_p = Path(folder), Path(root)
+    exp_id = _experiment_id(folder_p, root_p)
+    fingerprint = _fingerprint(folder_p)
+    out = None
+    if out_dir is not None:
+        out = Path(out_dir) / "experiments" / _safe(exp_id)
+        out.mkdir(parents=True, exist_ok=True)
+    record = {"experiment": exp_id, "fingerprint": fingerprint, "status": "ok",
+              "error": None, "cacheable": True, "rows": [], "budget": [], "files": {}}
+    try:
+        cfg = read_experiment(folder_p)
+        scene = load_scene(cfg.scene_base, cfg.scene_set)
+        base = {"experiment": exp_id, "sample": cfg.sample, "cycle": cfg.cycle,
+                "kind": cfg.kind, "width_m": cfg.width_m, "time_s": cfg.time_s,
+                "Ea_scene_J_m2": scene.adhesion.Ea, "scene_digest": scene.digest(),
+                "scene_set": json.dumps(list(cfg.scene_set))}
+        run = _wave if cfg.kind == "wave" else _blade
+        record["rows"], record["budget"], record["files"] = run(cfg, base, out)
+    except InputError as exc:
+        record.update(status="failed", error=str(exc))
+    except Exception as exc:  # an unexpected failure: listed, not cached (retried next time)
+        record.update(status="failed", error=f"{type(exc).__name__}: {exc}", cacheable=False)
+    if record["status"] == "failed":
+        record["rows"] = [{"experiment": exp_id, "status": "failed", "error": record["error"]}]
+    record["wall_s"] = time.perf_counter() - t0
+    if out is not None and record["cacheable"]:
+        text = json.dumps(record, allow_nan=False, default=_json_default)
+        atomic_write(out / "result.json", lambda p: p.write_text(text, encoding="utf-8"))
+    return record
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _cached(folder: Path, root: Path, out: Path) -> dict | None:
+    exp_id = _experiment_id(folder, root)
+    path = out / "experiments" / _safe(exp_id) / "result.json"
+    if not path.is_file():
+        return None
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return record if record.get("fingerprint") == _fingerprint(folder) else None
+
+
+def summarise_samples(results: pd.DataFrame) -> pd.DataFrame:
+    """Per sample: velocity averaged over cycles with its spread, and the mean energy.
+
+    ``velocity_m_s`` is the mean of the cycles' velocities and ``velocity_std_m_s`` their
+    standard deviation. The cycle-to-cycle reproducibility is a property of the setup, so
+    it is pooled over all wave samples of the campaign as a relative spread
+    ``velocity_spread_rel_pooled`` = sqrt(Σ (v_ij/v̄_i − 1)² / Σ (n_i − 1)) (a 3-cycle
+    standard deviation alone is too noisy to weight a fit with); ``velocity_u_m_s`` is
+    the standard uncertainty of the mean, ``sqrt((s_pooled v̄)²/n + Σ u_i²/n²)`` (spread
+    and tracking). A blade sample's ``energy_u_J_m2`` is that of the mean of its
+    pictures, ``sqrt(Σ u_i²)/n`` (pictures at different times are not repeats: no
+    spread term).
+
+    Parameters
+    ----------
+    results : DataFrame
+        The batch results table.
+
+    Returns
+    -------
+    DataFrame
+        ``sample``, ``kind``, ``n_cycles``, ``velocity_m_s``, ``velocity_std_m_s``,
+        ``velocity_u_m_s``, ``energy_J_m2``, ``energy_u_J_m2``, ``width_m``,
+        ``Ea_scene_J_m2``, ``scene_set``.
+    """
+    cols = ["sample", "kind", "n_cycles", "velocity_m_s", "velocity_std_m_s",
+            "velocity_spread_rel_pooled", "velocity_u_m_s", "energy_J_m2", "energy_u_J_m2",
+            "width_m", "Ea_scene_J_m2", "scene_set"]
+    if "status" not in results.columns or results.empty:
+        return pd.DataFrame(columns=cols)
+    ok = results[results["status"] != "failed"]
+    groups = list(ok.groupby(["sample", "kind"], sort=True))
+    # cycle-to-cycle reproducibility, pooled over the campaign's wave samples
+    num = den = 0.0
+    for (_, kind), grp in groups:
+        v = grp.drop_duplicates("experiment")["exp_velocity_m_s"].dropna().to_numpy(float)
+        if kind == "wave" and v.size > 1:
+            num += float(np.sum((v / v.mean() - 1.0) ** 2))
+            den += v.size - 1
+    pooled = math.sqrt(num / den) if den > 0 else math.nan
+    out = []
+    for (sample, kind), grp in groups:
+        exp = grp.drop_duplicates("experiment")
+        row = {"sample": sample, "kind": kind, "n_cycles": len(exp),
+               "velocity_m_s": math.nan, "velocity_std_m_s": math.nan,
+               "velocity_spread_rel_pooled": pooled,
+               "velocity_u_m_s": math.nan, "energy_J_m2": math.nan,
+               "energy_u_J_m2": math.nan, "width_m": exp["width_m"].iloc[0],
+               "Ea_scene_J_m2": exp["Ea_scene_J_m2"].iloc[0],
+               "scene_set": exp["scene_set"].iloc[0]}
+        if kind == "wave":
+            e = exp.dropna(subset=["exp_velocity_m_s"])
+            v = e["exp_velocity_m_s"].to_numpy(float)
+            u = e["exp_velocity_u_m_s"].to_numpy(float)
+            if v.size:
+                n = v.size
+                vm = float(v.mean())
+                s = float(np.std(v, ddof=1)) if n > 1 else math.nan
+                spread = pooled * vm if math.isfinite(pooled) else 0.0
+                row.update(n_cycles=n, velocity_m_s=vm, velocity_std_m_s=s,
+                           velocity_u_m_s=math.sqrt(spread**2 / n
+                                                    + float(np.sum(u**2)) / n**2))
+        else:
+            e = exp.dropna(subset=["energy_J_m2"])
+            E = e["energy_J_m2"].to_numpy(float)
+            uE = e["energy_u_J_m2"].to_numpy(float)
+            if E.size:
+                n = E.size
+                row.update(energy_J_m2=float(E.mean()),
+                           energy_u_J_m2=math.sqrt(float(np.sum(uE**2))) / n)
+        out.append(row)
+    return pd.DataFrame(out, columns=cols)
+
+
+@dataclass
+class BatchResult:
+    """What :func:`run_batch` wrote and found.
+
+    Attributes
+    ----------
+    results : DataFrame
+        One row per experiment and line.
+    samples : DataFrame
+        :func:`summarise_samples`.
+    budgets : DataFrame
+        Energy budget rows of blade experiments.
+    failed : list of dict
+        ``experiment`` and ``error`` of every failed experiment.
+    skipped : int
+        Experiments taken from DIR (inputs unchanged).
+    out_dir : Path
+    files : list of Path
+    metadata : dict
+    """
+
+    results: pd.DataFrame
+    samples: pd.DataFrame
+    budgets: pd.DataFrame
+    failed: list
+    skipped: int
+    out_dir: Path
+    files: list
+    metadata: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-ready summary (the ``bondlab batch --json`` output)."""
+        return {
+            "out_dir": str(self.out_dir), "experiments": self.metadata["experiments"],
+            "ran": self.metadata["ran"], "skipped": self.skipped,
+            "failed": self.failed, "files": [str(f) for f in self.files],
+            "samples": [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                         for k, v in r.items()} for r in self.samples.to_dict("records")],
+            "wall_s": self.metadata["wall_s"],
+        }
+
+
+def _progress_bar(enabled: bool, total: int):
+    if not enabled:
+        return None
+    from rich.progress import Progress
+
+    bar = Progress(transient=True)
+    bar.start()
+    bar.add_task("experiments", total=total)
+    return bar
+
+
+def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
+              scheduler=None, progress: bool | None = None) -> BatchResult:
+    """Run every experiment of a campaign and write the results tables.
+
+    Parameters
+    ----------
+    root : str or Path
+        Campaign folder (searched recursively for experiment.toml).
+    out : str or Path
+        Output folder (created; must not be ROOT).
+    workers : int, optional
+        Local processes (default: CPU count; 1: in this process).
+    scheduler : str or distributed.Client, optional
+        Dask scheduler address or client (``bondlab[dask]``).
+    progress : bool, optional
+        Progress bar on stderr (default: when stderr is a terminal).
+
+    Returns
+    -------
+    BatchResult
+    """
+    t0 = time.perf_counter()
+    root = Path(root)
+    folders = find_experiments(root)
+    out_dir = ensure_out_dir(out, (root,))
+    if progress is None:
+        progress = sys.stderr.isatty()
+    records: dict[str, dict] = {}
+    todo = []
+    for f in folders:
+        rec = _cached(f, root, out_dir)
+        if rec is not None:
+            records[rec["experiment"]] = rec
+        else:
+            todo.append(f)
+    skipped = len(records)
+    bar = _progress_bar(bool(progress) and bool(todo), len(todo))
+    try:
+        if todo:
+            with open_executor(workers if len(todo) > 1 else 1, scheduler) as ex:
+                futures = [ex.submit(process_experiment, str(f), str(root), str(out_dir))
+                           for f in todo]
+                for fut in futures:
+                    rec = fut.result()
+                    records[rec["experiment"]] = rec
+                    if bar is not None:
+                        bar.advance(bar.task_ids[0])
+    finally:
+        if bar is not None:
+            bar.stop()
+    ordered = [records[k] for k in sorted(records)]
+    results = pd.DataFrame([row for rec in ordered for row in rec["rows"]])
+    lead = ["experiment", "sample", "cycle", "kind", "line", "status", "velocity_m_s",
+            "velocity_u_m_s", "exp_velocity_m_s", "exp_velocity_u_m_s", "energy_J_m2",
+            "energy_u_J_m2", "error"]
+    for col in lead:
+        if col not in results.columns:
+            results[col] = None
+    results = results[lead + [c for c in results.columns if c not in lead]]
+    samples = summarise_samples(results)
+    budgets = pd.DataFrame([b for rec in ordered for b in rec["budget"]])
+    files = write_table(results, out_dir, "results") + write_table(samples, out_dir, "samples")
+    if len(budgets):
+        files += write_table(budgets, out_dir, "budgets")
+    failed = [{"experiment": r["experiment"], "error": r["error"]} for r in ordered
+              if r["status"] == "failed"]
+    meta = {"root": str(root.resolve()), "out_dir": str(out_dir), "workers": workers,
+            "scheduler": None if scheduler is None else str(scheduler),
+            "experiments": len(folders), "ran": len(todo), "skipped": skipped,
+            "failed": failed, "bondlab": __version__, "wall_s": time.perf_counter() - t0,
+            "files": {r["experiment"]: r.get("files", {}) for r in ordered}}
+    text = json.dumps(meta, indent=1, default=_json_default)
+    files.append(atomic_write(out_dir / "batch.json",
+                              lambda p: p.write_text(text, encoding="utf-8")))
+    return BatchResult(results, samples, budgets, failed, skipped, out_dir, files, meta)
