@@ -414,7 +414,7 @@ def front_contour(
     deriv = gaussian_filter1d(block, sigma_px, axis=1, order=1, mode="nearest")
     cols = np.arange(c0, c1)
     inside = (cols[None, :] >= lo_r[:, None]) & (cols[None, :] <= hi_r[:, None])
-    masked = np.where(inside, deriv, np.float32(np.inf))
+    masked = deriv if inside.all() else np.where(inside, deriv, np.float32(np.inf))
     j = np.argmin(masked, axis=1)
     j = np.clip(j, 1, c1 - c0 - 2)
     r = np.arange(m)
@@ -423,10 +423,13 @@ def front_contour(
     den = ym - 2.0 * y0 + yp
     safe = np.where(den > 0, den, 1.0)
     offset = np.where(den > 0, np.clip(0.5 * (ym - yp) / safe, -0.5, 0.5), 0.0)
-    # noise per row from the raw second difference (robust), as in front_position
-    raw = img[r0:r1, c0:c1].astype(np.float32)
-    d2 = raw[:, 2:] - 2.0 * raw[:, 1:-1] + raw[:, :-2]
-    mad = np.median(np.abs(d2 - np.median(d2, axis=1, keepdims=True)), axis=1)
+    # pixel noise from raw second differences (robust, as in front_position), on a
+    # subsample of every 2nd row and 4th column: one value for the frame
+    raw = img[r0:r1:2, c0:c1]
+    mid = np.arange(1, c1 - c0 - 1, 4)
+    d2 = (raw[:, mid - 1].astype(np.float32) - 2.0 * raw[:, mid].astype(np.float32)
+          + raw[:, mid + 1].astype(np.float32)).ravel()
+    mad = float(np.median(np.abs(d2 - np.median(d2)))) if d2.size else 0.0
     row_gain = 1.0 / math.sqrt(1.0 + 2.0 * math.sqrt(math.pi) * sigma_rows_px) if (
         sigma_rows_px > 0) else 1.0
     noise = 1.4826 * mad / math.sqrt(6.0) * _derivative_noise_gain(sigma_px) * row_gain
