@@ -236,6 +236,9 @@ class FrontTrack:
         The first frame (oriented), for the chronograph.
     metadata : dict
         Every parameter used, the calibration, beam edges and strips.
+    bonded_fraction : ndarray or None
+        (frames, lines): fraction of each line brighter than 75 % of the bonded level of
+        the last frame — how much of the field is bonded, even when no front is seen.
     """
 
     fronts: pd.DataFrame
@@ -250,6 +253,7 @@ class FrontTrack:
     scale_u_rel: float
     reference_frame: np.ndarray = field(repr=False)
     metadata: dict = field(default_factory=dict)
+    bonded_fraction: np.ndarray | None = field(default=None, repr=False)
 
 
 def _scale(sequence, calibration) -> tuple[float, float, float, dict | None]:
@@ -415,6 +419,7 @@ def track_fronts(
         raise InputError("track", "frame", "2D grayscale frames", got=first.shape)
     edges = beam_edges(0.5 * (first.astype(np.float64) + last))
     strip_rows = bonded_strips(last, edges) if strips == "auto" else [edges]
+    bonded_ref = 0.75 * float(np.percentile(last[edges[0]:edges[1]], 99))
     geometry = measuring_lines(strip_rows, lines, width_px)
     geometry["y_m"] = geometry["row"] / px_y
     n_cols = first.shape[1]
@@ -423,6 +428,7 @@ def track_fronts(
     numbers = np.asarray(sequence.frame_numbers, dtype=np.int64)
     rows_out = []
     contour_parts = []
+    bonded_fraction: list[list[float]] = []
     beam_rows = np.arange(edges[0], edges[1])
     in_strip = np.zeros(beam_rows.size, dtype=bool)
     for r0, r1 in strip_rows:
@@ -433,6 +439,7 @@ def track_fronts(
         locate = {"sigma_px": sigma_px, "method": method, "min_snr": min_snr,
                   "rel_strength": rel_strength, "min_contrast": min_contrast}
         profiles, points = [], []
+        fractions = []
         for line, follower in zip(geometry.itertuples(index=False), followers, strict=True):
             window, expect, tol = follower.window(t)
             profile = line_profile(frame, line.row, line.width_px)
@@ -441,7 +448,9 @@ def track_fronts(
                 point = front_position(profile, search_px=window, expect_px=expect,
                                        expect_tol_px=tol, **locate)
             profiles.append((profile, window))
+            fractions.append(float(np.mean(profile > bonded_ref)))
             points.append(point)
+        bonded_fraction.append(fractions)
         _consensus_fix(points, profiles, geometry["row"].to_numpy(float), followers, locate)
         found = []
         for line, follower, point in zip(geometry.itertuples(index=False), followers, points,
@@ -502,6 +511,7 @@ def track_fronts(
         frame_interval_s=None if interval is None else float(interval),
         field_m=(0.0, (n_cols - 1) / px_x), px_per_m=(px_x, px_y), scale_u_rel=u_rel,
         reference_frame=first, metadata=metadata,
+        bonded_fraction=np.array(bonded_fraction, dtype=np.float64),
     )
 
 
@@ -652,28 +662,46 @@ def _outliers(t: np.ndarray, x: np.ndarray, floor: float, side: int = 4) -> np.n
     return finite & (resid > max(floor, 5.0 * sigma))
 
 
-def _lower_bound(t, x, t_all, x_end) -> float | None:
-    """Lower bound of the speed of a front seen on fewer than 3 frames."""
+def _lower_bound(t, x, t_all, x_end, growth=None) -> float | None:
+    """Lower bound of the speed of a front seen on fewer than 3 frames.
+
+    The largest of: the mean speed between its sightings; the rest of the field crossed
+    before the next frame (it was gone then); the bonded length grown between two
+    consecutive frames (``growth``: (Δt, Δlength) pairs, for a front never caught)."""
     bounds = []
     if t.size >= 2 and t[-1] > t[0]:
         bounds.append((x[-1] - x[0]) / (t[-1] - t[0]))
     later = t_all[t_all > t[-1]] if t.size else t_all[:0]
     if t.size and later.size:  # gone on the next frame: it crossed the rest of the field
         bounds.append((x_end - x[-1]) / (later[0] - t[-1]))
+    if growth is not None:
+        bounds.extend(dl / dt for dt, dl in growth if dt > 0)
     bounds = [b for b in bounds if b > 0]
     return float(max(bounds)) if bounds else None
 
 
 def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
-                   jitter_s, scale_u_rel) -> LineVelocity:
+                   jitter_s, scale_u_rel, fraction=None) -> LineVelocity:
     seen = np.isfinite(x)
     t, x, frames = t[seen], x[seen], frames[seen]
     n_seen = int(t.size)
+    growth = None
+    if fraction is not None and fraction.size >= 2:
+        # bonded length swept between consecutive frames; a jump of half the field or
+        # more in one interval is a front too fast to be caught
+        jumps = np.diff(fraction) * x_end
+        growth = [(dt, dl) for dt, dl in zip(np.diff(t_all), jumps, strict=True)
+                  if dl > 0.5 * x_end]
     if n_seen == 0:
+        if growth:
+            return LineVelocity(line, y_m, "too_fast",
+                                velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
+                                                                      growth))
         return LineVelocity(line, y_m, "no_front")
     if n_seen < 3:
         return LineVelocity(line, y_m, "too_fast", frames_seen=n_seen,
-                            velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end))
+                            velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
+                                                                  growth))
     bad = _outliers(t, x, 3.0 * m_per_px)
     t, x, frames = t[~bad], x[~bad], frames[~bad]
     n_out = int(bad.sum())
@@ -758,13 +786,15 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
     m_per_px = 1.0 / track.px_per_m[0]
     jitter = _timestamp_jitter(track.frame_numbers, track.times_s)
     per_line = []
-    for geom in track.lines.itertuples(index=False):
+    for geom in track.lines.itertuples(index=True):
         d = fronts[fronts["line"] == geom.line].sort_values("t_s")
         per_line.append(_line_velocity(
             int(geom.line), float(geom.y_m), d["t_s"].to_numpy(float),
             d["x_m"].to_numpy(float), track.times_s, d["frame"].to_numpy(np.int64),
             x_end=track.field_m[1], m_per_px=m_per_px, window=window, tol_rel=tol_rel,
             jitter_s=jitter, scale_u_rel=track.scale_u_rel,
+            fraction=None if track.bonded_fraction is None or track.bonded_fraction.size == 0
+            else track.bonded_fraction[:, int(geom.Index)],
         ))
     with_v = [ln for ln in per_line if ln.velocity_m_s is not None]
     v = u = None

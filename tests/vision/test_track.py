@@ -270,3 +270,40 @@ def test_bad_inputs(tmp_path):
     with pytest.raises(InputError):
         track_fronts(seq[0:0])
     assert track_fronts(seq, calibration=12.5).px_per_m == (12500.0, 12500.0)
+
+
+def _stack_of_positions(path, positions_m, **overrides):
+    """Render one frame per contact-line position (a front with any x(t)) into a stack."""
+    from dataclasses import replace
+
+    spec = WaveSpec(**{**BASE, **overrides})
+    frames = [render_wave_frame(replace(spec, x0_m=float(x), velocity_m_s=0.0), 0.0,
+                                rng=np.random.default_rng([spec.seed, k]))
+              for k, x in enumerate(positions_m)]
+    _write_stack(path, frames)
+    return spec
+
+
+def test_initiation_transient_is_left_out_of_the_steady_window(tmp_path):
+    t = np.arange(30) / 12.0
+    v, amplitude, tau = 0.012, 3e-3, 0.25         # starts at rest, then 12 mm/s
+    x = 4e-3 + v * t - amplitude * (1.0 - np.exp(-t / tau))
+    spec = _stack_of_positions(tmp_path / "transient.tif", x, noise_rel=0.02)
+    seq = open_sequence(tmp_path / "transient.tif", fps=12.0, px_mm=spec.px_mm_x)
+    result = front_velocity(track_fronts(seq))
+    assert result.status == "steady"
+    assert abs(result.velocity_m_s / v - 1) < 0.01
+    whole = np.polyfit(t, x, 1)[0]
+    assert abs(whole / v - 1) > 0.05              # a fit over the whole record would not
+    for line in result.lines:
+        assert 0.5 < line.t_start_s < 1.5
+
+
+def test_front_never_caught_is_too_fast(tmp_path):
+    # unbonded on frame 1, bonded everywhere on frame 2: crossed 40 mm in 1/12 s
+    t = np.arange(6) / 12.0
+    spec = _stack_of_positions(tmp_path / "fast.tif", -5e-3 + 0.6 * t)
+    seq = open_sequence(tmp_path / "fast.tif", fps=12.0, px_mm=spec.px_mm_x)
+    result = front_velocity(track_fronts(seq))
+    assert result.status == "too_fast" and result.velocity_m_s is None
+    assert 0.3 < result.velocity_lower_bound_m_s <= 0.6
