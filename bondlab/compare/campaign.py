@@ -9,7 +9,7 @@
 * blade experiments: stopped fronts whose L follows an adhesion energy growing with time
   (an S-curve in log t), for ``L(t) → Ea(t)``;
 * one calibration disk (``calibration/disk.tif``) used by the wave experiments;
-* optionally one deliberately corrupted experiment (a truncated frame file).
+* optionally one deliberately corrupted experiment (a frame with a garbled header).
 
 Everything is seeded; ``truth.json`` at the root records every true value.
 
@@ -92,7 +92,7 @@ def render_campaign(root: str | Path, *, samples=DEFAULT_SAMPLES, cycles: int = 
     blade_times_s : sequence of float
         Times since bonding of the stopped-front pictures (empty: none).
     corrupted : bool
-        Add an experiment whose first frame is truncated (it must fail, not stop a batch).
+        Add an experiment whose first frame has a garbled header (it must fail, not stop a batch).
     n_frames : int
         Frames per sequence (12 fps).
     seed : int
@@ -161,7 +161,8 @@ def render_campaign(root: str | Path, *, samples=DEFAULT_SAMPLES, cycles: int = 
                         supersample=1, seed=1)
         render_sequence(spec, folder)
         first = folder / "wave000001.tif"
-        first.write_bytes(first.read_bytes()[:200])  # a truncated frame
+        data = first.read_bytes()
+        first.write_bytes(b"\0" * 64 + data[64:])  # a frame with a garbled header
         _write_toml(folder / "experiment.toml", [
             'sample = "BROKEN"', "cycle = 1", "width_m = 0.02", "",
             "[calibration]", "px_mm = 0.2",
