@@ -514,11 +514,11 @@ def demo(
                f"{'law, truth':>10} {'E (mJ/m²)':>14}")
     for r in res["samples"]:
         v = (f"{r['velocity_m_s'] * 1e3:6.2f} ± {r['velocity_u_m_s'] * 1e3:4.2f}"
-             if math.isfinite(r["velocity_m_s"]) else "")
+             if r["velocity_m_s"] is not None else "")
         law = (f"{r['velocity_law_true_m_s'] * 1e3:6.2f}"
-               if math.isfinite(r["velocity_law_true_m_s"]) else "")
+               if r["velocity_law_true_m_s"] is not None else "")
         e = (f"{r['energy_J_m2'] * 1e3:6.1f} ± {r['energy_u_J_m2'] * 1e3:3.1f}"
-             if math.isfinite(r["energy_J_m2"]) else "")
+             if r["energy_J_m2"] is not None else "")
         typer.echo(f"{r['sample']:<10} {r['kind']:<6} {r['n_cycles']:>6} {v:>14} {law:>10} "
                    f"{e:>14}")
     for f in res["failed"]:

@@ -57,6 +57,11 @@ def _write_text(path: Path, text: str) -> Path:
     return atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
 
 
+def _finite_or_none(value):
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
 def run_demo(out: str | Path = "bondlab-demo", *, workers: int | None = 1,
              progress: bool = False, seed: int = 2014) -> dict:
     """Run the whole pipeline on a synthetic campaign and write the report.
@@ -76,7 +81,8 @@ def run_demo(out: str | Path = "bondlab-demo", *, workers: int | None = 1,
     -------
     dict
         ``report``, ``offset_J_m2`` ± ``offset_u_J_m2`` (truth ``offset_true_J_m2``),
-        ``samples`` (one dict per sample: measured and law velocity), ``failed``,
+        ``samples`` (one dict per sample: measured and law velocity, None where not
+        applicable), ``failed``,
         ``wall_s`` and the paths written.
     """
     t0 = time.perf_counter()
@@ -118,10 +124,13 @@ def run_demo(out: str | Path = "bondlab-demo", *, workers: int | None = 1,
     law = {k: v["velocity_law_m_s"] for k, v in truth["samples"].items()}
     rows = []
     for r in batch.samples.to_dict("records"):
-        rows.append({"sample": r["sample"], "kind": r["kind"], "n_cycles": r["n_cycles"],
-                     "velocity_m_s": r["velocity_m_s"], "velocity_u_m_s": r["velocity_u_m_s"],
-                     "velocity_law_true_m_s": law.get(r["sample"], math.nan),
-                     "energy_J_m2": r["energy_J_m2"], "energy_u_J_m2": r["energy_u_J_m2"]})
+        rows.append({"sample": r["sample"], "kind": r["kind"], "n_cycles": int(r["n_cycles"]),
+                     **{k: _finite_or_none(v) for k, v in (
+                         ("velocity_m_s", r["velocity_m_s"]),
+                         ("velocity_u_m_s", r["velocity_u_m_s"]),
+                         ("velocity_law_true_m_s", law.get(r["sample"], math.nan)),
+                         ("energy_J_m2", r["energy_J_m2"]),
+                         ("energy_u_J_m2", r["energy_u_J_m2"]))}})
     return {
         "report": report, "out_dir": out, "offset_J_m2": offset, "offset_u_J_m2": offset_u,
         "offset_true_J_m2": truth["offset_J_m2"], "chi2_red": fit.chi2_red,
