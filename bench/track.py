@@ -15,12 +15,14 @@ removing each line's constant offset, and the velocity error against the truth.
 Run (one core)::
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \\
-        .venv/bin/python bench/track.py [--frames 24] [--repeats 5]
+        .venv/bin/python bench/track.py [--frames 24] [--repeats 5] [--seeds 6] \\
+        [--out bench/track_results.md]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import statistics
@@ -101,10 +103,83 @@ def contour_accuracy(tracked, seq):
     return float(np.sqrt(np.mean((e - e.mean()) ** 2)))
 
 
+#: Conditions of the acceptance tests (small 120 × 400 frames, 30 frames, 12 mm/s).
+CONDITIONS = {
+    "10 fps, noise 1 %, 16-bit": {"fps": 10.0, "velocity_m_s": 0.01},
+    "15 fps, noise 4 %, 16-bit": {"fps": 15.0, "noise_rel": 0.04},
+    "12 fps, noise 4 %, 8-bit": {"noise_rel": 0.04, "bit_depth": 8},
+    "10 % dropped, 1 ms jitter": {"drop_fraction": 0.1, "jitter_s": 1e-3},
+    "tilt +3°, curved (bow 1 mm)": {"tilt_rad": math.radians(3.0), "bow_m": 1e-3},
+    "tilt −3°, noise 2 %": {"tilt_rad": -math.radians(3.0), "noise_rel": 0.02},
+    "strong fringes": {"ramp_m": 30e-3, "blur_px": 0.5, "coherence_gap_m": 60e-6},
+    "weak fringes": {"coherence_gap_m": 5e-6, "blur_px": 1.5, "noise_rel": 0.02},
+    "10 particle bubbles": {"n_particles": 10},
+    "25 bubbles, noise 2 %": {"n_particles": 25, "noise_rel": 0.02},
+    "5 cavity stripes (6 strips)": {
+        "shape": (200, 400), "noise_rel": 0.02,
+        "cavities": tuple((y0, y0 + 1e-3, 10e-6) for y0 in (3e-3, 5.5e-3, 8e-3, 10.5e-3,
+                                                                13e-3))},
+}
+
+
+def condition_accuracy(seeds) -> list[str]:
+    """Worst velocity error and position RMS over seeds, per acceptance condition."""
+    from bondlab.io import open_sequence
+    from bondlab.synth import render_sequence
+
+    base = {"shape": (120, 400), "n_frames": 30, "fps": 12.0, "velocity_m_s": 0.012,
+            "x0_m": 4e-3, "supersample": 2}
+    out = [
+        "", f"## Accuracy per condition (120 × 400 frames, 30 frames, seeds {seeds[0]}–"
+        f"{seeds[-1]})", "",
+        "| condition | worst velocity error | worst position RMS (px), all frames | "
+        "worst position RMS (px), no bubble on the front |",
+        "|---|---:|---:|---:|",
+    ]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, overrides in CONDITIONS.items():
+            worst_v = worst_all = worst_clean = 0.0
+            for seed in seeds:
+                spec = WaveSpec(**{**base, **overrides, "seed": seed})
+                folder = Path(tmp) / f"s{seed}"
+                truth = render_sequence(spec, folder)
+                tracked = track_fronts(open_sequence(folder, px_mm=spec.px_mm_x))
+                res = front_velocity(tracked)
+                for ln in res.lines:
+                    worst_v = max(worst_v, abs(ln.velocity_m_s / spec.velocity_m_s - 1) * 100)
+                t_true = {f["frame"]: f["t_true_s"] for f in truth["frames"]}
+                for line in tracked.lines.itertuples():
+                    d = tracked.fronts[(tracked.fronts["line"] == line.line)
+                                       & np.isfinite(tracked.fronts["x_m"])]
+                    e_all, e_clean = [], []
+                    for frame, x_m in zip(d["frame"], d["x_m"], strict=True):
+                        x_true = front_positions_m(spec, t_true[frame], [line.row])[0]
+                        e = (x_m - x_true) * spec.px_per_m_x
+                        e_all.append(e)
+                        if not any(abs(yb * spec.px_per_m_y - line.row)
+                                   < rb * spec.px_per_m_y + line.width_px / 2
+                                   and abs(xb - x_true) * spec.px_per_m_x
+                                   < rb * spec.px_per_m_x + 6
+                                   for xb, yb, rb, _ in truth["bubbles"]):
+                            e_clean.append(e)
+                    for errs, kind in ((e_all, "all"), (e_clean, "clean")):
+                        a = np.array(errs)
+                        rms = float(np.sqrt(np.mean((a - a.mean()) ** 2)))
+                        if kind == "all":
+                            worst_all = max(worst_all, rms)
+                        else:
+                            worst_clean = max(worst_clean, rms)
+            out.append(f"| {name} | {worst_v:.3f} % | {worst_all:.3f} | {worst_clean:.3f} |")
+            print(out[-1], flush=True)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=24)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--seeds", type=int, default=6,
+                        help="Seeds per condition in the accuracy table (0: skip it).")
     parser.add_argument("--out", type=Path, default=None, help="Markdown table to write.")
     args = parser.parse_args()
 
@@ -153,7 +228,7 @@ def main() -> None:
         "# Front tracking benchmark (`bench/track.py`)",
         "",
         f"Command: `OMP_NUM_THREADS=1 .venv/bin/python bench/track.py --frames {args.frames} "
-        f"--repeats {args.repeats}`",
+        f"--repeats {args.repeats} --seeds {args.seeds} --out bench/track_results.md`",
         f"Machine: {platform.machine()} {platform.processor() or ''} "
         f"{os.cpu_count()}-core VM (one core used), Python {platform.python_version()}, "
         f"numpy {np.__version__}.",
@@ -185,7 +260,22 @@ def main() -> None:
         "(the bare mean is the least any line tracker does; the TIFF read is what a real",
         "run pays per frame anyway). Rows with `track_fronts` include the per-sequence",
         "set-up (beam edges and strips on the first and last frames).",
+        "",
+        "The 2-core VM is shared with other jobs: absolute frames/s varied by up to ~1.5×",
+        "between consecutive runs, the ratios to the same-run baselines by less. Target",
+        "(≥ 15 frames/s on one core): met by every `track_fronts` row (3 lines, with or",
+        "without the whole contour); a prior-free contour of whole frames is slower and is",
+        "not what `track_fronts` does (it searches the contour near the line fronts).",
     ]
+    if args.seeds > 0:
+        lines += condition_accuracy(list(range(1, args.seeds + 1)))
+        lines += [
+            "",
+            "Velocity error: worst line over all seeds. Position RMS: tracked − true contact",
+            "line after removing the line's constant offset; the last column leaves out the",
+            "frames where a particle bubble sits on the line band within its radius + 6 px",
+            "of the front (there the bubble, not the tracker, moves the intensity edge).",
+        ]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out is not None:

@@ -217,6 +217,7 @@ def front_position(
     min_contrast: float = 0.1,
     expect_px: float | None = None,
     expect_tol_px: float = 8.0,
+    expect_plateau: float = 0.25,
     edge_margin_px: float | None = None,
 ) -> FrontPoint:
     """Sub-pixel position of the bonding front (bright → dark fall) on one profile.
@@ -247,6 +248,9 @@ def front_position(
         taken if it passes a relaxed plateau test (a bubble just behind the front darkens
         part of its bonded plateau, maybe all of its bright side); otherwise the
         rightmost candidate with a full bonded plateau.
+    expect_plateau : float, optional
+        Fraction of the window behind an expected fall that must still look bonded
+        (the relaxed plateau test; 0 turns it off).
     edge_margin_px : float, optional
         Falls closer than this to either end of the profile are ignored (default
         ``3 sigma_px + 2``): the filter is not trustworthy there.
@@ -321,8 +325,9 @@ def front_position(
     if expect_px is not None:
         near = [(abs(float(idx[j]) - expect_px), j) for n_k, j in enumerate(eligible)
                 if abs(float(idx[j]) - expect_px) <= expect_tol_px
-                and _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, 0.0,
-                                    min_fraction=0.25)]
+                and (expect_plateau <= 0
+                     or _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, 0.0,
+                                        min_fraction=expect_plateau))]
         if near:
             k = min(near)[1]
     if k is None:

@@ -323,9 +323,9 @@ def _consensus_fix(points, profiles, rows, followers, locate) -> None:
     on the front took its place), expecting it where the others see the front.
 
     The front is nearly straight across the beam (tilt, bow: a few px between lines), so
-    with at least two other lines, a line more than ``back + 0.1 |Δrow|`` px behind their
-    median is searched again with that median as the expected position; the new point is
-    kept only if it is found there.
+    with at least one other line seeing it, a line more than ``back + 0.1 |Δrow|`` px
+    behind their median is searched again with that median as the expected position (no
+    plateau test: the bubble darkens it); the new point is kept only if found there.
     """
     xs = np.array([p.x_px if (p is not None and p.found) else np.nan for p in points])
     for i, (point, follower) in enumerate(zip(points, followers, strict=True)):
@@ -334,7 +334,7 @@ def _consensus_fix(points, profiles, rows, followers, locate) -> None:
         others = np.delete(xs, i)
         other_rows = np.delete(rows, i)
         ok = np.isfinite(others)
-        if ok.sum() < 2:
+        if ok.sum() < 1:
             continue
         consensus = float(np.median(others[ok]))
         tol = follower.back + 0.1 * float(np.median(np.abs(other_rows[ok] - rows[i])))
@@ -343,7 +343,7 @@ def _consensus_fix(points, profiles, rows, followers, locate) -> None:
         profile, window = profiles[i]
         lo = consensus - tol if window is None else max(window[0], consensus - tol)
         retry = front_position(profile, search_px=(lo, consensus + tol), expect_px=consensus,
-                               expect_tol_px=tol, **locate)
+                               expect_tol_px=tol, expect_plateau=0.0, **locate)
         if retry.found and abs(retry.x_px - consensus) <= tol:
             points[i] = retry
 
@@ -538,7 +538,9 @@ class LineVelocity:
     frames_seen : int
         Frames on which the front was located.
     outliers : int
-        Positions rejected against the running median.
+        Positions rejected as inconsistent with their neighbours (bubble, fringe).
+    outlier_frames : tuple of int
+        Their frame numbers.
     residual_rms_m : float or None
         RMS of the fit residuals.
     velocity_lower_bound_m_s : float or None
@@ -561,12 +563,14 @@ class LineVelocity:
     velocity_lower_bound_m_s: float | None = None
     stop_x_m: float | None = None
     stop_t_s: float | None = None
+    outlier_frames: tuple = ()
     frames_fitted: tuple = field(default=(), repr=False)
 
     def to_dict(self) -> dict:
         """JSON-ready dict (``frames_fitted`` left out)."""
         out = asdict(self)
         out.pop("frames_fitted")
+        out["outlier_frames"] = list(self.outlier_frames)
         return out
 
 
@@ -703,6 +707,7 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
                             velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
                                                                   growth))
     bad = _outliers(t, x, 3.0 * m_per_px)
+    outlier_frames = tuple(int(f) for f in frames[bad])
     t, x, frames = t[~bad], x[~bad], frames[~bad]
     n_out = int(bad.sum())
     # stopped: a trailing block of >= 3 positions at rest, where a moving front would
@@ -730,7 +735,7 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     status = "stopped" if stopped else "steady"
     if t.size < 3:
         return LineVelocity(line, y_m, status, frames_seen=n_seen, outliers=n_out,
-                            stop_x_m=stop_x, stop_t_s=stop_t)
+                            stop_x_m=stop_x, stop_t_s=stop_t, outlier_frames=outlier_frames)
     if t.size >= 8:
         fit = fit_steady_velocity(t, x, window, tol_rel=tol_rel, min_points=5,
                                   source=f"line {line}")
@@ -748,7 +753,7 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
         t_end_s=fit.t_end_s, n_points=fit.n_points, frames_seen=n_seen, outliers=n_out,
         residual_rms_m=fit.residual_rms_m, stop_x_m=stop_x, stop_t_s=stop_t,
-        frames_fitted=tuple(int(f) for f in frames[sel]),
+        outlier_frames=outlier_frames, frames_fitted=tuple(int(f) for f in frames[sel]),
     )
 
 
