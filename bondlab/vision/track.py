@@ -265,13 +265,16 @@ def _scale(sequence, calibration) -> tuple[float, float, float, dict | None]:
         cal = getattr(sequence, "calibration", None)
         if cal is not None:
             record = cal.to_dict()
-            u_rel = cal.u_x / cal.px_mm_x if cal.px_mm_x else 0.0
+            along_y = getattr(sequence, "direction", "+x") in ("+y", "-y")
+            px, u = (cal.px_mm_y, cal.u_y) if along_y else (cal.px_mm_x, cal.u_x)
+            u_rel = u / px if px else 0.0
     elif hasattr(calibration, "px_mm_x"):
         px_x, px_y = calibration.px_mm_x, calibration.px_mm_y
+        u_x = calibration.u_x
         if getattr(sequence, "direction", "+x") in ("+y", "-y"):
-            px_x, px_y = px_y, px_x
+            px_x, px_y, u_x = px_y, px_x, calibration.u_y
         record = calibration.to_dict()
-        u_rel = calibration.u_x / calibration.px_mm_x if calibration.px_mm_x else 0.0
+        u_rel = u_x / px_x if px_x else 0.0
     else:
         px_x = px_y = float(calibration)
     if px_x is None or not (math.isfinite(px_x) and px_x > 0):

@@ -307,3 +307,15 @@ def test_front_never_caught_is_too_fast(tmp_path):
     result = front_velocity(track_fronts(seq))
     assert result.status == "too_fast" and result.velocity_m_s is None
     assert 0.3 < result.velocity_lower_bound_m_s <= 0.6
+
+
+def test_calibration_argument_follows_the_direction(tmp_path):
+    _, folder, _ = scene(tmp_path, n_frames=4, shape=(60, 160))
+    cal = Calibration(10.0, 20.0, u_x=0.1, u_y=0.4)
+    along_x = track_fronts(open_sequence(folder), calibration=cal)
+    assert along_x.px_per_m == (10000.0, 20000.0)
+    assert along_x.scale_u_rel == pytest.approx(0.01)
+    # the same camera scale, frames turned: the front now runs along the raw rows
+    along_y = track_fronts(open_sequence(folder, direction="+y"), calibration=cal)
+    assert along_y.px_per_m == (20000.0, 10000.0)
+    assert along_y.scale_u_rel == pytest.approx(0.02)
