@@ -4,8 +4,12 @@ Models, cheapest first:
 
 * ``law`` — closed forms: the 2D law (IV.6) for a flat beam of finite width, v∞ = √2·v1D
   (IV.2) for an infinitely wide one, the static length II.12 for a blade scene;
+* ``wave`` — the travelling-wave solver on an infinitely wide plate
+  (:func:`bondlab.sim.wave.travelling_wave`): one steady solve, flat uniform beams;
 * ``1d`` — the finite-difference simulator on an infinitely wide plate
-  (:func:`bondlab.sim.run.simulate_1d`, :func:`bondlab.sim.run.blade_equilibrium_1d`).
+  (:func:`bondlab.sim.run.simulate_1d`, :func:`bondlab.sim.run.blade_equilibrium_1d`);
+* ``2d`` — time stepping on a beam of finite width (:func:`bondlab.sim.run2d.simulate_2d`):
+  free long edges, cavities, bow, trenches.
 
 Each :class:`Prediction` carries the answer, its cost (``wall_s``) and its error estimate,
 so the comparison layer can report them side by side.
@@ -24,8 +28,8 @@ from bondlab.params import Scene
 
 __all__ = ["AVAILABLE_MODELS", "Prediction", "predict"]
 
-#: Models this version can run.
-AVAILABLE_MODELS = ("law", "1d")
+#: Models this version can run, cheapest first.
+AVAILABLE_MODELS = ("law", "wave", "1d", "2d")
 
 
 @dataclass
@@ -50,6 +54,8 @@ class Prediction:
         ``t_s``, ``x_front_m`` for simulated fronts.
     details : dict
         The model's full output (JSON-ready).
+    raw : object
+        The model's own result object (SimulationResult, BladeResult, WaveResult, ...).
     """
 
     model: str
@@ -60,6 +66,7 @@ class Prediction:
     L_m: float | None = None
     front: pd.DataFrame | None = None
     details: dict = field(default_factory=dict)
+    raw: object = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         return {"model": self.model, "status": self.status, "velocity_m_s": self.velocity_m_s,
@@ -107,8 +114,25 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
     """
     if model == "law":
         return _law(scene)
-    if model != "1d":
+    if model not in AVAILABLE_MODELS:
         raise InputError("--model", "model", "one of " + ", ".join(AVAILABLE_MODELS), model)
+    if model == "wave":
+        from bondlab.sim.wave import travelling_wave
+
+        if scene.scenario != "wave":
+            raise InputError(scene.source, "scenario", '"wave" for the travelling-wave model',
+                             scene.scenario)
+        opts = {k: v for k, v in options.items() if k in ("front_m", "h_fine",
+                                                           "error_estimate")}
+        w = travelling_wave(scene, **opts)
+        return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
+                          details=w.to_dict(), raw=w)
+    if model == "2d":
+        from bondlab.sim.run2d import simulate_2d
+
+        r = simulate_2d(scene, **options)
+        return Prediction("2d", r.status, r.velocity_m_s, r.wall_s, r.error_estimate_rel,
+                          front=r.front, details=r.to_dict(), raw=r)
     from bondlab.sim.run import blade_equilibrium_1d, simulate_1d
 
     if scene.scenario == "blade":
@@ -116,7 +140,7 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
                                                            "gravity")}
         b = blade_equilibrium_1d(scene, **opts)
         return Prediction("1d", "equilibrium", None, b.wall_s, b.error_estimate_rel,
-                          L_m=b.unbonded_length_m, details=b.to_dict())
+                          L_m=b.unbonded_length_m, details=b.to_dict(), raw=b)
     r = simulate_1d(scene, **options)
     return Prediction("1d", r.status, r.velocity_m_s, r.wall_s, r.error_estimate_rel,
-                      front=r.front, details=r.to_dict())
+                      front=r.front, details=r.to_dict(), raw=r)

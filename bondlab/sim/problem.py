@@ -101,6 +101,9 @@ class BondingProblem1D:
         self.far = "blade" if static else ed.far
         self.start_fluid = ed.start_fluid
         self.far_fluid = "reservoir" if static else ed.far_fluid
+        #: Curvature imposed on a free far edge (0: moment-free; the travelling-wave solver
+        #: sets it to match an outer plate shape).
+        self.far_curvature = 0.0
 
     # -- pieces of the model -----------------------------------------------------------
     def attraction(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,7 +175,7 @@ class BondingProblem1D:
         far_fluid_udot = 0.0
         if self.far == "free":
             F[-1, 0] = -2.0 * D * (w[-1] - w[-2]) / he**2 - v[-1] - self.G - matt[-1]
-            F[-1, 1] = w[-1]
+            F[-1, 1] = w[-1] - self.far_curvature
             far_fluid_udot = udot[-1]
         else:
             lift = self.tb if self.far == "blade" else 0.0
