@@ -30,10 +30,12 @@ Examples
 >>> c = choose_model(load_scene("thesis_beam"))
 >>> c.model, c.fallback
 ('law', False)
->>> c = choose_model(load_scene("thesis_beam", ["substrate.shape='bow'",
-...                                             "substrate.bow=30e-6"]))
+>>> bowed = load_scene("thesis_beam", ["substrate.shape='bow'", "substrate.bow=30e-6"])
+>>> c = choose_model(bowed, available=("law", "1d"))   # a version without the 2D model
 >>> c.adequate_model, c.model, c.fallback
 ('2d', 'law', True)
+>>> choose_model(bowed, available=("law", "1d", "wave", "2d")).model
+'2d'
 """
 
 from __future__ import annotations

@@ -18,6 +18,11 @@ from bondlab.sim.models import AVAILABLE_MODELS
 from bondlab.sim.run import Resolution
 
 
+def test_flat_beams_never_pay_for_a_simulator():
+    for overrides in ([], ["plate.width=0.01"], ["plate.width=0.06"], ["plate.width=inf"]):
+        assert choose_model(load_scene("thesis_beam", overrides), available=ALL).model == "law"
+
+
 def test_table_is_data_cheapest_first():
     assert tuple(r.model for r in FIDELITY_RULES) == MODELS
     costs = [r.cost_s for r in FIDELITY_RULES]
@@ -50,21 +55,30 @@ def test_law_out_of_range_goes_to_1d_when_w_much_larger_than_d():
     assert "w ≫ d" in c.reason
 
 
+LAW_1D = ("law", "1d")  # a version without the 2D and travelling-wave models
+ALL = ("law", "1d", "wave", "2d")
+
+
 @pytest.mark.parametrize(("overrides", "adequate", "model"), [
     (["substrate.shape='bow'", "substrate.bow=30e-6"], "2d", "law"),
     (["plate.width=inf", "substrate.shape='bow'", "substrate.bow=30e-6"], "1d", "1d"),
 ])
 def test_shaped_substrates(overrides, adequate, model):
-    c = choose_model(load_scene("thesis_beam", overrides))
+    scene = load_scene("thesis_beam", overrides)
+    c = choose_model(scene, available=LAW_1D)
     assert (c.adequate_model, c.model) == (adequate, model)
-    assert c.fallback == (adequate not in AVAILABLE_MODELS)
+    assert c.fallback == (adequate not in LAW_1D)
+    full = choose_model(scene, available=ALL)
+    assert (full.model, full.fallback) == (adequate, False)
+    default = choose_model(scene)  # this version's AVAILABLE_MODELS
+    assert default.fallback == (adequate not in AVAILABLE_MODELS)
 
 
 def test_trench_on_finite_beam_falls_back_to_1d_and_says_so():
     scene = load_scene("thesis_beam").with_overrides([]).__class__.from_dict(
         {**load_scene("thesis_beam").to_dict(),
          "cavity": [{"kind": "rect", "x0": 0.05, "x1": 0.06, "depth": 10e-6}]})
-    c = choose_model(scene)
+    c = choose_model(scene, available=LAW_1D)
     assert scene_features(scene)["cavities"] == "trench"
     assert c.adequate_model == "2d" and c.model == "1d" and c.fallback
     assert "not available in this version" in c.reason and "fallback: 1d" in c.reason
@@ -75,12 +89,15 @@ def test_stripes_are_a_travelling_wave_case():
     data = load_scene("thesis_beam").to_dict()
     data["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.005, "y1": 0.006}]
     scene = load_scene("thesis_beam").from_dict(data)
-    c = choose_model(scene)
-    assert c.adequate_model == "wave"
-    assert c.fallback == ("wave" not in AVAILABLE_MODELS)
+    c = choose_model(scene, available=LAW_1D)
+    assert (c.adequate_model, c.model, c.fallback) == ("wave", "law", True)
     # with the wave model available, it is chosen as adequate, not a fallback
-    c2 = choose_model(scene, available=("law", "1d", "wave"))
+    c2 = choose_model(scene, available=ALL)
     assert (c2.model, c2.fallback) == ("wave", False)
+    # without wave but with 2d, 2d is adequate too and runs (no fallback)
+    c3 = choose_model(scene, available=("law", "1d", "2d"))
+    assert (c3.model, c3.fallback) == ("2d", False)
+    assert "cheaper adequate model wave not available" in c3.reason
 
 
 def test_forced_model_reports_what_it_leaves_out():
@@ -88,7 +105,7 @@ def test_forced_model_reports_what_it_leaves_out():
     assert c.forced and c.fallback and c.model == "1d" and c.adequate_model == "law"
     assert "forced" in c.reason
     with pytest.raises(InputError, match="--model"):
-        choose_model(load_scene("thesis_beam"), "2d", available=("law", "1d"))
+        choose_model(load_scene("thesis_beam"), "2d", available=LAW_1D)
 
 
 def test_blade_scene_law_and_cost_scaling():
