@@ -20,9 +20,10 @@ Scene features (:func:`scene_features`):
 * ``question`` — ``steady`` (the steady velocity or equilibrium) or ``transient``
   (initiation, stalls, x(t) itself).
 
-Costs and errors reported next to a choice are the rule's figures: measured for ``law``
-and ``1d`` (BENCHMARKS.md: 1.0 s for 5 s simulated at 0.6 % error), order-of-magnitude
-estimates for ``wave`` and ``2d``, scaled with ``run.t_end`` for time stepping.
+Costs and errors reported next to a choice are the rule's figures, measured on the base
+scene on the project's 2-core machine for ``law``, ``1d`` (BENCHMARKS.md: 1.0 s for 5 s
+simulated at 0.6 % error) and ``wave`` (one steady solve, ~2 s, 0.2 % error), an
+order-of-magnitude estimate for ``2d``; time-stepping costs scale with ``run.t_end``.
 
 Examples
 --------
@@ -151,10 +152,11 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
         "1D simulator resolves shaped substrates, trenches and transients"),
     FidelityRule(
-        "wave", ("wave",), ("flat",), ("none", "stripes"), ("steady",),
-        (0.0, math.inf), (1e-4, 10.0), 30.0, False, 0.01, False,
-        "steady front on a flat beam, uniform along the propagation: a travelling wave "
-        "in the co-moving frame (2D cross-section)"),
+        "wave", ("wave",), ("flat",), ("none",), ("steady",),
+        (20.0, math.inf), (1e-4, 10.0), 2.0, False, 0.002, True,
+        "steady front on a flat uniform plate with w ≫ d: one travelling-wave solve in the "
+        "co-moving frame (this version's travelling wave is 1D; a steady 2D cross-section "
+        "would widen this rule to any w/d)"),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
         (0.0, math.inf), (1e-4, 10.0), 600.0, True, 0.01, False,

@@ -85,19 +85,26 @@ def test_trench_on_finite_beam_falls_back_to_1d_and_says_so():
     assert any(m.startswith("w/d") for m in c.left_out)
 
 
-def test_stripes_are_a_travelling_wave_case():
+def test_stripes_need_2d_time_stepping():
     data = load_scene("thesis_beam").to_dict()
     data["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.005, "y1": 0.006}]
     scene = load_scene("thesis_beam").from_dict(data)
+    assert scene_features(scene)["cavities"] == "stripes"
     c = choose_model(scene, available=LAW_1D)
-    assert (c.adequate_model, c.model, c.fallback) == ("wave", "law", True)
-    # with the wave model available, it is chosen as adequate, not a fallback
-    c2 = choose_model(scene, available=ALL)
-    assert (c2.model, c2.fallback) == ("wave", False)
-    # without wave but with 2d, 2d is adequate too and runs (no fallback)
-    c3 = choose_model(scene, available=("law", "1d", "2d"))
-    assert (c3.model, c3.fallback) == ("2d", False)
-    assert "cheaper adequate model wave not available" in c3.reason
+    assert (c.adequate_model, c.model, c.fallback) == ("2d", "law", True)
+    assert "cavities = stripes" in c.left_out
+    assert (choose_model(scene, available=ALL).model, c.predicted_cost_s < 1) == ("2d", True)
+
+
+def test_travelling_wave_for_wide_flat_plates():
+    scene = load_scene("thesis_beam_1d", ["adhesion.Ea=0.0001"])  # outside the law's range
+    assert choose_model(scene, available=ALL).model == "1d"  # cheaper than one wave solve
+    c = choose_model(scene, available=("law", "wave", "2d"))
+    assert (c.model, c.fallback) == ("wave", False)
+    assert "cheaper adequate model 1d not available" in c.reason
+    # a finite beam is not a travelling-wave case in this version (the wave is 1D)
+    narrow = load_scene("thesis_beam", ["adhesion.Ea=0.0001"])
+    assert choose_model(narrow, available=("law", "wave", "2d")).model == "2d"
 
 
 def test_forced_model_reports_what_it_leaves_out():
