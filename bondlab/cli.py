@@ -214,6 +214,85 @@ def _write_prediction(pred, out_dir):
         write_table(raw.profile, out_dir, "profile")
 
 
+_TRACK_SEQ_ARG = typer.Argument(..., help="Sequence folder, multi-page TIFF or AVI.")
+_TRACK_CALIB_OPT = typer.Option(None, "--calib", help="Calibration image of a disk.")
+_TRACK_OUT_OPT = typer.Option(None, "--out", help="Write fronts (CSV, Parquet), "
+                              "chronograph.png and velocity.png here.")
+
+
+@app.command("track")
+@command
+def track(
+    seq: Path = _TRACK_SEQ_ARG,
+    px_mm: float | None = typer.Option(
+        None, "--px-mm", help="Pixel size (mm per pixel), as for `bondlab lc`."),
+    calib: Path | None = _TRACK_CALIB_OPT,
+    diameter_mm: float | None = typer.Option(
+        None, "--diameter-mm", help="Disk diameter (mm), with --calib."),
+    direction: str = typer.Option("+x", "--direction", help="Front direction: +x, -x, +y, -y."),
+    lines: int = typer.Option(3, "--lines", help="Measuring lines on a flat beam."),
+    width_px: int | None = typer.Option(None, "--width-px", help="Rows averaged per line."),
+    fps: float | None = typer.Option(None, "--fps", help="Frame rate without timestamps."),
+    roi: str | None = typer.Option(None, "--roi", help="Region of interest x0,y0,x1,y1 (px)."),
+    method: str = typer.Option("peak", "--method", help="Sub-pixel method: peak | erf."),
+    strips: str = typer.Option("auto", "--strips", help="auto (one line per bonded strip "
+                               "between cavities) | off."),
+    window: str = typer.Option("auto", "--window", help='Steady window: auto, thesis or '
+                               '"t0,t1" (s).'),
+    out: Path | None = _TRACK_OUT_OPT,
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """Track the bonding front on a sequence and measure its velocity (PHYSICS.md §1)."""
+    from bondlab.io.calibration import calibrate_disk_file, manual_calibration
+    from bondlab.io.sequence import open_sequence
+    from bondlab.vision.track import front_velocity, track_fronts
+
+    if (px_mm is None) == (calib is None):
+        raise InputError("--px-mm/--calib", "scale", "exactly one of --px-mm and --calib",
+                         "both" if px_mm is not None else "neither")
+    if calib is not None:
+        if diameter_mm is None:
+            raise InputError("--diameter-mm", "diameter_mm", "the disk diameter with --calib")
+        cal = calibrate_disk_file(calib, diameter_mm)
+    else:
+        if not (math.isfinite(px_mm) and px_mm > 0):
+            raise InputError("--px-mm", "px_mm", "a positive pixel size in mm", px_mm)
+        cal = manual_calibration(1.0 / px_mm, source="--px-mm")
+    roi_box = None
+    if roi is not None:
+        try:
+            roi_box = tuple(int(v) for v in roi.split(","))
+        except ValueError:
+            raise InputError("--roi", "roi", "four integers x0,y0,x1,y1", roi) from None
+    out_dir = None
+    if out is not None:
+        from bondlab._files import ensure_out_dir
+
+        out_dir = ensure_out_dir(out, (seq,) + ((calib,) if calib is not None else ()))
+    with open_sequence(seq, fps=fps, roi=roi_box, direction=direction, px_mm=cal) as sequence:
+        tracked = track_fronts(sequence, lines=lines, width_px=width_px, strips=strips,
+                               method=method, contour=out_dir is not None)
+    result = front_velocity(tracked, window=_parse_window(window))
+    summary = result.to_dict()
+    summary["lines"] = [
+        {key: ln[key] for key in ("line", "y_m", "status", "velocity_m_s", "velocity_u_m_s",
+                                  "t_start_s", "t_end_s", "n_points", "frames_seen",
+                                  "velocity_lower_bound_m_s", "stop_x_m", "stop_t_s")}
+        for ln in summary["lines"]
+    ]
+    if out_dir is not None:
+        from bondlab._files import write_table
+        from bondlab.vision.chronograph import plot_chronograph, plot_velocity
+
+        files = write_table(tracked.fronts, out_dir, "fronts")
+        if tracked.contours is not None and len(tracked.contours):
+            files += write_table(tracked.contours, out_dir, "contours")
+        files.append(plot_chronograph(tracked, out_dir / "chronograph.png"))
+        files.append(plot_velocity(tracked, result, out_dir / "velocity.png"))
+        summary["files"] = [str(f) for f in files]
+    emit(summary, as_json)
+
+
 # -- commands end --
 
 
