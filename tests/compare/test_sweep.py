@@ -60,5 +60,9 @@ def test_dask_local_cluster_same_results(tmp_path):
                                   dashboard_address=None) as cluster:
         on_dask = sweep(scene, "plate.width", WIDTHS, model="law", scheduler=cluster,
                         cache_dir=tmp_path)
+        # the --scheduler ADDRESS form: a client opened (and closed) from the address
+        by_address = sweep(scene, "plate.width", WIDTHS, model="law",
+                           scheduler=cluster.scheduler_address)
+    assert by_address["velocity_m_s"].tolist() == local["velocity_m_s"].tolist()
     assert on_dask["velocity_m_s"].tolist() == local["velocity_m_s"].tolist()
     assert on_dask.attrs["metadata"]["scheduler"] is not None
