@@ -164,7 +164,9 @@ def simulate(
         return
     options = {}
     if model in ("1d", "2d"):
-        options = {"resolution": res, "error_estimate": error_estimate}
+        options = {"resolution": res}
+        if not (model == "2d" and sc.scenario == "blade"):
+            options["error_estimate"] = error_estimate
         if sc.scenario == "wave":
             options.update(window=_parse_window(window), progress=not as_json,
                            snapshot_interval=sc.run.t_end / 10 if out_dir else None)
@@ -172,9 +174,6 @@ def simulate(
         options = {"h_fine": res.h_fine, "error_estimate": error_estimate}
         if front_mm is not None:
             options["front_m"] = front_mm * 1e-3
-    if model == "2d" and sc.scenario == "blade":
-        raise InputError("--model", "model", "law or 1d for a blade scene (no 2D static "
-                         "solver in this version)", model)
     pred = predict(sc, model, **options)
     result = pred.details if model != "law" else {"scene": sc.name, **pred.to_dict()}
     if out_dir is not None:

@@ -63,7 +63,7 @@ def _finite_or_none(value):
 
 
 def run_demo(out: str | Path = "bondlab-demo", *, workers: int | None = 1,
-             progress: bool = False, seed: int = 2014) -> dict:
+             progress: bool | None = False, seed: int = 2014) -> dict:
     """Run the whole pipeline on a synthetic campaign and write the report.
 
     Parameters
@@ -72,8 +72,8 @@ def run_demo(out: str | Path = "bondlab-demo", *, workers: int | None = 1,
         Output folder (created).
     workers : int, optional
         Batch and sweep workers (1: in this process; None: one per CPU).
-    progress : bool
-        Progress bar of the batch.
+    progress : bool or None
+        Progress bar of the batch (None: when stderr is a terminal).
     seed : int
         Seed of the synthetic campaign.
 
