@@ -292,6 +292,257 @@ def track(
     emit(summary, as_json)
 
 
+@app.command("energy")
+@command
+def energy(
+    tb: float = typer.Option(..., "--tb", help="Blade thickness (m)."),
+    L: float | None = typer.Option(None, "--L", help="Unbonded length L (m)."),
+    Lc: float | None = typer.Option(
+        None, "--Lc", help="Visible blade edge → first dark fringe (m); L = Lc + a + b."),
+    a: float | None = typer.Option(
+        None, "--a", help="First fringe → contact point (m); default: from the opening profile."),
+    b: float = typer.Option(1e-3, "--b", help="Bevelled blade edge length (m)."),
+    tw: float = typer.Option(725e-6, "--tw", help="Wafer thickness (m)."),
+    material: str = typer.Option(
+        "thesis", "--material", help="thesis | si100-110 | si-iso130 | custom (--E, --nu)."),
+    E_custom: float | None = typer.Option(None, "--E", help="Custom material: E (Pa)."),
+    nu_custom: float | None = typer.Option(None, "--nu", help="Custom material: ν."),
+    correction: bool = typer.Option(
+        False, "--correction/--no-correction",
+        help="Orthotropic crack-length correction L → L + χ tw (Williams/Hashemi form)."),
+    wavelength: float = typer.Option(1.1e-6, "--wavelength", help="IR wavelength (m)."),
+    kind: str = typer.Option("Ea", "--kind", help="Ea (closing) or Ec (opening): a label."),
+    budget: str = typer.Option("linear", "--budget", help="linear | rss | mc."),
+    tb_u: float = typer.Option(5e-6, "--tb-u", help="Uncertainty of tb (m)."),
+    tw_u: float = typer.Option(5e-6, "--tw-u", help="Uncertainty of tw (m)."),
+    L_u: float = typer.Option(0.7e-3, "--L-u", help="Uncertainty of L (m), with --L."),
+    Lc_u: float = typer.Option(0.5e-3, "--Lc-u", help="Uncertainty of Lc (m)."),
+    a_u: float | None = typer.Option(None, "--a-u", help="Uncertainty of a (m); default 10 %."),
+    b_u: float = typer.Option(0.05e-3, "--b-u", help="Uncertainty of b (m)."),
+    Ee_u_rel: float = typer.Option(0.01, "--Ee-u-rel", help="Relative uncertainty of Ee."),
+    draws: int = typer.Option(200_000, "--draws", help="Monte Carlo draws."),
+    seed: int = typer.Option(0, "--seed", help="Monte Carlo seed."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """DCB (blade) adhesion energy with its error budget (I.3, II.11, III.3.2)."""
+    from bondlab.energy import Material, energy_budget, energy_from_fringes
+
+    if (L is None) == (Lc is None):
+        raise InputError("--L/--Lc", "L", "exactly one of --L and --Lc",
+                         "both" if L is not None else "neither")
+    if not (math.isfinite(wavelength) and wavelength > 0):
+        raise InputError("--wavelength", "wavelength", "a positive wavelength in m", wavelength)
+    if material == "custom":
+        if E_custom is None or nu_custom is None:
+            raise InputError("--material", "custom", "--E and --nu with --material custom")
+        mat = Material("custom", E=E_custom, nu=nu_custom)
+    elif E_custom is not None or nu_custom is not None:
+        raise InputError("--E/--nu", "material", "--E and --nu only with --material custom",
+                         material)
+    else:
+        mat = material
+    res = energy_from_fringes(tb, L=L, Lc=Lc, a=a, b=b, tw=tw, material=mat,
+                              wavelength=wavelength, correction=correction, kind=kind)
+    if L is not None:
+        bud = energy_budget(budget, tb=tb, tb_u=tb_u, tw=tw, tw_u=tw_u, L=res.L, L_u=L_u,
+                            Ee_u_rel=Ee_u_rel, material=res.material, correction=correction,
+                            draws=draws, seed=seed)
+    else:
+        bud = energy_budget(budget, tb=tb, tb_u=tb_u, tw=tw, tw_u=tw_u, Lc=res.Lc, Lc_u=Lc_u,
+                            a=res.a, a_u=0.1 * res.a if a_u is None else a_u, b=res.b,
+                            b_u=b_u, Ee_u_rel=Ee_u_rel, material=res.material,
+                            correction=correction, draws=draws, seed=seed)
+    out = res.as_dict()
+    out.update({
+        "energy_J_m2": bud.energy,
+        "energy_u_J_m2": bud.u,
+        "energy_u_rel": bud.u_rel,
+        "energy_interval_J_m2": list(bud.interval),
+        "budget_method": bud.method,
+        "budget": bud.rows(),
+    })
+    emit(out, as_json)
+
+
+@app.command()
+@command
+def info(
+    seq: Path = typer.Argument(..., help="Sequence folder, multi-page TIFF or AVI."),
+    fps: float = typer.Option(None, "--fps", help="Frame rate when there is no timestamp file."),
+    as_json: bool = typer.Option(False, "--json", help="One JSON object on stdout."),
+) -> None:
+    """Frames, dropped frames, fps, duration, shape and dtype of a sequence."""
+    from bondlab.io.sequence import open_sequence
+
+    with open_sequence(seq, fps=fps) as sequence:
+        emit(sequence.info(), as_json)
+
+
+_LC_IMAGE_ARG = typer.Argument(..., help="Stopped-front IR picture (tif, png, bmp, jpg).")
+_LC_OUT_OPT = typer.Option(None, "--out", help="Folder for the annotated PNG and CSV.")
+
+
+@app.command("lc")
+@command
+def lc(
+    image: Path = _LC_IMAGE_ARG,
+    px_mm: float = typer.Option(..., "--px-mm", help="Pixel size (mm)."),
+    tb: float = typer.Option(..., "--tb", help="Blade thickness (m)."),
+    b_mm: float = typer.Option(1.0, "--b-mm", help="Bevelled blade edge length b (mm)."),
+    b_u_mm: float = typer.Option(0.05, "--b-u-mm", help="Uncertainty of b (mm)."),
+    wavelength: float = typer.Option(1.1e-6, "--wavelength", help="IR wavelength (m)."),
+    lines: int = typer.Option(3, "--lines", help="Measurement lines across the beam."),
+    blade_side: str = typer.Option("auto", "--blade-side", help="auto | right | left."),
+    tw: float = typer.Option(725e-6, "--tw", help="Wafer thickness (m)."),
+    material: str = typer.Option("thesis", "--material", help="thesis | si100-110 | si-iso130."),
+    out: Path | None = _LC_OUT_OPT,
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """Unbonded length L = Lc + a + b of a stopped front, and its DCB energy (III.3)."""
+    import os
+    import tempfile
+
+    from bondlab.energy import energy_budget
+    from bondlab.vision.unbonded import annotate_unbonded, measure_unbonded, read_image
+
+    img = read_image(image)
+    res = measure_unbonded(img, px_mm=px_mm, tb=tb, b_mm=b_mm, b_u_mm=b_u_mm,
+                           wavelength=wavelength, lines=lines, blade_side=blade_side,
+                           source=str(image))
+    bud = energy_budget("rss", tb=tb, tw=tw, L=res.L, L_u=res.L_u, material=material)
+    result = res.as_dict()
+    result.update({"energy_J_m2": bud.energy, "energy_u_J_m2": bud.u,
+                   "energy_u_rel": bud.u_rel, "material": bud.diagnostics["material"]})
+    if out is not None:
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise InputError("--out", "out", "a folder", str(out))
+        out.mkdir(parents=True, exist_ok=True)
+        png = out / f"{Path(image).stem}_lc.png"
+        csv = out / f"{Path(image).stem}_lc_lines.csv"
+        if Path(image).resolve() in (png.resolve(), csv.resolve()):
+            raise InputError("--out", "out", "a folder that does not overwrite the input",
+                             str(out))
+        annotate_unbonded(img, res, png)
+        fd, tmp = tempfile.mkstemp(suffix=".csv", prefix=".tmp_", dir=out)
+        os.close(fd)
+        res.lines.to_csv(tmp, index=False)
+        os.replace(tmp, csv)
+        result["files"] = [str(png), str(csv)]
+    emit(result, as_json)
+
+
+
+_BATCH_ROOT_ARG = typer.Argument(..., help="Campaign folder: experiment folders, each with "
+                                 "an experiment.toml (docs/formats.md).")
+_BATCH_OUT_OPT = typer.Option(..., "--out", help="Output folder (results, samples, budgets, "
+                              "batch.json, experiments/).")
+_WORKERS_OPT = typer.Option(None, "--workers", help="Local worker processes (default: one "
+                            "per CPU; 1: in this process).")
+_SCHEDULER_OPT = typer.Option(None, "--scheduler", help="Dask scheduler address "
+                              "(tcp://host:8786; needs bondlab[dask]).")
+
+
+@app.command("batch")
+@command
+def batch(
+    root: Path = _BATCH_ROOT_ARG,
+    out: Path = _BATCH_OUT_OPT,
+    workers: int | None = _WORKERS_OPT,
+    scheduler: str | None = _SCHEDULER_OPT,
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """Measure every experiment of a campaign: velocities over cycles, energies, budgets."""
+    from bondlab.batch import run_batch
+
+    res = run_batch(root, out, workers=workers, scheduler=scheduler, progress=not as_json)
+    summary = res.summary()
+    if as_json:
+        emit(summary, True)
+        return
+    cols = ["sample", "kind", "n_cycles", "velocity_m_s", "velocity_u_m_s", "energy_J_m2",
+            "energy_u_J_m2"]
+    typer.echo(res.samples[cols].to_string(index=False))
+    for f in res.failed:
+        typer.echo(f"failed: {f['experiment']}: {f['error']}")
+    typer.echo(f"{summary['experiments']} experiments ({summary['skipped']} unchanged, "
+               f"{len(res.failed)} failed); results in {res.out_dir}")
+
+
+_COMPARE_ARG = typer.Argument(..., help="EXPERIMENTS.toml (docs/formats.md).")
+_COMPARE_MODEL_OPT = typer.Option(None, "--model", help="auto or a model to force "
+                                  "(overrides the file's model).")
+_COMPARE_OUT_OPT = typer.Option(None, "--out", help="Write comparison.csv/.parquet.")
+_DEMO_OUT_ARG = typer.Argument(Path("bondlab-demo"), help="Output folder.")
+_DEMO_WORKERS_OPT = typer.Option(1, "--workers", help="Batch workers (1: in this process).")
+
+
+@app.command("compare")
+@command
+def compare_cmd(
+    experiments: Path = _COMPARE_ARG,
+    model: str | None = _COMPARE_MODEL_OPT,
+    out: Path | None = _COMPARE_OUT_OPT,
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """Hold measured velocities against the cheapest adequate model; fit free parameters."""
+    from bondlab.compare.comparison import compare, load_comparison
+
+    comp = compare(load_comparison(experiments, model=model))
+    result = comp.to_dict()
+    if out is not None:
+        from bondlab._files import ensure_out_dir, write_table
+
+        out_dir = ensure_out_dir(out, (experiments,))
+        result["files"] = [str(p) for p in write_table(comp.table, out_dir, "comparison")]
+    if as_json:
+        emit(result, True)
+        return
+    cols = ["experiment", "model", "velocity_m_s", "velocity_u_m_s", "velocity_model_m_s"]
+    cols += [c for c in ("velocity_fit_m_s", "residual_norm") if c in comp.table.columns]
+    typer.echo(comp.table[cols].to_string(index=False))
+    if comp.calibration is not None:
+        fit = comp.calibration
+        for name, value in fit.values.items():
+            typer.echo(f"{name}: {value:.6g} ± {fit.uncertainties[name]:.2g} "
+                       f"(chi2/dof {fit.chi2_red:.3g})")
+    for reason in dict.fromkeys(comp.table["reason"]):
+        typer.echo(f"model: {reason}")
+
+
+@app.command("demo")
+@command
+def demo(
+    out: Path = _DEMO_OUT_ARG,
+    workers: int | None = _DEMO_WORKERS_OPT,
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
+):
+    """Whole pipeline on a synthetic campaign: render, batch, compare, report."""
+    from bondlab.report.demo import run_demo
+
+    res = run_demo(out, workers=workers, progress=not as_json)
+    if as_json:
+        emit(res, True)
+        return
+    typer.echo(f"{'sample':<10} {'kind':<6} {'cycles':>6} {'v (mm/s)':>14} "
+               f"{'law, truth':>10} {'E (mJ/m²)':>14}")
+    for r in res["samples"]:
+        v = (f"{r['velocity_m_s'] * 1e3:6.2f} ± {r['velocity_u_m_s'] * 1e3:4.2f}"
+             if r["velocity_m_s"] is not None else "")
+        law = (f"{r['velocity_law_true_m_s'] * 1e3:6.2f}"
+               if r["velocity_law_true_m_s"] is not None else "")
+        e = (f"{r['energy_J_m2'] * 1e3:6.1f} ± {r['energy_u_J_m2'] * 1e3:3.1f}"
+             if r["energy_J_m2"] is not None else "")
+        typer.echo(f"{r['sample']:<10} {r['kind']:<6} {r['n_cycles']:>6} {v:>14} {law:>10} "
+                   f"{e:>14}")
+    for f in res["failed"]:
+        typer.echo(f"failed (deliberately corrupted): {f['experiment']}: {f['error']}")
+    typer.echo(f"Ea offset: {res['offset_J_m2'] * 1e3:.2f} ± {res['offset_u_J_m2'] * 1e3:.2f}"
+               f" mJ/m² (truth {res['offset_true_J_m2'] * 1e3:.1f}); models: "
+               f"{', '.join(res['models'])}; {res['wall_s']:.1f} s")
+    typer.echo(f"report: {res['report']}")
+
+
 # -- commands end --
 
 
