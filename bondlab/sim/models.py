@@ -128,8 +128,13 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
         return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
                           details=w.to_dict(), raw=w)
     if model == "2d":
-        from bondlab.sim.run2d import simulate_2d
+        from bondlab.sim.run2d import blade_equilibrium_2d, simulate_2d
 
+        if scene.scenario == "blade":
+            opts = {k: v for k, v in options.items() if k in ("resolution", "gravity")}
+            b = blade_equilibrium_2d(scene, **opts)
+            return Prediction("2d", "equilibrium", None, b.wall_s, None,
+                              L_m=b.unbonded_length_m, details=b.to_dict(), raw=b)
         r = simulate_2d(scene, **options)
         return Prediction("2d", r.status, r.velocity_m_s, r.wall_s, r.error_estimate_rel,
                           front=r.front, details=r.to_dict(), raw=r)

@@ -112,9 +112,10 @@ class BladeResult:
     error_estimate_rel: float | None = None
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "scene": self.scene.name,
-            "model": "1d",
+            "model": "1d" if self.scene.plate.is_1d or "L_front_edge_m" not in
+            self.diagnostics else "2d",
             "status": "equilibrium",
             "L_m": self.unbonded_length_m,
             "L_front_m": self.scene.plate.length - self.front_m,
@@ -125,3 +126,7 @@ class BladeResult:
             "error_estimate_rel": self.error_estimate_rel,
             "diagnostics": self.diagnostics,
         }
+        for key in ("L_front_center_m", "L_front_edge_m"):
+            if key in self.diagnostics:
+                out[key] = self.diagnostics[key]
+        return out

@@ -11,17 +11,20 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from bondlab.errors import InputError
+from bondlab.errors import InputError, SolverError
+from bondlab.laws import static_unbonded_length
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
-from bondlab.sim.grid import _graded
+from bondlab.sim.grid import _graded, adhesive_zone_length, zone_grid
 from bondlab.sim.problem2d import BondingProblem2D
-from bondlab.sim.result import SimulationResult
-from bondlab.sim.run import Resolution, _fit, _run_wave
+from bondlab.sim.result import BladeResult, SimulationResult
+from bondlab.sim.run import Resolution, _clamped_length, _fit, _run_wave
+from bondlab.sim.solvers import solve_static
 from bondlab.sim.trackers import LinesTracker
 from bondlab.steady import fit_steady_velocity
 
-__all__ = ["is_symmetric", "simulate_2d", "y_nodes"]
+__all__ = ["blade_equilibrium_2d", "cavity_feature_y", "is_symmetric", "simulate_2d",
+           "y_nodes"]
 
 
 def is_symmetric(scene: Scene, samples: int = 801) -> bool:
@@ -84,9 +87,28 @@ def _lines_table(tracker: LinesTracker, y: np.ndarray) -> pd.DataFrame:
     return pd.DataFrame({"t_s": t, "y_m": yy, "x_front_m": x})
 
 
+def cavity_feature_y(scene: Scene, samples: int = 4000) -> float:
+    """Narrowest cavity or bonded strip across the beam, m (inf without cavities)."""
+    if not scene.cavities:
+        return np.inf
+    w = scene.plate.width
+    x = np.linspace(0.0, scene.plate.length, 201)
+    y = (np.arange(samples) + 0.5) * w / samples
+    d = cavity_depth(scene, x, y) > 0
+    narrowest = np.inf
+    for col in d.T:
+        edges = np.nonzero(np.diff(col.astype(int)))[0]
+        if edges.size:
+            runs = np.diff(np.concatenate([[-1], edges, [samples - 1]]))
+            narrowest = min(narrowest, runs.min() * w / samples)
+    return narrowest
+
+
 def _run(scene, res, *, progress, snapshot_interval, solver_options, y_edge_cells):
     symmetric = is_symmetric(scene)
-    y = y_nodes(scene, y_edge_cells * res.h_fine, symmetric)
+    half = 0.5 * scene.plate.width
+    h_max = min(half / 6.0, cavity_feature_y(scene) / 4.0, max(half / 6.0, 4 * res.h_fine))
+    y = y_nodes(scene, min(y_edge_cells * res.h_fine, h_max), symmetric, h_max=h_max)
     lines = LinesTracker()
     front, profiles, reason, wall, diag = _run_wave(
         scene, res, progress=progress, snapshot_interval=snapshot_interval,
@@ -178,3 +200,55 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
             diag["companion"] = {"h_fine_m": coarse.h_fine, "rtol": coarse.rtol,
                                  "velocity_m_s": v_c, "wall_s": c[3]}
     return result
+
+
+def blade_equilibrium_2d(scene: Scene, resolution: Resolution | None = None, *,
+                         gravity: bool = True, y_edge_cells: float = 2.0) -> BladeResult:
+    """Static equilibrium on a blade across a beam of finite width (chapter V.1).
+
+    The contact line is not straight: near a free long edge the plate bends the other
+    way (a Poisson effect of the free-edge moment condition), and the edge bonds further
+    towards the blade than the centre line.
+
+    Returns
+    -------
+    BladeResult
+        ``unbonded_length_m`` is the cantilever-fit length on the centre line (the
+        quantity of eq. II.12); the threshold-front lengths on the centre line and on the
+        free edge are in ``diagnostics`` (``L_front_center_m``, ``L_front_edge_m``).
+    """
+    from dataclasses import replace
+
+    if scene.plate.is_1d:
+        raise InputError(scene.source, "plate.width", "a finite width for the 2D model",
+                         scene.plate.width)
+    if not gravity:
+        scene = replace(scene, gravity=replace(scene.gravity, g=0.0))
+    p, a = scene.plate, scene.adhesion
+    res = resolution or Resolution.for_scene(scene)
+    L_law = float(static_unbonded_length(scene.blade.thickness, p.D, a.Ea))
+    if L_law >= p.length:
+        raise InputError(scene.source, "blade.thickness", "a blade whose unbonded length "
+                         f"(II.12: {L_law:.4g} m) fits on the plate", scene.blade.thickness)
+    ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+    x_c = p.length - L_law
+    grid = zone_grid(p.length, res.h_fine, x_c - 0.15 * L_law - 20 * ell, x_c + 0.15 * L_law)
+    symmetric = is_symmetric(scene)
+    y = y_nodes(scene, y_edge_cells * res.h_fine, symmetric)
+    prob = BondingProblem2D(scene, grid, y, symmetric, static=True)
+    sol, diag = solve_static(prob, prob.initial_state())
+    gap = sol.reshape(-1, 3)[:, 0] - prob.s
+    if np.min(gap) <= 0:
+        raise SolverError("static solution has a negative gap", {"min_gap_m": float(gap.min())})
+    rows = prob.row_fronts(gap)
+    j_c = 0 if symmetric else y.size // 2
+    centre_gap = gap.reshape(prob.ny, prob.nx)[j_c]
+    L_fit = _clamped_length(grid.x, centre_gap - a.z0, scene.blade.thickness, p.length,
+                            rows[j_c])
+    diag.update({"nodes": prob.n, "ny": int(y.size), "h_fine_m": res.h_fine,
+                 "L_front_center_m": float(p.length - rows[j_c]),
+                 "L_front_edge_m": float(p.length - rows[-1]),
+                 "front_shape_m": {"y_m": y.tolist(), "x_front_m": rows.tolist()}})
+    profile = pd.DataFrame({"x_m": grid.x, "gap_m": centre_gap})
+    out = BladeResult(scene, L_fit, float(rows[j_c]), L_law, profile, diag["wall_s"], diag)
+    return out
