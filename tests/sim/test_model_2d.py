@@ -1,0 +1,136 @@
+"""The 2D simulator (finite width) and the travelling-wave solver.
+
+Converged figures (BENCHMARKS.md): 2D base beam (w = 2 cm) 13.99 mm/s, +1.0 % on the 2D law
+(13.85 mm/s) and +1.4 % on the thesis's COMSOL value (13.8 mm/s). Tests here run coarse and
+short: they check the model's structure and trends, not its converged figures.
+"""
+
+import numpy as np
+import pytest
+
+from bondlab.errors import InputError
+from bondlab.params import Scene, load_scene
+from bondlab.sim.grid import zone_grid
+from bondlab.sim.problem2d import BondingProblem2D
+from bondlab.sim.run import Resolution, blade_equilibrium_1d, simulate_1d
+from bondlab.sim.run2d import blade_equilibrium_2d, is_symmetric, simulate_2d, y_nodes
+from bondlab.sim.wave import outer_sensitivity, travelling_wave
+
+BEAM = load_scene("thesis_beam")
+
+
+def _coarse(scene, t_end):
+    scene = scene.with_overrides([f"run.t_end={t_end}"])
+    return scene, Resolution.for_scene(scene, 1.5)
+
+
+@pytest.mark.parametrize("overrides", [[], ["edges.sides_fluid=\"watertight\""],
+                                       ["edges.far_fluid=\"watertight\"",
+                                        "edges.start=\"clamped\""]])
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_2d_jacobian_matches_finite_differences(overrides, symmetric, rng):
+    s = BEAM.with_overrides(overrides)
+    g = zone_grid(0.2, 8e-3, 0.02, 0.06)
+    p = BondingProblem2D(s, g, y_nodes(s, 2e-3, symmetric, h_max=3e-3), symmetric)
+    Y = p.initial_state().reshape(-1, 3)
+    x = np.tile(g.x, p.ny)
+    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    Y[:, 1] = rng.normal(size=p.n) * 1e-2
+    Y[:, 2] = rng.normal(size=p.n) * 10
+    y, udot, c = Y.ravel(), rng.normal(size=p.n) * 1e-4, 37.0
+    A = p.jacobian(y, c).toarray()
+    num = np.zeros_like(A)
+    for j in range(y.size):
+        st = 1e-12 if j % 3 == 0 else (1e-8 if j % 3 == 1 else 1e-4)
+        yp, ym = y.copy(), y.copy()
+        yp[j] += st
+        ym[j] -= st
+        up, um = udot.copy(), udot.copy()
+        if j % 3 == 0:
+            up[j // 3] += c * st
+            um[j // 3] -= c * st
+        num[:, j] = (p.residual(yp, up) - p.residual(ym, um)) / (2 * st)
+    sc = np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-300)
+    np.testing.assert_allclose(A / sc, num / sc, atol=5e-6)
+
+
+def test_symmetry_on_both_long_edges_reproduces_1d():
+    # the thesis's infinite-width set-up (IV.2): symmetry on both long edges
+    s, res = _coarse(BEAM.with_overrides(["edges.sides=\"symmetry\""]), 0.6)
+    two = simulate_2d(s, res, error_estimate=False)
+    one = simulate_1d(s.with_overrides(["plate.width=inf"]), res, error_estimate=False)
+    assert two.velocity_m_s == pytest.approx(one.velocity_m_s, rel=1e-4)  # chord vs full Newton
+
+
+def test_finite_width_is_faster_and_reports_centre_and_edge():
+    s, res = _coarse(BEAM, 0.8)
+    two = simulate_2d(s, res, error_estimate=False)
+    one = simulate_1d(s.with_overrides(["plate.width=inf"]), res, error_estimate=False)
+    # 2D law (IV.6): v(2 cm)/v0 = 1.23; converged simulators: 13.99/11.33 = 1.235
+    assert 1.1 < two.velocity_m_s / one.velocity_m_s < 1.4
+    d = two.to_dict()
+    for key in ("front_center_m", "front_edge_m", "velocity_edge_m_s"):
+        assert np.isfinite(d[key])
+    assert d["front_edge_m"] > d["front_center_m"]  # air escapes at the free edge
+    assert set(two.lines.columns) == {"t_s", "y_m", "x_front_m"}
+
+
+def test_parallel_cavities_speed_the_front_and_deeper_is_faster():
+    base = BEAM.with_overrides(["plate.width=0.01"])
+    v = {}
+    for depth in (0.0, 1e-6, 10e-6):
+        d = base.to_dict()
+        if depth:
+            d["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.004, "y1": 0.006,
+                            "depth": depth}]
+        s, res = _coarse(Scene.from_dict(d), 0.5)
+        assert is_symmetric(s)
+        v[depth] = simulate_2d(s, res, error_estimate=False).velocity_m_s
+    assert v[1e-6] > 1.2 * v[0.0]
+    assert v[10e-6] > 1.2 * v[1e-6]
+
+
+def test_hard_one_millimetre_wide_beam():
+    s, res = _coarse(BEAM.with_overrides(["plate.width=1e-3"]), 0.15)
+    r = simulate_2d(s, res, error_estimate=False)
+    assert r.status == "steady"
+    assert r.velocity_m_s == pytest.approx(0.2204, rel=0.1)  # 2D law at w = 1 mm
+
+
+def test_2d_refuses_infinite_width():
+    with pytest.raises(InputError, match="plate.width"):
+        simulate_2d(load_scene("thesis_beam_1d"))
+
+
+def test_blade_free_edge_stops_short():
+    s = load_scene("thesis_blade")
+    two = blade_equilibrium_2d(s, Resolution.for_scene(s, 1.5))
+    one = blade_equilibrium_1d(s, error_estimate=False)
+    d = two.to_dict()
+    # centre line within 1.5 % of the infinitely wide plate; the free edge bonds further
+    assert d["L_m"] == pytest.approx(one.unbonded_length_m, rel=0.015)
+    assert d["L_front_edge_m"] < d["L_front_center_m"] - 0.5e-3
+
+
+def test_travelling_wave_agrees_with_time_stepping():
+    scene = load_scene("thesis_beam_1d")
+    run = simulate_1d(scene, error_estimate=False)
+    t, x = run.front["t_s"].to_numpy(), run.front["x_front_m"].to_numpy()
+    for xf in (0.04, 0.05):
+        sel = np.abs(x - xf) < 3e-3
+        v_time = np.polyfit(t[sel], x[sel], 1)[0]
+        wave = travelling_wave(scene, front_m=xf, error_estimate=False)
+        assert wave.velocity_m_s == pytest.approx(v_time, rel=0.01)
+        assert wave.diagnostics["steady_residual"] < 1e-6
+
+
+def test_travelling_wave_error_and_outer_geometry():
+    scene = load_scene("thesis_beam_1d")
+    w = travelling_wave(scene, front_m=0.05)
+    assert 0 < w.error_estimate_rel < 0.005
+    assert w.velocity_extrapolated_m_s == pytest.approx(11.35e-3, rel=0.005)
+    sens = outer_sensitivity(scene, fronts_m=[0.04, 0.1])
+    assert 0.001 < sens["spread_rel"] < 0.03  # 1 % from 40 to 100 mm of the beam bonded
+    with pytest.raises(InputError):
+        travelling_wave(scene.with_overrides(["substrate.shape=\"bow\"",
+                                              "substrate.bow=1e-4"]))
