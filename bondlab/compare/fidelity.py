@@ -22,8 +22,9 @@ Scene features (:func:`scene_features`):
 
 Costs and errors reported next to a choice are the rule's figures, measured on the base
 scene on the project's 2-core machine for ``law``, ``1d`` (BENCHMARKS.md: 1.0 s for 5 s
-simulated at 0.6 % error) and ``wave`` (one steady solve, ~2 s, 0.2 % error), an
-order-of-magnitude estimate for ``2d``; time-stepping costs scale with ``run.t_end``.
+simulated at 0.6 % error), ``wave`` (one steady solve, ~2 s, 0.2 % error) and ``2d``
+(~150 s for 5 s simulated on the 2 cm thesis beam, 0.55 % Richardson error, 14.03 mm/s
+against the law's 13.85 mm/s); time-stepping costs scale with ``run.t_end``.
 
 Examples
 --------
@@ -159,7 +160,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "would widen this rule to any w/d)"),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
-        (0.0, math.inf), (1e-4, 10.0), 600.0, True, 0.01, False,
+        (0.0, math.inf), (1e-4, 10.0), 150.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "
         "stepping"),
 )
