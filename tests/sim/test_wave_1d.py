@@ -10,7 +10,7 @@ import pytest
 
 from bondlab.errors import SolverError
 from bondlab.laws import velocity_infinite
-from bondlab.params import load_scene
+from bondlab.params import Scene, load_scene
 from bondlab.sim.run import Resolution, simulate_1d
 
 BASE = load_scene("thesis_beam_1d")
@@ -151,3 +151,26 @@ def test_forced_solver_failure_is_typed_with_diagnostics():
     diag = info.value.diagnostics
     assert {"t_s", "dt_s", "steps", "newton_iterations"} <= set(diag)
     assert np.isfinite(diag["t_s"])
+
+
+def test_trenches_stall_the_front_longer_when_wider():
+    # 2R = 4 cm, trenches across the beam (full width: the 1D model holds them), 10 um deep.
+    # A 30 um initial opening: with 150 um the short beam cannot bond at all (II.12 > 2R).
+    d = BASE.to_dict()
+    d["plate"]["length"] = 0.04
+    d["blade"] = {"thickness": 30e-6}
+    d["run"]["t_end"] = 4.0
+    trenches = ((0.008, 100e-6), (0.016, 300e-6), (0.024, 500e-6))
+    d["cavity"] = [{"kind": "rect", "x0": x0, "x1": x0 + w, "y0": -np.inf, "y1": np.inf,
+                    "depth": 10e-6} for x0, w in trenches]
+    scene = Scene.from_dict(d, name="trenches")
+    r = simulate_1d(scene, Resolution.for_scene(scene), error_estimate=False)
+    assert r.status == "reached_end"  # it goes on after every trench
+    t, x = r.front["t_s"].to_numpy(), r.front["x_front_m"].to_numpy()
+    v = r.velocity_m_s
+    excess = []
+    for x0, w in trenches:
+        sel = (x > x0 - 0.5e-3) & (x < x0 + w + 0.5e-3)
+        excess.append(t[sel].max() - t[sel].min() - (1e-3 + w) / v)
+    assert excess[0] < 0.05  # 100 um: bridged without a stall
+    assert 0.05 < excess[1] < excess[2]  # 300 um and 500 um: the stall grows with width

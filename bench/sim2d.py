@@ -1,0 +1,110 @@
+"""2D bonding-wave simulator: speed against error on the base beam, and v(w).
+
+    python bench/sim2d.py convergence [--levels 1.5 3 6]
+    python bench/sim2d.py width [--widths 5 10 20 40 60] [--cells 1.5]
+
+``convergence``: the thesis beam (table II.2, w = 2 cm, 5 s of physical time) at several
+resolutions (cells per adhesive zone; the step tolerance scales with the cube of the cell
+size, as in 1D); error against the Richardson value from the two finest levels (observed
+order from three). Baseline in the same run: the 1D model at the same resolution (the cost
+of the width).
+
+``width``: the steady centre-line velocity for several widths, fitted by
+v0 + v1/w + v2/w², prefactors compared with eq. IV.6 (0.08, 0.4, 2 in units of
+Ea^(5/4) z0^(1/2)/(η D^(1/4)), Ea z0/η and Ea^(3/4) z0^(3/2) D^(1/4)/η).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+
+import numpy as np
+
+from bondlab.laws import velocity_2d
+from bondlab.params import load_scene
+from bondlab.sim.run import Resolution, simulate_1d
+from bondlab.sim.run2d import simulate_2d
+
+
+def convergence(levels):
+    scene = load_scene("thesis_beam", ["run.t_end=5.0"])
+    base = Resolution.for_scene(scene, 3.0)
+    rows = []
+    for cpz in levels:
+        f = 3.0 / cpz
+        res = Resolution(base.h_fine * f, base.rtol * f**3)
+        r = simulate_2d(scene, res, error_estimate=False)
+        one = simulate_1d(scene.with_overrides(["plate.width=inf"]), res, error_estimate=False)
+        rows.append((cpz, res, r, one))
+        print(f"  cpz {cpz}: v = {r.velocity_m_s * 1e3:.4f} mm/s, wall {r.wall_s:.1f} s",
+              flush=True)
+    v = np.array([r.velocity_m_s for _, _, r, _ in rows])
+    if len(v) >= 3:
+        p = float(np.log2((v[-3] - v[-2]) / (v[-2] - v[-1])))
+        p_used = p if 0.5 < p < 4 else 2.0
+    else:
+        p = p_used = 2.0
+    v_ext = v[-1] + (v[-1] - v[-2]) / (2**p_used - 1)
+    law = float(velocity_2d(0.04, 50e-9, 1.85e-5, scene.plate.D, 0.02))
+    print(f"\nobserved order {p:.2f} (used {p_used:.2f}); extrapolated v = {v_ext * 1e3:.4f} "
+          f"mm/s; 2D law {law * 1e3:.2f} mm/s ({(v_ext / law - 1) * 100:+.2f} %); "
+          f"COMSOL 13.8 mm/s ({(v_ext / 13.8e-3 - 1) * 100:+.2f} %)\n")
+    print("| cells in zone | h (µm) | nodes | y nodes | steps | Newton its | v (mm/s) | "
+          "v edge (mm/s) | error vs extrapolated | wall (s) | 1D wall (s) | 2D / 1D |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for cpz, res, r, one in rows:
+        d = r.diagnostics
+        err = abs(r.velocity_m_s - v_ext) / v_ext
+        print(f"| {cpz} | {res.h_fine * 1e6:.1f} | {d['nodes']} | {d['ny']} | {d['steps']} | "
+              f"{d['newton_iterations']} | {r.velocity_m_s * 1e3:.4f} | "
+              f"{r.extra['velocity_edge_m_s'] * 1e3:.4f} | {err * 100:.2f} % | "
+              f"{r.wall_s:.1f} | {one.wall_s:.2f} | {r.wall_s / one.wall_s:.0f} |")
+
+
+def width(widths_mm, cells):
+    Ea, z0, eta = 0.04, 50e-9, 1.85e-5
+    rows = []
+    for w_mm in widths_mm:
+        scene = load_scene("thesis_beam", [f"plate.width={w_mm * 1e-3}", "run.t_end=5.0"])
+        r = simulate_2d(scene, Resolution.for_scene(scene, cells), error_estimate=False)
+        rows.append((w_mm * 1e-3, r.velocity_m_s, r.wall_s, r.status))
+        print(f"  w = {w_mm} mm: v = {r.velocity_m_s * 1e3:.4f} mm/s ({r.status}), "
+              f"wall {r.wall_s:.1f} s", flush=True)
+    D = load_scene("thesis_beam").plate.D
+    w = np.array([r[0] for r in rows])
+    v = np.array([r[1] for r in rows])
+    A = np.column_stack([np.ones_like(w), 1 / w, 1 / w**2])
+    c0, c1, c2 = np.linalg.lstsq(A, v, rcond=None)[0]
+    k0 = Ea**1.25 * np.sqrt(z0) / (eta * D**0.25)
+    k1 = Ea * z0 / eta
+    k2 = Ea**0.75 * z0**1.5 * D**0.25 / eta
+    print(f"\nfit v = v0 + v1/w + v2/w^2 over w = {widths_mm} mm at {cells} cells per zone:")
+    print(f"prefactors {c0 / k0:.4f}, {c1 / k1:.3f}, {c2 / k2:.3f} (IV.6: 0.08, 0.4, 2)\n")
+    print("| w (mm) | v 2D (mm/s) | 2D law IV.6 (mm/s) | difference | fit (mm/s) | wall (s) |")
+    print("|---|---|---|---|---|---|")
+    for (wi, vi, wall, _), fi in zip(rows, A @ [c0, c1, c2], strict=True):
+        law = float(velocity_2d(Ea, z0, eta, D, wi))
+        print(f"| {wi * 1e3:.0f} | {vi * 1e3:.3f} | {law * 1e3:.3f} | "
+              f"{(vi / law - 1) * 100:+.1f} % | {fi * 1e3:.3f} | {wall:.0f} |")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="what", required=True)
+    c = sub.add_parser("convergence")
+    c.add_argument("--levels", type=float, nargs="+", default=[1.5, 3.0, 6.0])
+    w = sub.add_parser("width")
+    w.add_argument("--widths", type=float, nargs="+", default=[5, 10, 20, 40, 60])
+    w.add_argument("--cells", type=float, default=1.5)
+    args = ap.parse_args()
+    print(f"# bench/sim2d.py {args.what} — {platform.machine()}, Python "
+          f"{platform.python_version()}, one process, one run per level")
+    if args.what == "convergence":
+        convergence(args.levels)
+    else:
+        width(args.widths, args.cells)
+
+
+if __name__ == "__main__":
+    main()
