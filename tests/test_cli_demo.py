@@ -54,8 +54,10 @@ def test_compare_cli_json_and_model_override(demo_dir):
     assert "adhesion.Ea_offset" in data["fit"]["values"]
     res = runner.invoke(app, ["compare", str(out / "missing.toml")])
     assert res.exit_code == 2 and "missing.toml" in res.stderr
-    res = runner.invoke(app, ["compare", str(out / "EXPERIMENTS.toml"), "--model", "2d"])
+    res = runner.invoke(app, ["compare", str(out / "EXPERIMENTS.toml"), "--model", "fem"])
     assert res.exit_code == 2 and "--model" in res.stderr
+    res = runner.invoke(app, ["compare", str(out / "EXPERIMENTS.toml"), "--model", "law"])
+    assert res.exit_code == 0 and "model law forced (--model)" in res.stdout
 
 
 def test_batch_cli_json_quiet(tmp_path):
