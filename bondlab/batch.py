@@ -46,7 +46,9 @@ folder::
 Outputs in DIR
 --------------
 ``results.parquet``/``.csv``: one row per experiment and line (a failed experiment: one row,
-``status = "failed"`` and ``error``); ``samples.*``: per sample, the velocity averaged over
+``status = "failed"`` and ``error``), with the sample's cycle average repeated on every row
+(``sample_velocity_m_s``, ``sample_velocity_std_m_s``, ``sample_velocity_u_m_s``,
+``sample_n_cycles``); ``samples.*``: per sample, the velocity averaged over
 cycles with its spread (``velocity_std_m_s``) and uncertainty, and the mean energy;
 ``budgets.*``: the energy budget of every blade experiment; ``batch.json``: the metadata
 record (every setting, the failed experiments); ``experiments/<id>/``: the per-experiment
@@ -569,6 +571,9 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     t0 = time.perf_counter()
     root = Path(root)
     folders = find_experiments(root)
+    if not folders:
+        raise InputError(str(root), EXPERIMENT_FILE, "at least one experiment folder (holding "
+                         "an experiment.toml) under ROOT")
     out_dir = ensure_out_dir(out, (root,))
     if progress is None:
         progress = sys.stderr.isatty()
@@ -605,6 +610,10 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
             results[col] = None
     results = results[lead + [c for c in results.columns if c not in lead]]
     samples = summarise_samples(results)
+    per_sample = samples.set_index("sample")
+    for col in ("n_cycles", "velocity_m_s", "velocity_std_m_s", "velocity_u_m_s"):
+        results[f"sample_{col}"] = results["sample"].map(per_sample[col]) if len(
+            per_sample) else math.nan
     budgets = pd.DataFrame([b for rec in ordered for b in rec["budget"]])
     files = write_table(results, out_dir, "results") + write_table(samples, out_dir, "samples")
     if len(budgets):

@@ -39,6 +39,10 @@ def test_outputs_and_the_failed_experiment(campaign):
     # one row per experiment and line: 3 lines on every good experiment
     good = table[table["status"] != "failed"]
     assert good.groupby("experiment").size().eq(3).all()
+    w20 = table[table["sample"] == "W20-Ea40"]
+    assert w20["sample_velocity_m_s"].nunique() == 1
+    assert w20["sample_velocity_m_s"].iloc[0] == pytest.approx(
+        w20.drop_duplicates("experiment")["exp_velocity_m_s"].mean(), rel=1e-12)
     assert (res.out_dir / "experiments" / "W20-Ea40__cycle1" / "chronograph.png").is_file()
 
 
@@ -169,6 +173,9 @@ def test_bad_toml_is_listed_not_raised(tmp_path):
     assert len(find_experiments(root)) == 2
     with pytest.raises(InputError, match="campaign folder"):
         find_experiments(tmp_path / "missing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="at least one experiment folder"):
+        run_batch(tmp_path / "empty", tmp_path / "o2")
 
 
 def test_summary_single_cycle_has_no_spread():
