@@ -171,7 +171,8 @@ def _velocity(scene: Scene, model: str, options: dict) -> float:
 
 
 def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool = True,
-              options: dict | None = None) -> CalibrationResult:
+              options: dict | None = None, diff_step: float | None = None
+              ) -> CalibrationResult:
     """Fit free parameters so the model matches measured velocities.
 
     Parameters
@@ -187,6 +188,11 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
         the reduced χ².
     options : dict, optional
         Simulator options (``resolution=``...).
+    diff_step : float, optional
+        Finite-difference step of the Jacobian, relative to each parameter's natural size
+        (its start, or a tenth of the key's value for an offset): default 1e-6 when every
+        model is the law, 1e-2 when a simulator is involved (its answer carries a
+        discretisation error that a tiny step would differentiate).
 
     Returns
     -------
@@ -213,42 +219,49 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
             out[i] = _velocity(scene, mod, options)
         return out
 
-    def residual(theta) -> np.ndarray:
+    # The optimiser works on x = θ / scale (scale: the parameter's natural size, a tenth
+    # of the key's value for an offset), so that the finite-difference step diff_step is
+    # relative to that size even where θ starts at 0.
+    scale = np.array([max(abs(p.start), 0.1 * max(abs(_base_value(m.scene, p))
+                                                  for m in measurements), 1e-12)
+                      for p in free])
+
+    def residual(x) -> np.ndarray:
         try:
-            return (predicted(theta) - v) / u
+            return (predicted(x * scale) - v) / u
         except InputError:  # θ made the scene invalid (e.g. Ea < 0): steer away
             return np.full(v.size, 1e6)
 
-    x0 = np.array([p.start for p in free])
-    lo = np.array([p.bounds[0] for p in free])
-    hi = np.array([p.bounds[1] for p in free])
-    scale = np.array([max(abs(p.start), 1e-3 * max(abs(_base_value(m.scene, p))
-                                                    for m in measurements), 1e-12)
-                      for p in free])
-    res = least_squares(residual, x0, bounds=(lo, hi), x_scale=scale, method="trf",
-                        diff_step=1e-6)
-    J = res.jac
+    theta0 = np.array([p.start for p in free])
+    lo = np.array([p.bounds[0] for p in free]) / scale
+    hi = np.array([p.bounds[1] for p in free]) / scale
+    if diff_step is None:
+        diff_step = 1e-6 if set(models) == {"law"} else 1e-2
+    res = least_squares(residual, theta0 / scale, bounds=(lo, hi), method="trf",
+                        diff_step=diff_step)
+    theta = res.x * scale
+    J = res.jac / scale  # ∂r/∂θ
     chi2 = float(np.sum(res.fun**2))
-    dof = v.size - x0.size
+    dof = v.size - theta0.size
     chi2_red = chi2 / dof
     cov = np.linalg.pinv(J.T @ J)
     if not absolute_sigma:
         cov = cov * chi2_red
     sig = np.sqrt(np.diag(cov))
-    v_fit = predicted(res.x)
-    v_nom = predicted(x0)
+    v_fit = predicted(theta)
+    v_nom = predicted(theta0)
     table = pd.DataFrame({
         "experiment": [m.experiment for m in measurements], "model": models,
         "velocity_m_s": v, "velocity_u_m_s": u, "velocity_nominal_m_s": v_nom,
         "velocity_fit_m_s": v_fit, "residual_m_s": v - v_fit, "residual_norm": (v - v_fit) / u,
     })
     return CalibrationResult(
-        values={p.name: float(x) for p, x in zip(free, res.x, strict=True)},
+        values={p.name: float(t) for p, t in zip(free, theta, strict=True)},
         uncertainties={p.name: float(s) for p, s in zip(free, sig, strict=True)},
         covariance=cov, parameters=free, residuals=table, chi2=chi2, dof=dof,
         chi2_red=chi2_red, success=bool(res.success), message=str(res.message),
         metadata={"model": model, "absolute_sigma": absolute_sigma, "nfev": int(res.nfev),
-                  "options": repr(sorted(options.items())),
+                  "options": repr(sorted(options.items())), "diff_step": diff_step,
                   "free": [{"key": p.key, "kind": p.kind, "initial": p.start,
                             "bounds": [b if math.isfinite(b) else None for b in p.bounds]}
                            for p in free]},

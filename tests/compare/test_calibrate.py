@@ -92,3 +92,22 @@ def test_experiments_toml_roundtrip(tmp_path, rng):
     bad.write_text('[[experiment]]\nid = "a"\nvelocity_m_s = "fast"\nvelocity_u_m_s = 1\n')
     with pytest.raises(InputError, match=r"bad.toml: experiment\[0\].velocity_m_s"):
         load_comparison(bad)
+
+
+def test_calibrate_through_the_1d_simulator():
+    from bondlab.sim.models import predict
+    from bondlab.sim.run import Resolution
+
+    base = Scene().with_overrides(["plate.width=inf", "run.t_end=0.5"])
+    res = Resolution.for_scene(base, 1.5)
+    opts = {"resolution": res, "error_estimate": False}
+    obs = []
+    for Ea in (0.04, 0.07):
+        nominal = base.with_overrides([f"adhesion.Ea={Ea}"])
+        truth = nominal.with_overrides([f"adhesion.Ea={Ea + 0.01}"])
+        v = predict(truth, "1d", **opts).velocity_m_s
+        obs.append(Measurement(f"Ea{Ea}", nominal, v, 0.02 * v))
+    fit = calibrate(obs, [FreeParameter("adhesion.Ea")], model="1d", options=opts)
+    assert set(fit.residuals["model"]) == {"1d"}
+    assert fit.values["adhesion.Ea_offset"] == pytest.approx(0.01, abs=5e-4)
+    assert fit.metadata["diff_step"] == 1e-2
