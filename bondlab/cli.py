@@ -455,7 +455,8 @@ def batch(
     """Measure every experiment of a campaign: velocities over cycles, energies, budgets."""
     from bondlab.batch import run_batch
 
-    res = run_batch(root, out, workers=workers, scheduler=scheduler, progress=not as_json)
+    res = run_batch(root, out, workers=workers, scheduler=scheduler,
+                    progress=False if as_json else None)
     summary = res.summary()
     if as_json:
         emit(summary, True)
@@ -520,7 +521,7 @@ def demo(
     """Whole pipeline on a synthetic campaign: render, batch, compare, report."""
     from bondlab.report.demo import run_demo
 
-    res = run_demo(out, workers=workers, progress=not as_json)
+    res = run_demo(out, workers=workers, progress=False if as_json else None)
     if as_json:
         emit(res, True)
         return
