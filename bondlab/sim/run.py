@@ -232,19 +232,7 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
         scene, res, progress=progress, snapshot_interval=snapshot_interval, t_end=t_end,
         solver_options=solver_options)
     length = scene.plate.length
-    status, v, u, win, stopped_at = "steady", None, None, (np.nan, np.nan), None
-    if reason == "stopped":
-        status = "stopped"
-        stopped_at = float(front["x_front_m"].iloc[-1])
-        win = (float(front["t_s"].iloc[-1]), float(front["t_s"].iloc[-1]))
-    else:
-        fit = _fit(front, window, length, reason)
-        v, u, win = fit.velocity_m_s, fit.velocity_u_m_s, (fit.t_start_s, fit.t_end_s)
-        if reason == "reached_end":
-            status = "reached_end"
-        elif fit.drift_rel > 0.1:
-            status = "unsteady"
-        diag["drift_rel"] = fit.drift_rel
+    status, v, u, win, stopped_at = _outcome(front, window, length, reason, diag)
     result = SimulationResult(scene, "1d", status, v, u, win, front, profiles, wall, diag,
                               stopped_at_m=stopped_at)
     if error_estimate and v is not None:
@@ -252,14 +240,36 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
         c_front, _, c_reason, c_wall, _ = _run_wave(scene, coarse, progress=False,
                                                     snapshot_interval=None, t_end=t_end,
                                                     solver_options=solver_options)
-        if c_reason != "stopped":
-            c_fit = _fit(c_front, win if np.all(np.isfinite(win)) else window, length, c_reason)
-            v_c = c_fit.velocity_m_s
-            result.error_estimate_rel = abs(v - v_c) / 3.0 / abs(v)
-            result.velocity_extrapolated_m_s = v + (v - v_c) / 3.0
-            diag["companion"] = {"h_fine_m": coarse.h_fine, "rtol": coarse.rtol,
-                                 "velocity_m_s": v_c, "wall_s": c_wall}
+        _richardson(result, c_front, c_reason, c_wall, coarse)
     return result
+
+
+def _outcome(front: pd.DataFrame, window, length: float, reason: str | None, diag: dict):
+    """Status, velocity, its uncertainty, fit window and stop position of a run."""
+    if reason == "stopped":
+        t_last = float(front["t_s"].iloc[-1])
+        return "stopped", None, None, (t_last, t_last), float(front["x_front_m"].iloc[-1])
+    fit = _fit(front, window, length, reason)
+    diag["drift_rel"] = fit.drift_rel
+    status = "steady"
+    if reason == "reached_end":
+        status = "reached_end"
+    elif fit.drift_rel > 0.1:
+        status = "unsteady"
+    return status, fit.velocity_m_s, fit.velocity_u_m_s, (fit.t_start_s, fit.t_end_s), None
+
+
+def _richardson(result: SimulationResult, c_front: pd.DataFrame, c_reason, c_wall: float,
+                coarse: Resolution) -> None:
+    """Error estimate from the companion run (cells × 2, tolerance × 8; order 2)."""
+    if c_reason == "stopped":
+        return
+    v = result.velocity_m_s
+    v_c = _fit(c_front, result.window_s, result.scene.plate.length, c_reason).velocity_m_s
+    result.error_estimate_rel = abs(v - v_c) / 3.0 / abs(v)
+    result.velocity_extrapolated_m_s = v + (v - v_c) / 3.0
+    result.diagnostics["companion"] = {"h_fine_m": coarse.h_fine, "rtol": coarse.rtol,
+                                       "velocity_m_s": v_c, "wall_s": c_wall}
 
 
 def blade_equilibrium_1d(scene: Scene, resolution: Resolution | None = None, *,

@@ -18,7 +18,7 @@ from bondlab.params import Scene
 from bondlab.sim.grid import _graded, adhesive_zone_length, zone_grid
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.result import BladeResult, SimulationResult
-from bondlab.sim.run import Resolution, _clamped_length, _fit, _run_wave
+from bondlab.sim.run import Resolution, _clamped_length, _outcome, _richardson, _run_wave
 from bondlab.sim.solvers import solve_static
 from bondlab.sim.trackers import LinesTracker
 from bondlab.steady import fit_steady_velocity
@@ -78,6 +78,12 @@ def _remap2d(old: BondingProblem2D, new: BondingProblem2D):
                 out[j, :, c] = np.interp(new.grid.x, old.grid.x, Y[j, :, c])
         return out.ravel()
     return mapping
+
+
+def _line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
+    """The front table (t_s, x_front_m) of one row of a lines table."""
+    sel = lines[np.isclose(lines["y_m"], y_m)]
+    return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"].to_numpy()})
 
 
 def _lines_table(tracker: LinesTracker, y: np.ndarray) -> pd.DataFrame:
@@ -148,39 +154,23 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
         raise InputError(scene.source, "plate.width", "a finite width for the 2D model "
                          "(use the 1d model for width = inf)", scene.plate.width)
     res = resolution or Resolution.for_scene(scene)
-    front, profiles, reason, wall, diag, lines, y, symmetric = _run(
+    _, profiles, reason, wall, diag, lines, y, symmetric = _run(
         scene, res, progress=progress, snapshot_interval=snapshot_interval,
         solver_options=solver_options, y_edge_cells=y_edge_cells)
     length = scene.plate.length
     centre_y = y[0] if symmetric else y[y.size // 2]
     edge_y = y[-1]
-
-    def line(yv):
-        sel = lines[np.isclose(lines["y_m"], yv)]
-        return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"]
-                             .to_numpy()})
-
-    centre, edge = line(centre_y), line(edge_y)
+    centre, edge = _line(lines, centre_y), _line(lines, edge_y)
     extra = {"front_center_m": float(centre["x_front_m"].iloc[-1]),
              "front_edge_m": float(edge["x_front_m"].iloc[-1]),
              "y_center_m": float(centre_y), "y_edge_m": float(edge_y)}
-    status, v, u, win, stopped_at = "steady", None, None, (np.nan, np.nan), None
-    if reason == "stopped":
-        status, stopped_at = "stopped", float(centre["x_front_m"].iloc[-1])
-        win = (float(front["t_s"].iloc[-1]),) * 2
-    else:
-        fit = _fit(centre, window, length, reason)
-        v, u, win = fit.velocity_m_s, fit.velocity_u_m_s, (fit.t_start_s, fit.t_end_s)
+    status, v, u, win, stopped_at = _outcome(centre, window, length, reason, diag)
+    if v is not None:
         t = edge["t_s"].to_numpy()
         tu = np.linspace(t[0], t[-1], 400)
         xe = np.interp(tu, t, edge["x_front_m"].to_numpy())
         efit = fit_steady_velocity(tu, xe, win, source="simulated edge front")
         extra["velocity_edge_m_s"] = efit.velocity_m_s
-        if reason == "reached_end":
-            status = "reached_end"
-        elif fit.drift_rel > 0.1:
-            status = "unsteady"
-        diag["drift_rel"] = fit.drift_rel
     result = SimulationResult(scene, "2d", status, v, u, win, centre, profiles, wall, diag,
                               stopped_at_m=stopped_at)
     result.lines, result.extra = lines, extra
@@ -188,17 +178,9 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
         coarse = res.coarser()
         c = _run(scene, coarse, progress=False, snapshot_interval=None,
                  solver_options=solver_options, y_edge_cells=y_edge_cells)
-        c_lines, c_y = c[5], c[6]
-        c_centre = c_lines[np.isclose(c_lines["y_m"], c_y[0] if symmetric else
-                                      c_y[c_y.size // 2])]
-        c_front = pd.DataFrame({"t_s": c_centre["t_s"].to_numpy(),
-                                "x_front_m": c_centre["x_front_m"].to_numpy()})
-        if c[2] != "stopped":
-            v_c = _fit(c_front, win, length, c[2]).velocity_m_s
-            result.error_estimate_rel = abs(v - v_c) / 3.0 / abs(v)
-            result.velocity_extrapolated_m_s = v + (v - v_c) / 3.0
-            diag["companion"] = {"h_fine_m": coarse.h_fine, "rtol": coarse.rtol,
-                                 "velocity_m_s": v_c, "wall_s": c[3]}
+        c_y = c[6]
+        c_front = _line(c[5], c_y[0] if symmetric else c_y[c_y.size // 2])
+        _richardson(result, c_front, c[2], c[3], coarse)
     return result
 
 

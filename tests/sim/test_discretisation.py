@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from jacobian_check import assert_same_jacobian, fd_jacobian
 
 from bondlab.params import Scene
 from bondlab.sim.grid import adhesive_zone_length, front_zone_grid, zone_grid
@@ -73,20 +74,7 @@ def test_analytic_jacobian_matches_finite_differences(overrides, static, rng):
     udot = rng.normal(size=grid.n) * 1e-4
     c = 37.0
     A = _dense(prob.jacobian(y, c))
-    num = np.zeros_like(A)
-    for j in range(y.size):
-        step = 1e-12 if j % 3 == 0 else (1e-8 if j % 3 == 1 else 1e-4)
-        yp, ym = y.copy(), y.copy()
-        yp[j] += step
-        ym[j] -= step
-        # u_t depends on u through the BDF coefficient c
-        ud_p, ud_m = udot.copy(), udot.copy()
-        if j % 3 == 0:
-            ud_p[j // 3] += c * step
-            ud_m[j // 3] -= c * step
-        num[:, j] = (prob.residual(yp, ud_p) - prob.residual(ym, ud_m)) / (2 * step)
-    scale = np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-300)
-    np.testing.assert_allclose(A / scale, num / scale, atol=2e-5)
+    assert_same_jacobian(A, fd_jacobian(prob, y, udot, c), atol=2e-5)
 
 
 def test_banded_solve_matches_dense(rng):

@@ -7,6 +7,7 @@ short: they check the model's structure and trends, not its converged figures.
 
 import numpy as np
 import pytest
+from jacobian_check import assert_same_jacobian, fd_jacobian
 
 from bondlab.errors import InputError
 from bondlab.params import Scene, load_scene
@@ -38,20 +39,7 @@ def test_2d_jacobian_matches_finite_differences(overrides, symmetric, rng):
     Y[:, 1] = rng.normal(size=p.n) * 1e-2
     Y[:, 2] = rng.normal(size=p.n) * 10
     y, udot, c = Y.ravel(), rng.normal(size=p.n) * 1e-4, 37.0
-    A = p.jacobian(y, c).toarray()
-    num = np.zeros_like(A)
-    for j in range(y.size):
-        st = 1e-12 if j % 3 == 0 else (1e-8 if j % 3 == 1 else 1e-4)
-        yp, ym = y.copy(), y.copy()
-        yp[j] += st
-        ym[j] -= st
-        up, um = udot.copy(), udot.copy()
-        if j % 3 == 0:
-            up[j // 3] += c * st
-            um[j // 3] -= c * st
-        num[:, j] = (p.residual(yp, up) - p.residual(ym, um)) / (2 * st)
-    sc = np.maximum(np.abs(A).max(axis=1, keepdims=True), 1e-300)
-    np.testing.assert_allclose(A / sc, num / sc, atol=5e-6)
+    assert_same_jacobian(p.jacobian(y, c).toarray(), fd_jacobian(p, y, udot, c), atol=5e-6)
 
 
 def test_symmetry_on_both_long_edges_reproduces_1d():
