@@ -67,7 +67,8 @@ def width(widths_mm, cells):
     rows = []
     for w_mm in widths_mm:
         scene = load_scene("thesis_beam", [f"plate.width={w_mm * 1e-3}", "run.t_end=5.0"])
-        r = simulate_2d(scene, Resolution.for_scene(scene, cells), error_estimate=False)
+        r = simulate_2d(scene, Resolution.for_scene(scene, cells, rtol=3e-5),
+                        error_estimate=False)
         rows.append((w_mm * 1e-3, r.velocity_m_s, r.wall_s, r.status))
         print(f"  w = {w_mm} mm: v = {r.velocity_m_s * 1e3:.4f} mm/s ({r.status}), "
               f"wall {r.wall_s:.1f} s", flush=True)

@@ -66,10 +66,16 @@ class Resolution:
     rtol: float = 3e-5
 
     @classmethod
-    def for_scene(cls, scene: Scene, cells_per_zone: float = 3.0, rtol: float = 3e-5):
-        """Default resolution: ``cells_per_zone`` cells across the adhesive zone."""
+    def for_scene(cls, scene: Scene, cells_per_zone: float = 3.0, rtol: float | None = None):
+        """``cells_per_zone`` cells across the adhesive zone ℓ = (D β²/(2 Ea))^(1/4).
+
+        The step tolerance follows the cells (3e-5 at 3 cells, × (3/cells)³), as in
+        :meth:`coarser`, so that time and space errors stay in the same ratio.
+        """
         a, p = scene.adhesion, scene.plate
         ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+        if rtol is None:
+            rtol = 3e-5 * (3.0 / cells_per_zone) ** 3
         return cls(ell / cells_per_zone, rtol)
 
     def coarser(self, factor: float = 2.0) -> Resolution:
