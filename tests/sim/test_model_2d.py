@@ -44,7 +44,8 @@ def test_2d_jacobian_matches_finite_differences(overrides, symmetric, rng):
 
 def test_symmetry_on_both_long_edges_reproduces_1d():
     # the thesis's infinite-width set-up (IV.2): symmetry on both long edges
-    s, res = _coarse(BEAM.with_overrides(["edges.sides=\"symmetry\""]), 0.6)
+    s, _ = _coarse(BEAM.with_overrides(["edges.sides=\"symmetry\""]), 0.6)
+    res = Resolution.for_scene(s, 1.5, rtol=3e-5)  # tight steps: chord vs full Newton agree
     two = simulate_2d(s, res, error_estimate=False)
     one = simulate_1d(s.with_overrides(["plate.width=inf"]), res, error_estimate=False)
     assert two.velocity_m_s == pytest.approx(one.velocity_m_s, rel=1e-4)  # chord vs full Newton
