@@ -2,6 +2,7 @@
 
     python bench/sim2d.py convergence [--levels 1.5 3 6]
     python bench/sim2d.py width [--widths 5 10 20 40 60] [--cells 1.5]
+    python bench/sim2d.py cavities [--cases flat:0 tournament_B1:1e-6 ...]
 
 ``convergence``: the thesis beam (table II.2, w = 2 cm, 5 s of physical time) at several
 resolutions (cells per adhesive zone; the step tolerance scales with the cube of the cell
@@ -90,6 +91,39 @@ def width(widths_mm, cells):
               f"{(vi / law - 1) * 100:+.1f} % | {fi * 1e3:.3f} | {wall:.0f} |")
 
 
+def cavities(cases, cells):
+    """Zone 1 of the tournament masks (cavity stripes parallel to the front's path)."""
+    from bondlab.masks import cavity_depth, load_mask
+    from bondlab.params import Scene
+
+    print("| mask (zone 1) | depth (µm) | y nodes | bonded-strip v (mm/s) | min … max | "
+          "× flat | wall (s) |")
+    print("|---|---|---|---|---|---|---|")
+    flat = None
+    for case in cases:
+        mask, depth = case.split(":")
+        d = load_scene("thesis_beam").to_dict()
+        d["run"]["t_end"] = 4.5
+        if mask != "flat":
+            d["cavity"] = [{"kind": "rect", "x0": a, "x1": b, "y0": c, "y1": e,
+                            "depth": float(depth)}
+                           for a, b, c, e in load_mask(mask).rects if a == 0.02]
+        scene = Scene.from_dict(d, name=case)
+        r = simulate_2d(scene, Resolution.for_scene(scene, cells), error_estimate=False)
+        ys = np.sort(r.lines["y_m"].unique())
+        bonded = cavity_depth(scene, np.array([0.04]), ys)[:, 0] == 0
+        v = []
+        for y in ys[bonded]:
+            sel = r.lines[np.isclose(r.lines["y_m"], y)]
+            m = (sel["x_front_m"] > 0.025) & (sel["x_front_m"] < 0.055)
+            v.append(np.polyfit(sel["t_s"][m], sel["x_front_m"][m], 1)[0])
+        v = np.array(v)
+        flat = flat or v.mean()
+        print(f"| {mask} | {float(depth) * 1e6:g} | {r.diagnostics['ny']} | "
+              f"{v.mean() * 1e3:.2f} | {v.min() * 1e3:.2f} … {v.max() * 1e3:.2f} | "
+              f"{v.mean() / flat:.2f} | {r.wall_s:.0f} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -98,13 +132,20 @@ def main() -> None:
     w = sub.add_parser("width")
     w.add_argument("--widths", type=float, nargs="+", default=[5, 10, 20, 40, 60])
     w.add_argument("--cells", type=float, default=1.5)
+    c = sub.add_parser("cavities")
+    c.add_argument("--cases", nargs="+", default=["flat:0", "tournament_B1:1e-6",
+                                                  "tournament_B1:10e-6", "tournament_B1:40e-6",
+                                                  "tournament_B5:10e-6"])
+    c.add_argument("--cells", type=float, default=1.5)
     args = ap.parse_args()
     print(f"# bench/sim2d.py {args.what} — {platform.machine()}, Python "
           f"{platform.python_version()}, one process, one run per level")
     if args.what == "convergence":
         convergence(args.levels)
-    else:
+    elif args.what == "width":
         width(args.widths, args.cells)
+    else:
+        cavities(args.cases, args.cells)
 
 
 if __name__ == "__main__":
