@@ -59,6 +59,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from bondlab import laws
 from bondlab.errors import InputError
 
 __all__ = [
@@ -468,7 +469,7 @@ def apparent_energy(Ea: float, wc: float, w: float) -> float:
     wc = _positive(wc, "apparent_energy", "wc")
     if wc > w:
         raise InputError("apparent_energy", "wc", f"a bonded width ≤ w = {w!r} m", wc)
-    return Ea * wc / w
+    return float(laws.apparent_energy(Ea, wc, w))  # the checked front of the closed form
 
 
 # ---------------------------------------------------------------------------------------
