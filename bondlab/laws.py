@@ -7,9 +7,9 @@ Examples
 --------
 >>> from bondlab.params import Scene
 >>> s = Scene()
->>> round(velocity_1d(s.adhesion.Ea, s.adhesion.z0, s.fluid.eta, s.plate.D) * 1e3, 2)
+>>> round(float(velocity_1d(s.adhesion.Ea, s.adhesion.z0, s.fluid.eta, s.plate.D)) * 1e3, 2)
 8.09
->>> round(velocity_2d(0.04, 50e-9, 1.85e-5, s.plate.D, 0.02) * 1e3, 2)
+>>> round(float(velocity_2d(0.04, 50e-9, 1.85e-5, s.plate.D, 0.02)) * 1e3, 2)
 13.85
 """
 

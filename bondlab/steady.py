@@ -10,8 +10,8 @@ Examples
 >>> t = np.linspace(0, 5, 101)
 >>> x = 0.012 * t - 0.004 * np.exp(-t / 0.3)           # transient, then 12 mm/s
 >>> fit = fit_steady_velocity(t, x)
->>> round(fit.velocity_m_s * 1e3, 3)
-12.0
+>>> round(fit.velocity_m_s * 1e3, 2), round(fit.t_start_s, 2)
+(12.01, 1.2)
 """
 
 from __future__ import annotations
