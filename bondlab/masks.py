@@ -19,7 +19,7 @@ from matplotlib.path import Path as PolygonPath
 from bondlab.errors import InputError
 from bondlab.params import Cavity, Scene, model_dir
 
-__all__ = ["Mask", "cavity_depth", "list_masks", "load_mask"]
+__all__ = ["Mask", "cavity_depth", "cavity_shapes", "list_masks", "load_mask"]
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,8 @@ def load_mask(name: str | Path) -> Mask:
                 str(data.get("description", "")))
 
 
-def _cavity_shapes(cav: Cavity):
+def cavity_shapes(cav: Cavity):
+    """Rectangles ``(x0, x1, y0, y1)`` and polygons ``(xs, ys)`` of one cavity entry, m."""
     if cav.kind == "rect":
         return [(cav.x0, cav.x1, cav.y0, cav.y1)], []
     mask = load_mask(cav.file)
@@ -105,7 +106,7 @@ def cavity_depth(scene: Scene, x: np.ndarray, y: np.ndarray | None = None) -> np
     X, Y = np.meshgrid(x, yy)
     depth = np.zeros_like(X)
     for cav in scene.cavities:
-        rects, polys = _cavity_shapes(cav)
+        rects, polys = cavity_shapes(cav)
         for x0, x1, y0, y1 in rects:
             if one_d and not (math.isinf(y0) and math.isinf(y1)):
                 continue

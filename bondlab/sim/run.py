@@ -26,6 +26,7 @@ from bondlab.laws import (
     static_unbonded_length,
     velocity_infinite,
 )
+from bondlab.masks import cavity_shapes
 from bondlab.params import Scene
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D, adhesive_zone_length, front_zone_grid, zone_grid
@@ -104,11 +105,14 @@ def _remap(old: Grid1D, new: Grid1D):
     return mapping
 
 
-def _check_1d(scene: Scene, source: str = "scene") -> None:
-    if scene.cavities and any(not (np.isinf(c.y0) and np.isinf(c.y1)) and c.kind == "rect"
-                              for c in scene.cavities):
-        raise InputError(scene.source, "cavity", "only full-width trenches (y0 = -inf, "
-                         "y1 = inf) in the 1D model; use the 2D model for other cavities")
+def _check_1d(scene: Scene) -> None:
+    """The 1D model holds full-width trenches only; refuse stripes and polygons."""
+    for i, cav in enumerate(scene.cavities):
+        rects, polys = cavity_shapes(cav)
+        if polys or any(not (np.isinf(y0) and np.isinf(y1)) for _, _, y0, y1 in rects):
+            raise InputError(scene.source, f"cavity[{i}]", "only full-width trenches "
+                             "(y0 = -inf, y1 = inf) in the 1D model; use the 2d model for "
+                             "other cavities")
 
 
 def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interval: float | None,

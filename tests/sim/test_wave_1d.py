@@ -174,3 +174,13 @@ def test_trenches_stall_the_front_longer_when_wider():
         excess.append(t[sel].max() - t[sel].min() - (1e-3 + w) / v)
     assert excess[0] < 0.05  # 100 um: bridged without a stall
     assert 0.05 < excess[1] < excess[2]  # 300 um and 500 um: the stall grows with width
+
+
+def test_1d_refuses_stripes_it_cannot_represent():
+    from bondlab.errors import InputError
+
+    for cav in ({"kind": "mask", "file": "tournament_B1", "depth": 1e-5},
+                {"kind": "rect", "x0": 0.01, "x1": 0.02, "y0": 0.0, "y1": 0.005}):
+        scene = Scene.from_dict({"plate": {"width": np.inf}, "cavity": [cav]})
+        with pytest.raises(InputError, match=r"cavity\[0\]"):
+            simulate_1d(scene)
