@@ -135,7 +135,9 @@ def simulate(
     if model not in ("auto", *AVAILABLE_MODELS):
         raise InputError("--model", "model", "auto, " + ", ".join(AVAILABLE_MODELS), model)
     notes = []
-    if model == "auto":
+    if model == "auto" and convergence:
+        model = "1d"  # the convergence study is the 1D simulator's
+    elif model == "auto":
         model, why = _auto_model(sc)
         notes.append(why)
     res = Resolution.for_scene(sc, cells_per_zone)

@@ -56,3 +56,14 @@ def test_simulate_bad_input_is_one_line(args, field):
                         else ["simulate", *args])
     assert res.exit_code == 2, res.output
     assert field in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_simulate_convergence_study_json():
+    res, out = _run(["thesis_beam_1d", "--set", "run.t_end=1.0", "--convergence",
+                     "--levels", "3", "--cells-per-zone", "1.5", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = out["convergence"]
+    assert len(rows) == 3 and rows[0]["h_fine_m"] == pytest.approx(2 * rows[1]["h_fine_m"])
+    assert rows[2]["observed_order"] == pytest.approx(2.0, abs=0.5)  # BDF2 + 3-point FV
+    assert out["velocity_extrapolated_m_s"] == pytest.approx(rows[2]["velocity_m_s"],
+                                                             rel=0.01)
