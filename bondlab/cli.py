@@ -160,7 +160,8 @@ def simulate(
         if not as_json:
             typer.echo(df.to_string(index=False))
             return
-        emit({"scene": sc.name, "model": "1d", "convergence": df.to_dict("records"),
+        records = df.astype(object).where(df.notna(), None).to_dict("records")  # NaN: none
+        emit({"scene": sc.name, "model": "1d", "convergence": records,
               "velocity_extrapolated_m_s": float(df["velocity_extrapolated_m_s"].iloc[-1])},
              as_json)
         return
