@@ -62,7 +62,6 @@ import json
 import math
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,6 +70,7 @@ import pandas as pd
 
 from bondlab import __version__
 from bondlab._files import atomic_write, ensure_out_dir, write_table
+from bondlab._toml import read_toml
 from bondlab.compare.executor import open_executor
 from bondlab.errors import InputError
 
@@ -170,13 +170,7 @@ def read_experiment(folder: str | Path) -> ExperimentConfig:
     folder = Path(folder)
     path = folder / EXPERIMENT_FILE
     src = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(src, "file", "an experiment.toml in the experiment folder") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(src, "syntax", f"valid TOML ({exc})") from None
+    data = read_toml(path, "an experiment.toml in the experiment folder")
     for key in data:
         if key not in _TOP_KEYS:
             raise InputError(src, key, "one of " + ", ".join(sorted(_TOP_KEYS)) +

@@ -9,13 +9,13 @@ cavity there is no adhesion and the air sees the gap plus the depth (PHYSICS.md 
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from matplotlib.path import Path as PolygonPath
 
+from bondlab._toml import read_toml
 from bondlab.errors import InputError
 from bondlab.params import Cavity, Scene, model_dir
 
@@ -44,11 +44,7 @@ def load_mask(name: str | Path) -> Mask:
         p = model_dir() / "masks" / (Path(name).stem + ".toml")
     if not p.exists():
         raise InputError(str(name), "mask", "one of " + ", ".join(list_masks()) + " or a file")
-    with open(p, "rb") as fh:
-        try:
-            data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(str(p), "syntax", f"valid TOML ({exc})") from None
+    data = read_toml(p, "a mask TOML file")
     rects = []
     for i, r in enumerate(data.get("rect", [])):
         try:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import tomli_w
 
+from bondlab._toml import read_toml
 from bondlab.errors import InputError
 
 __all__ = [
@@ -478,13 +479,7 @@ def load_scene(path: str | Path, overrides: typing.Iterable[str] = ()) -> Scene:
     Scene
     """
     p = scene_path(path)
-    try:
-        with open(p, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(str(path), "file", "an existing scene TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(p), "syntax", f"valid TOML ({exc})") from None
+    data = read_toml(p, "an existing scene TOML file")
     scene = Scene.from_dict(data, source=str(p), name=p.stem)
     return scene.with_overrides(overrides) if overrides else scene
 

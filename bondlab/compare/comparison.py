@@ -28,12 +28,12 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
+from bondlab._toml import read_toml
 from bondlab.compare.calibrate import CalibrationResult, FreeParameter, Measurement, calibrate
 from bondlab.compare.fidelity import predict_scene
 from bondlab.errors import InputError
@@ -146,13 +146,7 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
     """
     path = Path(path)
     src = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(src, "file", "an existing EXPERIMENTS.toml") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(src, "syntax", f"valid TOML ({exc})") from None
+    data = read_toml(path, "an existing EXPERIMENTS.toml")
     known = {"scene", "model", "set", "results", "free", "experiment"}
     for key in data:
         if key not in known:
