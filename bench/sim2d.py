@@ -3,6 +3,8 @@
     python bench/sim2d.py convergence [--levels 1.5 3 6]
     python bench/sim2d.py width [--widths 5 10 20 40 60] [--cells 1.5]
     python bench/sim2d.py cavities [--cases flat:0 tournament_B1:1e-6 ...]
+    python bench/sim2d.py wave [--levels 1.5 3 6] [--runs 3]
+    python bench/sim2d.py wave-vs-time [--widths 10 20 40] [--rtol 3e-6]
 
 ``convergence``: the thesis beam (table II.2, w = 2 cm, 5 s of physical time) at several
 resolutions (cells per adhesive zone; the step tolerance scales with the cube of the cell
@@ -13,6 +15,13 @@ of the width).
 ``width``: the steady centre-line velocity for several widths, fitted by
 v0 + v1/w + v2/w², prefactors compared with eq. IV.6 (0.08, 0.4, 2 in units of
 Ea^(5/4) z0^(1/2)/(η D^(1/4)), Ea z0/η and Ea^(3/4) z0^(3/2) D^(1/4)/η).
+
+``wave``: the 2D travelling wave on the thesis beam at several resolutions (median wall
+time of ``--runs``), error against the Richardson value of the two finest levels; baseline
+in the same run: the 2D time run (5 s simulated) at the coarsest level.
+
+``wave-vs-time``: the travelling wave against the centre front of 2D time runs (tight
+steps, same cells) as it passes 50 mm, for several widths, with and without gravity.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from bondlab.laws import velocity_2d
 from bondlab.params import load_scene
 from bondlab.sim.run import Resolution, simulate_1d
 from bondlab.sim.run2d import simulate_2d
+from bondlab.sim.wave import travelling_wave
 
 
 def convergence(levels):
@@ -124,6 +134,60 @@ def cavities(cases, cells):
               f"{v.mean() / flat:.2f} | {r.wall_s:.0f} |", flush=True)
 
 
+def wave(levels, runs):
+    scene = load_scene("thesis_beam")
+    base = Resolution.for_scene(scene, 3.0)
+    rows = []
+    for cpz in levels:
+        h = base.h_fine * 3.0 / cpz
+        walls, r = [], None
+        for _ in range(runs):
+            r = travelling_wave(scene, h_fine=h, error_estimate=False)
+            walls.append(r.wall_s)
+        rows.append((cpz, h, r, float(np.median(walls))))
+        print(f"  cpz {cpz}: c = {r.velocity_m_s * 1e3:.4f} mm/s, wall {rows[-1][3]:.1f} s",
+              flush=True)
+    coarse = Resolution.for_scene(scene, levels[0])
+    t_run = simulate_2d(scene, coarse, error_estimate=False)
+    v = np.array([r.velocity_m_s for _, _, r, _ in rows])
+    p = float(np.log2((v[-3] - v[-2]) / (v[-2] - v[-1]))) if len(v) >= 3 else 2.0
+    p_used = p if 0.5 < p < 4 else 2.0
+    v_ext = v[-1] + (v[-1] - v[-2]) / (2**p_used - 1)
+    print(f"\nobserved order {p:.2f} (used {p_used:.2f}); extrapolated c = "
+          f"{v_ext * 1e3:.4f} mm/s; window ahead of the front "
+          f"{rows[-1][2].diagnostics['ahead_m'] * 1e3:.1f} mm; baseline: 2D time run at "
+          f"{levels[0]} cells, {t_run.wall_s:.1f} s for 5 s simulated\n")
+    print("| cells in zone | h (µm) | nodes | pseudo steps | Newton its | c (mm/s) | "
+          "error vs extrapolated | wall (s, median) | / 2D time run |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for cpz, h, r, wall in rows:
+        d = r.diagnostics
+        err = abs(r.velocity_m_s - v_ext) / v_ext
+        print(f"| {cpz} | {h * 1e6:.1f} | {d['nodes']} | {d['pseudo_steps']} | "
+              f"{d['newton_iterations']} | {r.velocity_m_s * 1e3:.4f} | {err * 100:.2f} % | "
+              f"{wall:.1f} | {wall / t_run.wall_s:.2f} |")
+
+
+def wave_vs_time(widths_mm, cells, rtol, at_m=0.05):
+    print("| w (mm) | gravity | time run v at 50 mm (mm/s) | wave c (mm/s) | difference | "
+          "window ahead (mm) | time run wall (s) | wave wall (s) |")
+    print("|---|---|---|---|---|---|---|---|")
+    cases = [(w, g) for w in widths_mm for g in (9.81,)] + [(20, 0.0)]
+    for w_mm, g in cases:
+        scene = load_scene("thesis_beam", [f"plate.width={w_mm * 1e-3}", f"gravity.g={g}",
+                                           "run.t_end=4.0"])
+        res = Resolution.for_scene(scene, cells, rtol=rtol)
+        r = simulate_2d(scene, res, error_estimate=False)
+        t, x = r.front["t_s"].to_numpy(), r.front["x_front_m"].to_numpy()
+        sel = np.abs(x - at_m) < 3e-3
+        v_time = float(np.polyfit(t[sel], x[sel], 1)[0])
+        wv = travelling_wave(scene, front_m=at_m, h_fine=res.h_fine, error_estimate=False)
+        print(f"| {w_mm:g} | {g:g} | {v_time * 1e3:.3f} | {wv.velocity_m_s * 1e3:.3f} | "
+              f"{(wv.velocity_m_s / v_time - 1) * 100:+.2f} % | "
+              f"{wv.diagnostics['ahead_m'] * 1e3:.0f} | {r.wall_s:.0f} | {wv.wall_s:.1f} |",
+              flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -137,6 +201,13 @@ def main() -> None:
                                                   "tournament_B1:10e-6", "tournament_B1:40e-6",
                                                   "tournament_B5:10e-6"])
     c.add_argument("--cells", type=float, default=1.5)
+    c = sub.add_parser("wave")
+    c.add_argument("--levels", type=float, nargs="+", default=[1.5, 3.0, 6.0])
+    c.add_argument("--runs", type=int, default=3)
+    c = sub.add_parser("wave-vs-time")
+    c.add_argument("--widths", type=float, nargs="+", default=[10, 20, 40])
+    c.add_argument("--cells", type=float, default=1.5)
+    c.add_argument("--rtol", type=float, default=3e-6)
     args = ap.parse_args()
     print(f"# bench/sim2d.py {args.what} — {platform.machine()}, Python "
           f"{platform.python_version()}, one process, one run per level")
@@ -144,6 +215,10 @@ def main() -> None:
         convergence(args.levels)
     elif args.what == "width":
         width(args.widths, args.cells)
+    elif args.what == "wave":
+        wave(args.levels, args.runs)
+    elif args.what == "wave-vs-time":
+        wave_vs_time(args.widths, args.cells, args.rtol)
     else:
         cavities(args.cases, args.cells)
 

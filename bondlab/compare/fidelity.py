@@ -22,7 +22,8 @@ Scene features (:func:`scene_features`):
 
 Costs and errors reported next to a choice are the rule's figures, measured on the base
 scene on the project's 2-core machine for ``law``, ``1d`` (BENCHMARKS.md: 1.0 s for 5 s
-simulated at 0.6 % error), ``wave`` (one steady solve, ~2 s, 0.2 % error) and ``2d``
+simulated at 0.6 % error), ``wave`` (one steady solve: 0.8 s in 1D at 0.2 % error, 6 s
+in 2D on the 2 cm beam at 0.3 %, within 1 % of 2D time stepping) and ``2d``
 (~150 s for 5 s simulated on the 2 cm thesis beam, 0.55 % Richardson error, 14.03 mm/s
 against the law's 13.85 mm/s); time-stepping costs scale with ``run.t_end``.
 
@@ -154,10 +155,10 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "1D simulator resolves shaped substrates, trenches and transients"),
     FidelityRule(
         "wave", ("wave",), ("flat",), ("none",), ("steady",),
-        (20.0, math.inf), (1e-4, 10.0), 2.0, False, 0.002, True,
-        "steady front on a flat uniform plate with w ≫ d: one travelling-wave solve in the "
-        "co-moving frame (this version's travelling wave is 1D; a steady 2D cross-section "
-        "would widen this rule to any w/d)"),
+        (0.0, math.inf), (1e-4, 10.0), 7.0, False, 0.01, True,
+        "steady front on a flat uniform beam: one travelling-wave solve in the co-moving "
+        "frame (1D for w = inf, 2D on half the beam otherwise; within 1 % of 2D time "
+        "stepping, 0.3 % Richardson error)"),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
         (0.0, math.inf), (1e-4, 10.0), 150.0, True, 0.006, True,

@@ -13,7 +13,9 @@ condition (symmetry line, watertight edges). Free edges (table II.1) take the Ki
 conditions with Poisson's ratio: zero bending moment, ``u_nn + ν u_tt = 0``, written
 ``w = (1 − ν) u_tt`` (u_tt is a tangential difference along the edge), and zero effective
 shear, ``∂n(u_nn + (2 − ν) u_tt) = 0``, which enters the plate equation's boundary flux
-as ``∂n w = −(1 − ν) ∂n u_tt``. At a free–free corner both moments vanish: w = 0.
+as ``∂n w = −(1 − ν) ∂n u_tt``. At a free–free corner both moments vanish: w = 0. A far
+edge may also carry a given moment (``far_curvature``), the outer plate's, when the
+travelling-wave solver cuts the plate ahead of the front.
 
 The Jacobian is assembled sparse (its linear part once), and factorised by SuperLU; within
 a time step the factorisation is reused (chord Newton).
@@ -84,11 +86,15 @@ class BondingProblem2D:
         The static blade equilibrium (far edge pivots at z0 + tb, u_t = 0).
     front_tol : float
         Threshold of the front definition, m (table II.2: 15 nm).
+    far_curvature : float
+        Bending curvature imposed on a free far edge, u_xx + ν u_yy = κ (m⁻¹; 0: moment
+        free). The travelling-wave solver uses it to match an outer plate shape.
     """
 
     def __init__(self, scene: Scene, grid: Grid1D, y: np.ndarray, symmetric: bool,
-                 static: bool = False, front_tol: float = 15e-9):
+                 static: bool = False, front_tol: float = 15e-9, far_curvature: float = 0.0):
         self.scene, self.grid, self.static = scene, grid, static
+        self.far_curvature = float(far_curvature)
         self.y = np.asarray(y, dtype=float)
         self.symmetric, self.front_tol = symmetric, front_tol
         pl, ad = scene.plate, scene.adhesion
@@ -201,6 +207,10 @@ class BondingProblem2D:
                 Cu[k, k + 1] += -2.0 / h0**2
             Cu = Cu.tocsr()
             b_c[k0] = 2.0 * self._sx0 / h0
+        # a far-edge moment: u_xx + nu u_yy = kappa, so w − (1 − nu) u_yy = kappa; at a
+        # free–free corner u_yy + nu u_xx = 0 as well, so w = kappa / (1 + nu)
+        b_c[far_only] -= self.far_curvature
+        b_c[corner] -= self.far_curvature / (1.0 + nu)
         # plate rows (slot 2)
         plate = ~self.u_fixed
         Pw = D * rows(plate, L0)

@@ -23,8 +23,8 @@ from bondlab.sim.solvers import solve_static
 from bondlab.sim.trackers import LinesTracker
 from bondlab.steady import fit_steady_velocity
 
-__all__ = ["blade_equilibrium_2d", "cavity_feature_y", "is_symmetric", "simulate_2d",
-           "y_nodes"]
+__all__ = ["blade_equilibrium_2d", "cavity_feature_y", "cross_nodes", "is_symmetric",
+           "simulate_2d", "y_nodes"]
 
 
 def is_symmetric(scene: Scene, samples: int = 801) -> bool:
@@ -110,11 +110,25 @@ def cavity_feature_y(scene: Scene, samples: int = 4000) -> float:
     return narrowest
 
 
-def _run(scene, res, *, progress, snapshot_interval, solver_options, y_edge_cells):
+def cross_nodes(scene: Scene, h_fine: float, y_edge_cells: float = 2.0):
+    """Nodes across the beam for a run with x cells ``h_fine``, and whether it is half.
+
+    The spacing at a free edge is ``y_edge_cells`` × ``h_fine``; the largest spacing is a
+    sixth of the half width, and a quarter of the narrowest cavity or bonded strip.
+
+    Returns
+    -------
+    y : ndarray
+    symmetric : bool
+    """
     symmetric = is_symmetric(scene)
     half = 0.5 * scene.plate.width
-    h_max = min(half / 6.0, cavity_feature_y(scene) / 4.0, max(half / 6.0, 4 * res.h_fine))
-    y = y_nodes(scene, min(y_edge_cells * res.h_fine, h_max), symmetric, h_max=h_max)
+    h_max = min(half / 6.0, cavity_feature_y(scene) / 4.0, max(half / 6.0, 4 * h_fine))
+    return y_nodes(scene, min(y_edge_cells * h_fine, h_max), symmetric, h_max=h_max), symmetric
+
+
+def _run(scene, res, *, progress, snapshot_interval, solver_options, y_edge_cells):
+    y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
     lines = LinesTracker()
     front, profiles, reason, wall, diag = _run_wave(
         scene, res, progress=progress, snapshot_interval=snapshot_interval,

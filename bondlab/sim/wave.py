@@ -1,20 +1,18 @@
-"""Travelling-wave (quasi-steady) solver: the front in the frame moving with it (1D).
+"""Travelling-wave (quasi-steady) solver: the front in the frame moving with it (1D, 2D).
 
 For a uniform flat beam the front settles to a shape that translates at a constant speed
-c. In the moving frame u_t = −c u_x, and the model of :mod:`bondlab.sim.problem` becomes a
-steady problem with one more unknown, c, and one more equation that pins the front
-(|g − z0| = tol, PHYSICS.md §3) at a chosen position x_f. A pseudo-transient continuation
-ending in plain Newton gives the velocity; only its initial guess comes from a coarse,
-short time run.
-
-The 2D version (finite width) is not part of this release: on the 2D problem the
-pseudo-transient iteration keeps drifting in the sixth digit of c and never meets its
-convergence test (see the issue note).
+c. In the moving frame u_t = −c u_x, and the model of :mod:`bondlab.sim.problem` (or
+:mod:`bondlab.sim.problem2d` for a beam of finite width) becomes a steady problem with one
+more unknown, c, and one more equation that pins the front (|g − z0| = tol, PHYSICS.md §3)
+at a chosen position x_f on the centre line. A pseudo-transient continuation ending in
+plain Newton gives the velocity; only its initial guess comes from a coarse, short 1D time
+run (in 2D: the 1D wave on every row, and the 2D law's speed).
 
 The window runs from 10 mm behind the front (bonded, u = z0) to the scene's far edge, whose
 condition (free, or a given curvature) sets the outer plate shape: the answer depends
 weakly on that outer geometry (the front position x_f, i.e. the length of plate still to
-bond, and the far-field curvature), and :func:`outer_sensitivity` says how much.
+bond, and the far-field curvature), and :func:`outer_sensitivity` says how much. In 2D
+with gravity the window is cut ahead of the front (:func:`travelling_wave`).
 """
 
 from __future__ import annotations
@@ -32,7 +30,7 @@ from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
 from bondlab.sim.grid import adhesive_zone_length, zone_grid
 from bondlab.sim.linalg import BAND
-from bondlab.sim.problem import BondingProblem1D
+from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["WaveResult", "outer_sensitivity", "travelling_wave"]
 
@@ -51,6 +49,9 @@ class WaveResult:
     error_estimate_rel : float or None
         Richardson estimate from a solve with cells × 2.
     diagnostics : dict
+    extra : dict
+        2D: ``front_edge_m`` (the front on the free edge) and ``velocity_edge_m_s``
+        (every line of a travelling wave moves at c).
     """
 
     scene: Scene
@@ -60,12 +61,13 @@ class WaveResult:
     wall_s: float
     error_estimate_rel: float | None = None
     velocity_extrapolated_m_s: float | None = None
-    profile: dict = field(default_factory=dict)
     diagnostics: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         out = {"scene": self.scene.name, "model": self.model, "status": "steady",
                "velocity_m_s": self.velocity_m_s, "front_center_m": self.front_m,
+               **self.extra,
                "wall_s": self.wall_s, "error_estimate_rel": self.error_estimate_rel,
                "velocity_extrapolated_m_s": self.velocity_extrapolated_m_s,
                "diagnostics": self.diagnostics}
@@ -99,23 +101,35 @@ def _x_derivative(x: np.ndarray) -> sp.csr_matrix:
 
 
 class _WaveSystem:
-    """Bordered system [F(y, u_t = −c u_x); pin(y)] in (y, c)."""
+    """Bordered system [F(y, u_t = −c u_x); pin(y)] in (y, c), 1D or 2D.
 
-    def __init__(self, problem, x_pin: float):
-        self.p = problem
+    Parameters
+    ----------
+    problem : BondingProblem1D or BondingProblem2D
+    Dx : sparse matrix
+        u_x on the nodes (along the propagation).
+    reynolds : ndarray of bool
+        Nodes whose Reynolds row carries the −12 η u_t term.
+    pin : int
+        Node where the front is pinned (|g − z0| = tol).
+    """
+
+    def __init__(self, problem, Dx: sp.csr_matrix, reynolds: np.ndarray, pin: int):
+        self.p, self.Dx, self.pin = problem, Dx.tocsr(), int(pin)
         n = problem.n
-        x = problem.grid.x
-        self.Dx = _x_derivative(x)
-        self.pin = int(np.argmin(np.abs(x - x_pin)))
-        self.x_pin = float(x[self.pin])
-        rey = np.zeros(3 * n, bool)
-        rey[3:-3:3] = True  # interior Reynolds rows (slot 0)
-        self.rey = rey
+        self.sel = 3 * np.nonzero(reynolds)[0]  # Reynolds rows (slot 0)
+        Dcoo = self.Dx.tocoo()
+        keep = reynolds[Dcoo.row]
+        self._Drow, self._Dcol = 3 * Dcoo.row[keep], 3 * Dcoo.col[keep]
+        self._Dval = Dcoo.data[keep]
         self.eta = problem.eta
+        self.shape = (3 * n, 3 * n)
 
     #: pseudo-time step and the state it relaxes from (pseudo-transient continuation)
     dtau = math.inf
     u_old = None
+    #: nodes well ahead of the front, where a gap of a few z0 means a second contact
+    ahead = None
 
     def residual(self, y, c):
         u = y.reshape(-1, 3)[:, 0]
@@ -127,24 +141,21 @@ class _WaveSystem:
         return np.concatenate([F, [(g - self.p.z0 - self.p.front_tol) / self.p.z0]])
 
     def jacobian(self, y, c):
-        n = self.p.n
         u = y.reshape(-1, 3)[:, 0]
-        J = _band_to_csr(self.p.jacobian(y, 0.0))
+        J = self.p.jacobian(y, 0.0)
+        J = _band_to_csr(J) if isinstance(J, np.ndarray) else J.tocsr()
         # 12 eta c Dx on the u columns of the Reynolds rows; ∂/∂c = 12 eta (Dx u)
-        sel = np.nonzero(self.rey)[0]
-        Dxu = self.Dx @ u
-        Dcoo = self.Dx.tocoo()
-        node_rows = sel // 3
-        keep = np.isin(Dcoo.row, node_rows)
-        extra = sp.csr_matrix((12.0 * self.eta * c * Dcoo.data[keep],
-                               (3 * Dcoo.row[keep], 3 * Dcoo.col[keep])), shape=(3 * n, 3 * n))
+        rows, cols, vals = [self._Drow], [self._Dcol], [12.0 * self.eta * c * self._Dval]
         if math.isfinite(self.dtau):
-            k = sel
-            extra = extra + sp.csr_matrix((np.full(k.size, -12.0 * self.eta / self.dtau),
-                                           (k, k)), shape=(3 * n, 3 * n))
-        col_c = np.zeros(3 * n)
-        col_c[sel] = 12.0 * self.eta * Dxu[node_rows]
-        pin_row = sp.csr_matrix(([1.0 / self.p.z0], ([0], [3 * self.pin])), shape=(1, 3 * n))
+            rows.append(self.sel)
+            cols.append(self.sel)
+            vals.append(np.full(self.sel.size, -12.0 * self.eta / self.dtau))
+        extra = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                      np.concatenate(cols))), shape=self.shape)
+        col_c = np.zeros(self.shape[0])
+        col_c[self.sel] = 12.0 * self.eta * (self.Dx @ u)[self.sel // 3]
+        pin_row = sp.csr_matrix(([1.0 / self.p.z0], ([0], [3 * self.pin])),
+                                shape=(1, self.shape[0]))
         return sp.bmat([[J + extra, sp.csr_matrix(col_c[:, None])],
                         [pin_row, sp.csr_matrix((1, 1))]], format="csc")
 
@@ -170,6 +181,67 @@ def _newton(system, y, c, tol, max_iter):
         if lam == 1.0 and np.max(np.abs(du)) < tol and abs(dc) < 1e-9 * abs(c):
             return y, c, it
     return None, c, max_iter
+
+
+#: A gap below this many z0 further than _TOUCHDOWN_AHEAD_M ahead of the pinned front is a
+#: second contact: the plate reaches the substrate ahead of the front.
+_TOUCHDOWN_GAPS = 4.0
+_TOUCHDOWN_AHEAD_M = 6e-3
+
+
+def _relax(system: _WaveSystem, y: np.ndarray, c: float):
+    """Pseudo-transient continuation to the steady moving-frame solution.
+
+    Implicit steps of the moving-frame dynamics, the speed an unknown that keeps the front
+    pinned, with growing steps; done when the state no longer changes (then the
+    pseudo-time term is negligible and y solves the steady problem) or when a plain
+    Newton solve (infinite step) converges. Every Newton solve is full (no chord).
+
+    Returns
+    -------
+    y, c, diagnostics
+    """
+    iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3, 0, math.inf, c
+    while True:
+        system.dtau = dtau
+        u_old = y.reshape(-1, 3)[:, 0].copy()
+        system.u_old = u_old
+        out, c_new, it = _newton(system, y, c, 1e-13 if not math.isfinite(dtau) else 1e-11,
+                                 25)
+        iters += it
+        pseudo_steps += 1
+        if out is None or c_new < 0.05 * c_start:  # a front that stalls: no wave here
+            if dtau < 1e-6 or pseudo_steps > 200 or c_new < 0.05 * c_start:
+                stall = " (the front stalls)" if c_new < 0.05 * c_start else ""
+                raise SolverError(
+                    "travelling-wave solve did not converge" + stall,
+                    {"iterations": iters, "pseudo_dt_s": dtau, "velocity_m_s": c_new,
+                     "pseudo_steps": pseudo_steps, "unknowns": y.size + 1})
+            dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0)
+            continue
+        u_new = out.reshape(-1, 3)[:, 0]
+        if system.ahead is not None and np.min((u_new - system.p.s)[system.ahead]) < \
+                _TOUCHDOWN_GAPS * system.p.z0:
+            raise SolverError(
+                "no travelling wave: the plate reaches the substrate ahead of the front "
+                "(shorten the window ahead of the front or use the 2d time stepping)",
+                {"pseudo_steps": pseudo_steps, "velocity_m_s": c_new})
+        if math.isfinite(dtau):
+            slope = np.max(np.abs(system.Dx @ u_new)) * c_new
+            rate = np.max(np.abs(u_new - u_old)) / dtau / slope
+        dc_rel = abs(c_new - c) / c_new
+        y, c = out, c_new
+        if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
+            break
+        dtau = math.inf if dtau > 50.0 else dtau * (4.0 if it <= 4 else 1.5)
+    system.dtau = math.inf
+    R, J = system.residual(y, c), system.jacobian(y, c)
+    row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
+    steady_residual = float(np.max(np.abs(R / row_scale)))  # in units of the unknowns
+    diag = {"newton_iterations": iters, "pseudo_steps": pseudo_steps,
+            "pseudo_rate_rel": float(rate), "steady_residual": steady_residual,
+            "nodes": int(system.p.n)}
+    return y, float(c), diag
 
 
 def _guess(scene: Scene, x_front: float, x_lab: np.ndarray):
@@ -217,105 +289,300 @@ def _solve(scene: Scene, h_fine: float, x_front: float, far_curvature: float):
     grid = zone_grid(length, h_fine, behind - 10 * ell - 2e-3, behind + 12e-3)
     prob = BondingProblem1D(win, grid)
     prob.far_curvature = far_curvature
-    system = _WaveSystem(prob, behind)
-    gap0, v0, c = _guess(scene, x_front, grid.x + x0 - (system.x_pin + x0 - x_front))
-    y = np.zeros((grid.x.size, 3))
-    y[:, 0] = prob.s[: grid.x.size] + gap0
+    x = grid.x
+    pin = int(np.argmin(np.abs(x - behind)))
+    reynolds = np.zeros(x.size, bool)
+    reynolds[1:-1] = True  # interior Reynolds rows
+    system = _WaveSystem(prob, _x_derivative(x), reynolds, pin)
+    x_pin = float(x[pin])
+    gap0, v0, c = _guess(scene, x_front, x + x0 - (x_pin + x0 - x_front))
+    y = np.zeros((x.size, 3))
+    y[:, 0] = prob.s[: x.size] + gap0
     y[:, 2] = v0
-    y = y.ravel()
-    # Pseudo-transient continuation: implicit steps of the moving-frame dynamics, the speed
-    # an unknown that keeps the front pinned, with growing steps; done when the state no
-    # longer changes (then the pseudo-time term is negligible and y solves the steady
-    # problem) or when a plain Newton solve (infinite step) converges.
-    iters, dtau, pseudo_steps, rate = 0, 2e-3, 0, math.inf
-    while True:
-        system.dtau = dtau
-        u_old = y.reshape(-1, 3)[:, 0].copy()
-        system.u_old = u_old
-        out, c_new, it = _newton(system, y, c, 1e-13 if not math.isfinite(dtau) else 1e-11,
-                                 25)
-        iters += it
-        pseudo_steps += 1
-        if out is None:
-            if dtau < 1e-6 or pseudo_steps > 400:
-                raise SolverError(
-                    "travelling-wave solve did not converge",
-                    {"iterations": iters, "pseudo_dt_s": dtau, "velocity_m_s": c_new,
-                     "pseudo_steps": pseudo_steps, "unknowns": y.size + 1})
-            dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0)
-            continue
-        u_new = out.reshape(-1, 3)[:, 0]
-        if math.isfinite(dtau):
-            slope = np.max(np.abs(system.Dx @ u_new)) * c_new
-            rate = np.max(np.abs(u_new - u_old)) / dtau / slope
-        dc_rel = abs(c_new - c) / c_new
-        y, c = out, c_new
-        if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
-            break
-        dtau = math.inf if dtau > 50.0 else dtau * (4.0 if it <= 4 else 1.5)
-    system.dtau = math.inf
-    steady_residual = float(np.max(np.abs(system.residual(y, c)[:-1])))
+    y, c, diag = _relax(system, y.ravel(), c)
+    return c, x_pin + x0, diag, y, x + x0
+
+
+#: With gravity, the 2D window ends where a free overhang of the plate, loaded by its own
+#: weight only, would sag by this fraction of the opening there (see
+#: :func:`travelling_wave`). Calibrated against 2D time runs of w = 1, 2 and 4 cm beams
+#: (BENCHMARKS.md): a closure of the model, not a fit to the thesis.
+SAG_FRACTION = 0.35
+
+
+def _window_ahead(scene: Scene, x_lab: np.ndarray, gap: np.ndarray, x_front: float) -> float:
+    """Length of plate ahead of the front that the 2D travelling wave keeps, m.
+
+    On a beam of finite width the air under the free plate escapes sideways, and under
+    its weight the outer plate sinks onto the substrate on its own time scale, not the
+    front's: beyond some distance the plate no longer translates with the front, and the
+    moving frame does not hold. The window ends where a free overhang of length A would
+    sag, under its own weight q = ρ g tw, by ``SAG_FRACTION`` of the opening g(A) of the
+    infinitely wide plate's wave: q A⁴ / (8 D) = f · g(A). Without gravity it is the
+    whole remaining plate, as in 1D.
+    """
+    remaining = scene.plate.length - x_front
+    q = -scene.G
+    if q <= 0:
+        return remaining
+    ahead = x_lab - x_front
+    sag = q * np.maximum(ahead, 0.0) ** 4 / (8.0 * scene.plate.D)
+    cut = (ahead > 0) & (sag > SAG_FRACTION * gap)
+    return float(min(ahead[cut][0], remaining)) if cut.any() else remaining
+
+
+def _map_across(y_old: np.ndarray, old, new) -> np.ndarray:
+    """A 2D state moved onto another window's nodes (x in the lab frame, y scaled by the
+    width); beyond the old window the rows are held at their last value."""
+    def frac(prob):
+        w = prob.scene.plate.width
+        return (prob.y - 0.5 * w) / (0.5 * w) if prob.symmetric else prob.y / w
+    Y = y_old.reshape(old.ny, old.nx, 3)
+    along = np.empty((old.ny, new.nx, 3))
+    for j in range(old.ny):
+        for k in range(3):
+            along[j, :, k] = np.interp(new.grid.x, old.grid.x, Y[j, :, k])
+    fo, fn = frac(old), frac(new)
+    out = np.empty((new.ny, new.nx, 3))
+    for i in range(new.nx):
+        for k in range(3):
+            out[:, i, k] = np.interp(fn, fo, along[:, i, k])
+    return out.reshape(-1, 3)
+
+
+def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
+              far_curvature: float, y_edge_cells: float, guess, cushion: str = "open",
+              start=None):
+    """Moving-frame solve on a beam of finite width (window [x_f − behind, x_f + A]).
+
+    ``guess`` is the infinitely wide plate's wave (c, x, u), the start when ``start`` (a
+    solution on another beam: c, y, problem) is not given.
+    """
+    from bondlab.laws import velocity_2d
+    from bondlab.sim.problem2d import BondingProblem2D
+    from bondlab.sim.run2d import cross_nodes
+
+    p, a = scene.plate, scene.adhesion
+    ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+    c1, x1, u1 = guess
+    gap1 = u1 - substrate_profile(scene, x1)[0]
+    A, remaining = float(ahead), p.length - x_front
+    if not 0 < A <= remaining + 1e-12:
+        raise InputError(scene.source, "ahead", f"a window ahead of the front in (0, "
+                         f"{remaining:.4g}] m", A)
+    behind = max(40 * ell, 10e-3)
+    x0 = x_front - behind
+    length = behind + min(A, remaining)
+    cut = A < remaining - 1e-9
+    edges = replace(scene.edges, start="pivot", start_fluid="watertight")
+    if cut:  # the plate goes on beyond the window: a free cut carrying the outer moment
+        edges = replace(edges, far="free",
+                        far_fluid="reservoir" if cushion == "open" else "watertight")
+    win = replace(scene, plate=replace(p, length=length), edges=edges, cavities=(),
+                  source=scene.source)
+    grid = zone_grid(length, h_fine, behind - 10 * ell - 2e-3, min(behind + 12e-3, length))
+    y_nodes, symmetric = cross_nodes(win, h_fine, y_edge_cells)
+    prob = BondingProblem2D(win, grid, y_nodes, symmetric, far_curvature=far_curvature)
+    x, nx, ny = grid.x, prob.nx, prob.ny
+    j_c = 0 if symmetric else ny // 2
+    pin = j_c * nx + int(np.argmin(np.abs(x - behind)))
+    Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
+    system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
+    system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
+    if start is not None:
+        c, Y = start[0], _map_across(start[1], start[2], prob)
+    else:
+        Y = np.zeros((prob.n, 3))
+        Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
+        c = c1 * float(velocity_2d(a.Ea, a.z0, scene.fluid.eta, p.D, p.width)
+                       / velocity_infinite(a.Ea, a.z0, scene.fluid.eta, p.D))
+    y, c, diag = _relax(system, Y.ravel(), c)
     gap = y.reshape(-1, 3)[:, 0] - prob.s
-    diag = {"newton_iterations": iters, "pseudo_steps": pseudo_steps,
-            "pseudo_rate_rel": float(rate), "steady_residual": steady_residual, "nodes": prob.n}
-    return c, system.x_pin + x0, diag, gap
+    if np.min(gap) <= 0:
+        raise SolverError("travelling-wave solution has a negative gap",
+                          {"min_gap_m": float(gap.min()), "velocity_m_s": c})
+    rows = prob.row_fronts(gap) + x0
+    diag.update({"ny": int(ny), "symmetric": symmetric, "ahead_m": float(min(A, remaining)),
+                 "cut": bool(cut), "window_m": [float(x0), float(x0 + length)]})
+    shape = {"y_m": y_nodes.tolist(), "x_front_m": rows.tolist()}
+    return c, float(x[pin] + x0), diag, shape, guess, (y, prob)
+
+
+#: Beams narrower than this many reduction distances d (eq. IV.9) are reached by
+#: continuation in the width from one that wide, in steps of ``_WIDTH_STEP``: the 1D start
+#: is too far from a narrow beam's front for the relaxation to find it.
+CONTINUATION_W_OVER_D = 5.0
+_WIDTH_STEP = 0.7
+
+
+def _solve_2d_path(scene: Scene, h_fine: float, x_front: float, ahead, far_curvature: float,
+                   y_edge_cells: float, cushion: str, guess=None):
+    """:func:`_solve_2d`, through a continuation in the width for narrow beams."""
+    from bondlab.laws import reduction_distance
+
+    p, a = scene.plate, scene.adhesion
+    w_start = CONTINUATION_W_OVER_D * float(reduction_distance(a.Ea, a.z0, p.D))
+    widths = [p.width]
+    if p.width < w_start:
+        steps = math.ceil(math.log(w_start / p.width) / math.log(1.0 / _WIDTH_STEP))
+        widths = list(np.geomspace(w_start, p.width, steps + 1))
+    if guess is None:  # the infinitely wide plate's wave, on the same cells
+        one = replace(scene, plate=replace(p, width=math.inf), source=scene.source)
+        c1, _, _, y1, x1 = _solve(one, h_fine, x_front, 0.0)
+        guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
+    given = ahead is not None
+    if not given:
+        gap1 = guess[2] - substrate_profile(scene, guess[1])[0]
+        ahead = _window_ahead(scene, guess[1], gap1, x_front)
+    start, shortened = None, 0
+    for w in widths:
+        beam = replace(scene, plate=replace(p, width=float(w)), source=scene.source)
+        while True:
+            try:
+                out = _solve_2d(beam, h_fine, x_front, ahead, far_curvature, y_edge_cells,
+                                guess, cushion, start)
+                break
+            except SolverError:
+                # no wave in this window (the plate reaches the substrate ahead of the
+                # front): with the default cut, shorten it, three times at most
+                if given or shortened >= 3:
+                    raise
+                ahead, shortened = 0.8 * ahead, shortened + 1
+        c, _, diag, _, guess, (y, prob) = out
+        ahead, start = diag["ahead_m"], (c, y, prob)
+    diag["continuation_widths_m"] = [float(w) for w in widths]
+    diag["cut_shortened"] = shortened
+    return out
 
 
 def travelling_wave(scene: Scene, *, front_m: float | None = None,
                     far_curvature: float = 0.0, h_fine: float | None = None,
-                    error_estimate: bool = True) -> WaveResult:
-    """Velocity of the steady travelling front on an infinitely wide plate.
+                    error_estimate: bool = True, ahead_m: float | None = None,
+                    cushion: str = "open", y_edge_cells: float = 2.0) -> WaveResult:
+    """Velocity of the steady travelling front on a flat uniform plate, 1D or 2D.
+
+    In the frame moving with the front, u_t = −c u_x and the model becomes one steady
+    problem in (state, c), pinned at the front (PHYSICS.md §3). An infinitely wide plate
+    (``plate.width = inf``) is solved in 1D over the whole remaining plate; a beam of
+    finite width in 2D (half the beam with the symmetry line, free long edges with ν).
+
+    In 2D with gravity the window ends A ahead of the front (``ahead_m``; default: where a
+    free overhang would sag by ``SAG_FRACTION`` of the opening under its own weight, see
+    :data:`SAG_FRACTION`): the air under a finite beam escapes sideways and the outer plate
+    sinks on its own time scale, so far ahead of the front it does not translate with it.
+    The cut is a free edge carrying the outer plate's moment (``far_curvature``) with the
+    air open to the room; :func:`outer_sensitivity` says how much the answer depends on A,
+    the far-field curvature and a closed air cushion.
 
     Parameters
     ----------
     scene : Scene
-        A flat, uniform scene (no cavities, flat substrate); its width is ignored.
+        A flat scene without cavities.
     front_m : float, optional
         Where the front is (lab frame), m: sets the length of plate still to bond, the
-        outer geometry. Default: a quarter of the beam length.
+        outer geometry (1D; in 2D only through the default cut). Default: a quarter of
+        the beam length.
     far_curvature : float
-        Curvature imposed at the far edge (0 = free edge), m⁻¹.
+        Curvature imposed at the far edge or cut (0 = moment free), m⁻¹.
     h_fine : float, optional
         Cell size in the front zone (default ℓ/3, as the time stepper).
     error_estimate : bool
         Also solve with cells × 2 and report the Richardson estimate.
+    ahead_m : float, optional
+        2D: plate kept ahead of the front, m (default from ``SAG_FRACTION``).
+    cushion : {"open", "closed"}
+        2D: the air at the cut is open to the room (p = 0) or sealed (no flux).
+    y_edge_cells : float
+        2D: node spacing at a free long edge, in x cells (as :func:`simulate_2d`).
 
     Returns
     -------
     WaveResult
+        In 2D, ``diagnostics`` also holds the front shape (``front_shape_m``), the window
+        and the cut; ``front_edge_m`` is the front on the free edge.
     """
     if scene.substrate.shape != "flat" or scene.cavities:
         raise InputError(scene.source, "substrate/cavity", "a flat beam without cavities "
                          "for the travelling-wave model (use the time-stepping models)")
+    if cushion not in ("open", "closed"):
+        raise InputError(scene.source, "cushion", '"open" or "closed"', cushion)
     a, p = scene.adhesion, scene.plate
     h = h_fine or adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
     x_f = 0.25 * p.length if front_m is None else float(front_m)
     t0 = time.perf_counter()
-    c, x_pin, diag, _ = _solve(scene, h, x_f, far_curvature)
+    if p.is_1d:
+        c, x_pin, diag, _, _ = _solve(scene, h, x_f, far_curvature)
+        extra = {}
+    else:
+        c, x_pin, diag, shape, guess, _ = _solve_2d_path(scene, h, x_f, ahead_m,
+                                                         far_curvature, y_edge_cells, cushion)
+        extra = {"front_edge_m": shape["x_front_m"][-1],
+                                  "velocity_edge_m_s": c}
+        diag["front_shape_m"] = shape
     wall = time.perf_counter() - t0
     res = WaveResult(scene, "wave", c, x_pin, wall,
-                     diagnostics={**diag, "h_fine_m": h, "far_curvature_m-1": far_curvature})
+                     diagnostics={**diag, "h_fine_m": h, "far_curvature_m-1": far_curvature},
+                     extra=extra)
     if error_estimate:
-        c2 = _solve(scene, 2 * h, x_f, far_curvature)[0]
-        res.error_estimate_rel = abs(c - c2) / 3.0 / c
-        res.velocity_extrapolated_m_s = c + (c - c2) / 3.0
-        res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": c2}
+        if p.is_1d:
+            c2 = _solve(scene, 2 * h, x_f, far_curvature)[0]
+        else:
+            c2 = _solve_2d_path(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
+                                y_edge_cells, cushion, guess)[0]
+        res.error_estimate_rel = float(abs(c - c2) / 3.0 / c)
+        res.velocity_extrapolated_m_s = float(c + (c - c2) / 3.0)
+        res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}
+        res.wall_s = time.perf_counter() - t0
     return res
 
 
-def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None) -> dict:
-    """How much the wave speed depends on the outer geometry (the length left to bond).
+def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
+                      curvatures_m=None) -> dict:
+    """How much the wave speed depends on the outer geometry.
+
+    1D: the front position (the length of plate still to bond). 2D: the plate kept ahead
+    of the front (``aheads_m``, default ½, ¾ and 1 × the default cut), the far-field
+    curvature at the cut (``curvatures_m``, m⁻¹; default ± q A²/(8 D), a quarter of the
+    root curvature of a free overhang of length A under its own weight q = ρ g tw) and a
+    closed air cushion (the cut watertight instead of open).
 
     Returns
     -------
-    list of dict
-        ``front_m``, ``velocity_m_s`` for each front position, and the relative spread.
+    dict
+        ``rows`` (one per variant: its parameters and ``velocity_m_s``) and
+        ``spread_rel``, the relative spread of the velocities. A variant with no travelling
+        wave (the plate reaches the substrate ahead of the front) has ``velocity_m_s``
+        None and its ``error``.
     """
     p = scene.plate
-    fronts = fronts_m if fronts_m is not None else np.array([0.15, 0.25, 0.4, 0.55]) * p.length
     rows = []
-    for xf in fronts:
-        r = travelling_wave(scene, front_m=float(xf), h_fine=h_fine, error_estimate=False)
-        rows.append({"front_m": float(xf), "velocity_m_s": r.velocity_m_s})
-    v = np.array([r["velocity_m_s"] for r in rows])
+    if p.is_1d:
+        fronts = (fronts_m if fronts_m is not None
+                  else np.array([0.15, 0.25, 0.4, 0.55]) * p.length)
+        for xf in fronts:
+            r = travelling_wave(scene, front_m=float(xf), h_fine=h_fine, error_estimate=False)
+            rows.append({"front_m": float(xf), "velocity_m_s": r.velocity_m_s})
+    else:
+        base = travelling_wave(scene, h_fine=h_fine, error_estimate=False)
+        A = base.diagnostics["ahead_m"]
+        rows.append({"ahead_m": A, "far_curvature_m-1": 0.0, "cushion": "open",
+                     "velocity_m_s": base.velocity_m_s})
+        aheads = aheads_m if aheads_m is not None else (0.5 * A, 0.75 * A)
+        variants = [{"ahead_m": float(ahead)} for ahead in aheads]
+        if curvatures_m is None:  # a quarter of a free overhang's root curvature
+            k = -scene.G * A**2 / (8.0 * p.D)
+            curvatures_m = (-k, k) if k > 0 else ()
+        variants += [{"ahead_m": A, "far_curvature": float(k)} for k in curvatures_m]
+        if base.diagnostics["cut"]:
+            variants.append({"ahead_m": A, "cushion": "closed"})
+        for v in variants:
+            row = {"ahead_m": v["ahead_m"], "far_curvature_m-1": v.get("far_curvature", 0.0),
+                   "cushion": v.get("cushion", "open")}
+            try:
+                r = travelling_wave(scene, h_fine=h_fine, error_estimate=False, **v)
+                row["velocity_m_s"] = r.velocity_m_s
+            except SolverError as exc:  # e.g. a curvature that bends the plate down on
+                row.update(velocity_m_s=None, error=str(exc))  # the substrate
+            rows.append(row)
+    v = np.array([r["velocity_m_s"] for r in rows if r["velocity_m_s"] is not None])
     return {"rows": rows, "spread_rel": float((v.max() - v.min()) / v.mean())}

@@ -102,9 +102,11 @@ def test_travelling_wave_for_wide_flat_plates():
     c = choose_model(scene, available=("law", "wave", "2d"))
     assert (c.model, c.fallback) == ("wave", False)
     assert "cheaper adequate model 1d not available" in c.reason
-    # a finite beam is not a travelling-wave case in this version (the wave is 1D)
+    # a finite flat beam is a 2D travelling-wave case: one steady solve, not a time run
     narrow = load_scene("thesis_beam", ["adhesion.Ea=0.0001"])
-    assert choose_model(narrow, available=("law", "wave", "2d")).model == "2d"
+    c = choose_model(narrow, available=("law", "wave", "2d"))
+    assert (c.model, c.fallback) == ("wave", False)
+    assert c.predicted_cost_s < 0.1 * choose_model(narrow, "2d").predicted_cost_s
 
 
 def test_forced_model_reports_what_it_leaves_out():

@@ -1,0 +1,124 @@
+"""The 2D travelling-wave solver (a beam of finite width in the frame moving with the front).
+
+Reference figures (BENCHMARKS.md, 1.5 cells per adhesive zone, time runs at rtol 3e-6):
+the time-stepped 2 cm beam's centre front moves at 14.165 mm/s at 50 mm, the wave gives
+14.228 mm/s (+0.44 %); without gravity 14.435 against 14.394 mm/s (−0.28 %).
+"""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from jacobian_check import assert_same_jacobian
+
+from bondlab.errors import InputError
+from bondlab.params import load_scene
+from bondlab.sim.grid import zone_grid
+from bondlab.sim.problem2d import BondingProblem2D
+from bondlab.sim.run import Resolution
+from bondlab.sim.run2d import simulate_2d, y_nodes
+from bondlab.sim.wave import _WaveSystem, _x_derivative, outer_sensitivity, travelling_wave
+
+BEAM = load_scene("thesis_beam")
+
+
+def _coarse():
+    return Resolution.for_scene(BEAM, 1.5).h_fine
+
+
+def _local_velocity(scene, res, at_m):
+    """Velocity of a 2D time run's centre front as it passes ``at_m`` (± 3 mm)."""
+    front = simulate_2d(scene, res, error_estimate=False).front
+    t, x = front["t_s"].to_numpy(), front["x_front_m"].to_numpy()
+    sel = np.abs(x - at_m) < 3e-3
+    assert sel.sum() > 10
+    return np.polyfit(t[sel], x[sel], 1)[0]
+
+
+@pytest.mark.parametrize("dtau", [np.inf, 0.05])
+def test_moving_frame_jacobian_matches_finite_differences(dtau, rng):
+    g = zone_grid(0.1, 8e-3, 0.02, 0.05)
+    p = BondingProblem2D(BEAM, g, y_nodes(BEAM, 2e-3, True, h_max=3e-3), True,
+                         far_curvature=0.3)
+    Dx = sp.kron(sp.identity(p.ny), _x_derivative(g.x), format="csr")
+    system = _WaveSystem(p, Dx, p._reynolds_rows, pin=3)
+    Y = p.initial_state().reshape(-1, 3)
+    x = np.tile(g.x, p.ny)
+    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    Y[:, 1] = rng.normal(size=p.n) * 1e-2
+    Y[:, 2] = rng.normal(size=p.n) * 10
+    y, c = Y.ravel(), 0.014
+    system.dtau, system.u_old = dtau, Y[:, 0] + 1e-7
+    z = np.concatenate([y, [c]])
+    num = np.zeros((z.size, z.size))
+    for j in range(z.size):
+        step = (1e-12, 1e-8, 1e-4)[j % 3] if j < y.size else 1e-7
+        zp, zm = z.copy(), z.copy()
+        zp[j] += step
+        zm[j] -= step
+        num[:, j] = (system.residual(zp[:-1], zp[-1])
+                     - system.residual(zm[:-1], zm[-1])) / (2 * step)
+    assert_same_jacobian(system.jacobian(y, c).toarray(), num, atol=5e-6)
+
+
+def test_agrees_with_time_stepping_on_the_thesis_beam():
+    # the centre front of a 2D time run (coarse cells, tight steps) at 40 mm
+    h = _coarse()
+    v_time = _local_velocity(BEAM.with_overrides(["run.t_end=3.0"]), Resolution(h, 3e-5),
+                             at_m=0.04)
+    wave = travelling_wave(BEAM, front_m=0.04, h_fine=h, error_estimate=False)
+    assert wave.velocity_m_s == pytest.approx(v_time, rel=0.01)
+    d = wave.diagnostics
+    assert d["steady_residual"] < 1e-6 and d["cut"]  # gravity: the window is cut ahead
+    assert 0.05 < d["ahead_m"] < 0.12
+    out = wave.to_dict()
+    assert out["front_edge_m"] > out["front_center_m"] + 1e-3  # the free edge leads
+    assert out["velocity_edge_m_s"] == out["velocity_m_s"]
+    shape = d["front_shape_m"]
+    assert np.all(np.diff(shape["x_front_m"]) > -1e-5)  # centre to edge, leading outwards
+
+
+def test_without_gravity_keeps_the_whole_plate():
+    h = _coarse()
+    flat = travelling_wave(BEAM.with_overrides(["gravity.g=0"]), h_fine=h,
+                           error_estimate=False)
+    assert not flat.diagnostics["cut"]
+    assert flat.diagnostics["ahead_m"] == pytest.approx(0.15)
+    # time-stepped at the same cells (BENCHMARKS.md): 14.435 mm/s
+    assert flat.velocity_m_s == pytest.approx(14.435e-3, rel=0.01)
+
+
+def test_default_resolution_error_estimate():
+    w = travelling_wave(BEAM)
+    assert 0 < w.error_estimate_rel < 0.01
+    # converged 2D time stepping (bench/sim2d.py convergence): 13.948 mm/s
+    assert w.velocity_extrapolated_m_s == pytest.approx(13.948e-3, rel=0.015)
+
+
+def test_narrow_beam_by_continuation_in_width():
+    h = _coarse()
+    w = travelling_wave(BEAM.with_overrides(["plate.width=0.005"]), h_fine=h,
+                        error_estimate=False)
+    assert len(w.diagnostics["continuation_widths_m"]) > 2
+    wide = travelling_wave(BEAM.with_overrides(["plate.width=0.01"]), h_fine=h,
+                           error_estimate=False)
+    # the 2D law (IV.6): 26.6 and 17.3 mm/s at 5 and 10 mm
+    assert w.velocity_m_s == pytest.approx(26.56e-3, rel=0.05)
+    assert wide.velocity_m_s == pytest.approx(17.25e-3, rel=0.05)
+    assert w.velocity_m_s > 1.4 * wide.velocity_m_s
+
+
+def test_outer_sensitivity_and_a_plate_bent_down_has_no_wave():
+    h = _coarse()
+    sens = outer_sensitivity(BEAM, h_fine=h)
+    rows = sens["rows"]
+    assert {r["cushion"] for r in rows} == {"open", "closed"}
+    ok = [r["velocity_m_s"] for r in rows if r["velocity_m_s"] is not None]
+    assert len(ok) >= 4
+    assert 0.002 < sens["spread_rel"] < 0.03
+    # a cut bent down hard onto the substrate: a typed error, not an answer
+    from bondlab.errors import SolverError
+
+    with pytest.raises(SolverError, match="no travelling wave|did not converge"):
+        travelling_wave(BEAM, h_fine=h, error_estimate=False, far_curvature=-0.02)
+    with pytest.raises(InputError, match="cushion"):
+        travelling_wave(BEAM, cushion="sealed")
