@@ -4,8 +4,9 @@ Models, cheapest first:
 
 * ``law`` — closed forms: the 2D law (IV.6) for a flat beam of finite width, v∞ = √2·v1D
   (IV.2) for an infinitely wide one, the static length II.12 for a blade scene;
-* ``wave`` — the travelling-wave solver on an infinitely wide plate
-  (:func:`bondlab.sim.wave.travelling_wave`): one steady solve, flat uniform beams;
+* ``wave`` — the travelling-wave solver (:func:`bondlab.sim.wave.travelling_wave`): one
+  steady solve in the frame moving with the front, flat uniform beams, 1D on an
+  infinitely wide plate and 2D on a beam of finite width;
 * ``1d`` — the finite-difference simulator on an infinitely wide plate
   (:func:`bondlab.sim.run.simulate_1d`, :func:`bondlab.sim.run.blade_equilibrium_1d`);
 * ``2d`` — time stepping on a beam of finite width (:func:`bondlab.sim.run2d.simulate_2d`):
@@ -122,8 +123,9 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
         if scene.scenario != "wave":
             raise InputError(scene.source, "scenario", '"wave" for the travelling-wave model',
                              scene.scenario)
-        opts = {k: v for k, v in options.items() if k in ("front_m", "h_fine",
-                                                           "error_estimate")}
+        opts = {k: v for k, v in options.items()
+                if k in ("front_m", "h_fine", "error_estimate", "ahead_m", "cushion",
+                         "far_curvature")}
         w = travelling_wave(scene, **opts)
         return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
                           details=w.to_dict(), raw=w)
