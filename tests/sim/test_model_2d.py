@@ -123,3 +123,45 @@ def test_travelling_wave_error_and_outer_geometry():
     with pytest.raises(InputError):
         travelling_wave(scene.with_overrides(["substrate.shape=\"bow\"",
                                               "substrate.bow=1e-4"]))
+
+
+def _crossing_time(front, x0, width, margin=0.5e-3):
+    """Time the front takes from x0 − margin to x0 + width + margin."""
+    t, x = front["t_s"].to_numpy(), front["x_front_m"].to_numpy()
+    t_in = np.interp(x0 - margin, np.maximum.accumulate(x), t)
+    return t[np.nonzero(x > x0 + width + margin)[0][0]] - t_in
+
+
+def test_trenches_stall_the_front_longer_when_wider_2d():
+    # 2R = 4 cm, w = 2 cm, trenches 10 um deep across the whole width (free edges with
+    # the air escaping sideways); stall = crossing time minus that of the flat beam.
+    trenches = ((0.008, 100e-6), (0.016, 300e-6), (0.024, 500e-6))
+    d = BEAM.to_dict()
+    d["plate"]["length"] = 0.04
+    d["blade"] = {"thickness": 30e-6}
+    d["run"]["t_end"] = 4.0
+    flat = Scene.from_dict(d, name="flat")
+    d["cavity"] = [{"kind": "rect", "x0": x0, "x1": x0 + w, "y0": -np.inf, "y1": np.inf,
+                    "depth": 10e-6} for x0, w in trenches]
+    runs = [simulate_2d(s, Resolution.for_scene(s), error_estimate=False)
+            for s in (flat, Scene.from_dict(d, name="trenches"))]
+    assert [r.status for r in runs] == ["reached_end", "reached_end"]  # it goes on
+    stall = [_crossing_time(runs[1].front, x0, w) - _crossing_time(runs[0].front, x0, w)
+             for x0, w in trenches]
+    # BENCHMARKS.md: -0.026, +0.009 and +0.119 s at 3 cells per zone
+    assert abs(stall[0]) < 0.05  # 100 um is bridged
+    assert stall[0] < stall[1] < stall[2] and stall[2] > 0.05
+
+
+def test_hard_narrow_deep_cavity_stripe():
+    # a 0.25 mm wide, 20 um deep stripe along the centre of a 5 mm beam: the y grid is
+    # refined to a quarter of the stripe, the mobility jumps by (20 um / 50 nm)^3
+    d = BEAM.with_overrides(["plate.width=0.005"]).to_dict()
+    d["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.002375, "y1": 0.002625,
+                    "depth": 20e-6}]
+    s, res = _coarse(Scene.from_dict(d, name="stripe"), 0.2)
+    r = simulate_2d(s, res, error_estimate=False)
+    assert r.status == "steady" and r.diagnostics["ny"] >= 30
+    # the flat 5 mm beam runs at 27 mm/s (travelling wave); the stripe vents the air
+    assert 1.3 * 27e-3 < r.velocity_m_s < 4 * 27e-3
+    assert np.all(np.isfinite(r.lines["x_front_m"]))
