@@ -384,8 +384,8 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     y_nodes, symmetric = cross_nodes(win, h_fine, y_edge_cells)
     prob = BondingProblem2D(win, grid, y_nodes, symmetric, far_curvature=far_curvature)
     x, nx, ny = grid.x, prob.nx, prob.ny
-    j_c = 0 if symmetric else ny // 2
-    pin = j_c * nx + int(np.argmin(np.abs(x - behind)))
+    j_c, i_pin = (0 if symmetric else ny // 2), int(np.argmin(np.abs(x - behind)))
+    pin = j_c * nx + i_pin
     Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
@@ -405,7 +405,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     diag.update({"ny": int(ny), "symmetric": symmetric, "ahead_m": float(min(A, remaining)),
                  "cut": bool(cut), "window_m": [float(x0), float(x0 + length)]})
     shape = {"y_m": y_nodes.tolist(), "x_front_m": rows.tolist()}
-    return c, float(x[pin] + x0), diag, shape, guess, (y, prob)
+    return c, float(x[i_pin] + x0), diag, shape, guess, (y, prob)
 
 
 #: Beams narrower than this many reduction distances d (eq. IV.9) are reached by
