@@ -165,3 +165,18 @@ def test_hard_narrow_deep_cavity_stripe():
     # the flat 5 mm beam runs at 27 mm/s (travelling wave); the stripe vents the air
     assert 1.3 * 27e-3 < r.velocity_m_s < 4 * 27e-3
     assert np.all(np.isfinite(r.lines["x_front_m"]))
+
+
+@pytest.mark.parametrize(("override", "v_law"), [
+    ("adhesion.z0=5e-9", 4.05e-3),      # 2D law at w = 1 cm, z0 = 5 nm
+    ("adhesion.beta=2e-9", 17.25e-3),   # a narrow well (5x finer cells)
+    ("adhesion.Ea=0.2", 111.4e-3),      # strong adhesion, fast front
+    ("blade.thickness=1e-3", 17.25e-3),
+    ('edges.start_fluid="watertight"', 17.25e-3),
+])
+def test_hard_cases_of_1d_in_2d(override, v_law):
+    # the 1D hard cases on a 1 cm beam: steady, within 10 % of the 2D law (IV.6)
+    s, res = _coarse(BEAM.with_overrides([override, "plate.width=0.01"]), 0.4)
+    r = simulate_2d(s, res, error_estimate=False)
+    assert r.status == "steady"
+    assert r.velocity_m_s == pytest.approx(v_law, rel=0.1)
