@@ -180,3 +180,38 @@ def test_hard_cases_of_1d_in_2d(override, v_law):
     r = simulate_2d(s, res, error_estimate=False)
     assert r.status == "steady"
     assert r.velocity_m_s == pytest.approx(v_law, rel=0.1)
+
+
+def _strip_velocity(result, scene, x_range):
+    """Mean velocity of the fronts on the bonded strips (rows outside every cavity)."""
+    from bondlab.masks import cavity_depth
+
+    lines = result.lines
+    ys = np.sort(lines["y_m"].unique())
+    bonded = cavity_depth(scene, np.array([np.mean(x_range)]), ys)[:, 0] == 0
+    v = []
+    for y in ys[bonded]:
+        sel = lines[np.isclose(lines["y_m"], y)]
+        m = (sel["x_front_m"] > x_range[0]) & (sel["x_front_m"] < x_range[1])
+        v.append(np.polyfit(sel["t_s"][m], sel["x_front_m"][m], 1)[0])
+    return float(np.mean(v))
+
+
+def test_tournament_zone_1_deeper_is_faster():
+    # zone 1 of the B1 mask (5 stripes parallel to the propagation), moved to the start
+    # edge so that a short run crosses it (strips at 12-22 mm: 27 and 57 mm/s);
+    # BENCHMARKS.md (the zone in place, 4.5 s, strips at 25-55 mm): flat 14.27, 1 um 26.06,
+    # 10 um 45.84 mm/s
+    from bondlab.masks import load_mask
+
+    v = {}
+    for depth in (1e-6, 10e-6):
+        d = BEAM.to_dict()
+        d["cavity"] = [{"kind": "rect", "x0": a - 0.02, "x1": b - 0.02, "y0": c, "y1": e,
+                        "depth": depth} for a, b, c, e in load_mask("tournament_B1").rects
+                       if a == 0.02]
+        s, res = _coarse(Scene.from_dict(d, name="B1"), 0.6)
+        v[depth] = _strip_velocity(simulate_2d(s, res, error_estimate=False), s,
+                                   (0.012, 0.022))
+    assert v[1e-6] > 1.5 * 14.27e-3  # faster than the flat beam
+    assert v[10e-6] > 1.5 * v[1e-6]  # deeper is faster
