@@ -38,6 +38,15 @@ from bondlab.sim.run2d import simulate_2d
 from bondlab.sim.wave import travelling_wave
 
 
+def _extrapolate(v):
+    """Observed order (from the last three levels, halving cells), the order used (2 when
+    the observed one is out of 0.5…4) and the Richardson value of the last two."""
+    v = np.asarray(v, dtype=float)
+    p = float(np.log2((v[-3] - v[-2]) / (v[-2] - v[-1]))) if v.size >= 3 else 2.0
+    p_used = p if 0.5 < p < 4 else 2.0
+    return p, p_used, v[-1] + (v[-1] - v[-2]) / (2**p_used - 1)
+
+
 def convergence(levels):
     scene = load_scene("thesis_beam", ["run.t_end=5.0"])
     base = Resolution.for_scene(scene, 3.0)
@@ -50,13 +59,7 @@ def convergence(levels):
         rows.append((cpz, res, r, one))
         print(f"  cpz {cpz}: v = {r.velocity_m_s * 1e3:.4f} mm/s, wall {r.wall_s:.1f} s",
               flush=True)
-    v = np.array([r.velocity_m_s for _, _, r, _ in rows])
-    if len(v) >= 3:
-        p = float(np.log2((v[-3] - v[-2]) / (v[-2] - v[-1])))
-        p_used = p if 0.5 < p < 4 else 2.0
-    else:
-        p = p_used = 2.0
-    v_ext = v[-1] + (v[-1] - v[-2]) / (2**p_used - 1)
+    p, p_used, v_ext = _extrapolate([r.velocity_m_s for _, _, r, _ in rows])
     law = float(velocity_2d(0.04, 50e-9, 1.85e-5, scene.plate.D, 0.02))
     print(f"\nobserved order {p:.2f} (used {p_used:.2f}); extrapolated v = {v_ext * 1e3:.4f} "
           f"mm/s; 2D law {law * 1e3:.2f} mm/s ({(v_ext / law - 1) * 100:+.2f} %); "
@@ -149,10 +152,7 @@ def wave(levels, runs):
               flush=True)
     coarse = Resolution.for_scene(scene, levels[0])
     t_run = simulate_2d(scene, coarse, error_estimate=False)
-    v = np.array([r.velocity_m_s for _, _, r, _ in rows])
-    p = float(np.log2((v[-3] - v[-2]) / (v[-2] - v[-1]))) if len(v) >= 3 else 2.0
-    p_used = p if 0.5 < p < 4 else 2.0
-    v_ext = v[-1] + (v[-1] - v[-2]) / (2**p_used - 1)
+    p, p_used, v_ext = _extrapolate([r.velocity_m_s for _, _, r, _ in rows])
     print(f"\nobserved order {p:.2f} (used {p_used:.2f}); extrapolated c = "
           f"{v_ext * 1e3:.4f} mm/s; window ahead of the front "
           f"{rows[-1][2].diagnostics['ahead_m'] * 1e3:.1f} mm; baseline: 2D time run at "
