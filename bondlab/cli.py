@@ -214,6 +214,10 @@ def _write_prediction(pred, out_dir):
         save_simulation_figure(raw, out_dir / "simulation.png")
     elif isinstance(raw, BladeResult):
         write_table(raw.profile, out_dir, "profile")
+    elif raw is not None and "front_shape_m" in getattr(raw, "diagnostics", {}):
+        import pandas as pd  # the 2D travelling wave: the front across the beam
+
+        write_table(pd.DataFrame(raw.diagnostics["front_shape_m"]), out_dir, "front_shape")
 
 
 _TRACK_SEQ_ARG = typer.Argument(..., help="Sequence folder, multi-page TIFF or AVI.")

@@ -44,14 +44,16 @@ def test_simulate_blade_and_wave():
     assert out["velocity_m_s"] == pytest.approx(11.39e-3, rel=0.01)
 
 
-def test_simulate_wave_2d_json_contract():
+def test_simulate_wave_2d_json_contract(tmp_path):
     res, out = _run(["thesis_beam", "--model", "wave", "--cells-per-zone", "1.5",
-                     "--no-error-estimate", "--json"])
+                     "--no-error-estimate", "--json", "--out", str(tmp_path / "w")])
     assert res.exit_code == 0, res.output
     for key in ("front_center_m", "front_edge_m", "velocity_edge_m_s"):
         assert key in out
     assert out["front_edge_m"] > out["front_center_m"]
     assert out["velocity_m_s"] == pytest.approx(14.2e-3, rel=0.01)  # BENCHMARKS.md
+    assert {"front_shape.csv", "front_shape.parquet"} <= {p.name for p in
+                                                          (tmp_path / "w").iterdir()}
 
 
 @pytest.mark.parametrize(("args", "field"), [
