@@ -1,8 +1,10 @@
 """Drivers of the 1D bonding-wave model: time runs, static blade, convergence study.
 
-The grid puts ``cells_per_zone`` cells in the adhesive zone ℓ = (D β²/(2 Ea))^(1/4) over
-the whole path of the front (predicted from the closed-form law, extended automatically
-if the front gets further), and grows geometrically beyond. Every run can report its own
+The grid puts ``cells_per_zone`` cells in the adhesive zone ℓ = (D β²/(2 Ea))^(1/4) where
+the front is, and grows geometrically beyond: on a flat, uniform beam the fine zone
+travels with the front (from 10 ℓ + 2 mm behind it to max(50 ℓ, 15 mm) ahead, moved
+whenever the front nears its end); on a shaped substrate or with cavities it covers the
+whole predicted path (closed-form law), extended automatically if the front gets further. Every run can report its own
 discretisation error by Richardson extrapolation against a companion run with twice the
 cell size and eight times the step tolerance (both errors are second order: BDF2 in time,
 three-point formulas in space, and the BDF2 step scales as tolerance^(1/3)).
@@ -121,7 +123,8 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
     """Time-integrate a wave scene; returns the trackers' data and the stepper stats.
 
     ``make_problem(grid)`` builds the discrete problem on an x-grid (default: 1D) and
-    ``remap(old_problem, new_problem)`` maps a state when the front zone is extended.
+    ``remap(old_problem, new_problem)`` maps a state when the front zone moves or is
+    extended.
     """
     make_problem = make_problem or (lambda g: BondingProblem1D(scene, g))
     remap = remap or (lambda old, new: _remap(old.grid, new.grid))
@@ -133,8 +136,18 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
     x0 = front_position(probe.grid.x, probe.initial_state().reshape(-1, 3)[:, 0] - probe.s,
                         a.z0, probe.front_tol)
     margin = max(10 * ell, 2e-3)
-    x_fine = x0 + 1.3 * v_law * t_end + 2 * margin
-    grid = front_zone_grid(p.length, res.h_fine, x_fine)
+    # A flat, uniform beam gets a fine zone that travels with the front (behind it the
+    # plate lies bonded and flat, far ahead it is smooth); a shaped substrate or cavities
+    # keep the fine zone over the whole predicted path, extended if the front gets further.
+    moving = scene.substrate.shape == "flat" and not scene.cavities
+    behind, ahead = margin + 10 * ell, max(50 * ell, 15e-3)
+
+    def zone(x_front):
+        if moving:
+            return zone_grid(p.length, res.h_fine, x_front - behind, x_front + ahead)
+        return front_zone_grid(p.length, res.h_fine, x_front)
+
+    grid = zone(x0 if moving else x0 + 1.3 * v_law * t_end + 2 * margin)
     problem = make_problem(grid)
     opts = StepperOptions(rtol=res.rtol, atol=40.0 * a.z0 * res.rtol, **(solver_options or {}))
     stepper = BDF2Stepper(problem, problem.initial_state(), opts)
@@ -161,7 +174,7 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
                     r = tr.handle(state)
                     reason = reason or r
             if reason == "regrid":
-                grid = front_zone_grid(p.length, res.h_fine, grid.x_fine + 0.3 * p.length)
+                grid = zone(state.front if moving else grid.x_fine + 0.3 * p.length)
                 new = make_problem(grid)
                 stepper.remap(remap(problem, new))
                 problem = stepper.problem = new
@@ -175,6 +188,7 @@ def _run_wave(scene: Scene, res: Resolution, *, progress: bool, snapshot_interva
     wall = time.perf_counter() - t_start
     diag = {**stepper.stats.as_dict(), "nodes": problem.n, "h_fine_m": res.h_fine,
             "rtol": res.rtol, "atol_m": opts.atol, "regrids": regrids,
+            "moving_zone": moving,
             "adhesive_zone_m": ell, "versions": _versions()}
     return front.data, (profiles.data if profiles else pd.DataFrame()), reason, wall, diag
 

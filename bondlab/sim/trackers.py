@@ -193,7 +193,8 @@ class StopTracker(Tracker):
 
 
 class RegridTracker(Tracker):
-    """Asks for a larger fine zone when the front comes within ``margin`` of its end."""
+    """Asks for a new fine zone (moved with the front, or extended) when the front comes
+    within ``margin`` of its end."""
 
     def __init__(self, margin: float, interval: float | None = None):
         super().__init__(interval)
