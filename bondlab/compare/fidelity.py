@@ -21,11 +21,12 @@ Scene features (:func:`scene_features`):
   (initiation, stalls, x(t) itself).
 
 Costs and errors reported next to a choice are the rule's figures, measured on the base
-scene on the project's 2-core machine for ``law``, ``1d`` (BENCHMARKS.md: 1.0 s for 5 s
+scene on the project's 2-core machine for ``law``, ``1d`` (BENCHMARKS.md: 0.5 s for 5 s
 simulated at 0.6 % error), ``wave`` (one steady solve: 0.8 s in 1D at 0.2 % error, 6 s
 in 2D on the 2 cm beam at 0.3 %, within 1 % of 2D time stepping) and ``2d``
-(~150 s for 5 s simulated on the 2 cm thesis beam, 0.55 % Richardson error, 14.03 mm/s
-against the law's 13.85 mm/s); time-stepping costs scale with ``run.t_end``.
+(~46 s for 5 s simulated on the 2 cm thesis beam with its Richardson companion, 0.62 %
+error, 14.03 mm/s against the law's 13.85 mm/s); time-stepping costs scale with
+``run.t_end``.
 
 Examples
 --------
@@ -150,7 +151,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "simulations, not a discretisation error"),
     FidelityRule(
         "1d", ("wave", "blade"), _ALL_SUBSTRATES, ("none", "trench"), ("steady", "transient"),
-        (20.0, math.inf), (1e-4, 10.0), 1.0, True, 0.006, True,
+        (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
         "1D simulator resolves shaped substrates, trenches and transients"),
     FidelityRule(
@@ -161,7 +162,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "stepping, 0.3 % Richardson error)"),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
-        (0.0, math.inf), (1e-4, 10.0), 150.0, True, 0.006, True,
+        (0.0, math.inf), (1e-4, 10.0), 46.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "
         "stepping"),
 )
@@ -312,7 +313,7 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
     >>> from bondlab.params import load_scene
     >>> c = choose_model(load_scene("thesis_beam_1d"), "1d")
     >>> c.model, c.forced, round(c.predicted_cost_s, 1)
-    ('1d', True, 1.0)
+    ('1d', True, 0.5)
     """
     features = scene_features(scene, question)
     adequate = [r for r in FIDELITY_RULES if not r.misfits(features)]

@@ -43,7 +43,7 @@ def test_wide_plate_takes_the_law_and_transient_takes_1d():
     assert choose_model(scene).model == "law"
     c = choose_model(scene, question="transient")
     assert (c.model, c.fallback) == ("1d", False)
-    assert c.predicted_cost_s == pytest.approx(1.0)
+    assert c.predicted_cost_s == pytest.approx(0.5)
 
 
 def test_law_out_of_range_goes_to_1d_when_w_much_larger_than_d():
@@ -106,7 +106,7 @@ def test_travelling_wave_for_wide_flat_plates():
     narrow = load_scene("thesis_beam", ["adhesion.Ea=0.0001"])
     c = choose_model(narrow, available=("law", "wave", "2d"))
     assert (c.model, c.fallback) == ("wave", False)
-    assert c.predicted_cost_s < 0.1 * choose_model(narrow, "2d").predicted_cost_s
+    assert c.predicted_cost_s < 0.2 * choose_model(narrow, "2d").predicted_cost_s
 
 
 def test_forced_model_reports_what_it_leaves_out():
@@ -121,7 +121,7 @@ def test_blade_scene_law_and_cost_scaling():
     c = choose_model(load_scene("thesis_blade"))
     assert c.model == "law"
     scene = load_scene("thesis_beam_1d", ["run.t_end=1.0"])
-    assert choose_model(scene, "1d").predicted_cost_s == pytest.approx(0.2)
+    assert choose_model(scene, "1d").predicted_cost_s == pytest.approx(0.1)
 
 
 def test_predict_scene_runs_the_choice():

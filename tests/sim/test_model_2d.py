@@ -148,7 +148,7 @@ def test_trenches_stall_the_front_longer_when_wider_2d():
     assert [r.status for r in runs] == ["reached_end", "reached_end"]  # it goes on
     stall = [_crossing_time(runs[1].front, x0, w) - _crossing_time(runs[0].front, x0, w)
              for x0, w in trenches]
-    # BENCHMARKS.md: -0.026, +0.009 and +0.119 s at 3 cells per zone
+    # BENCHMARKS.md: -0.024, +0.011 and +0.123 s at 3 cells per zone
     assert abs(stall[0]) < 0.05  # 100 um is bridged
     assert stall[0] < stall[1] < stall[2] and stall[2] > 0.05
 
