@@ -4,10 +4,11 @@ The grid puts ``cells_per_zone`` cells in the adhesive zone ℓ = (D β²/(2 Ea)
 the front is, and grows geometrically beyond: on a flat, uniform beam the fine zone
 travels with the front (from 10 ℓ + 2 mm behind it to max(50 ℓ, 15 mm) ahead, moved
 whenever the front nears its end); on a shaped substrate or with cavities it covers the
-whole predicted path (closed-form law), extended automatically if the front gets further. Every run can report its own
-discretisation error by Richardson extrapolation against a companion run with twice the
-cell size and eight times the step tolerance (both errors are second order: BDF2 in time,
-three-point formulas in space, and the BDF2 step scales as tolerance^(1/3)).
+whole predicted path (closed-form law), extended automatically if the front gets further.
+Every run can report its own discretisation error by Richardson extrapolation against a
+companion run with twice the cell size and eight times the step tolerance (both errors
+are second order: BDF2 in time, three-point formulas in space, and the BDF2 step scales
+as tolerance^(1/3)).
 """
 
 from __future__ import annotations

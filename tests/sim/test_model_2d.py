@@ -1,6 +1,6 @@
 """The 2D simulator (finite width) and the travelling-wave solver.
 
-Converged figures (BENCHMARKS.md): 2D base beam (w = 2 cm) 13.948 mm/s, +0.7 % on the 2D law
+Converged figures (BENCHMARKS.md): 2D base beam (w = 2 cm) 13.949 mm/s, +0.7 % on the 2D law
 (13.85 mm/s) and +1.1 % on the thesis's COMSOL value (13.8 mm/s). Tests here run coarse and
 short: they check the model's structure and trends, not its converged figures.
 """

@@ -1,8 +1,8 @@
 """The 2D travelling-wave solver (a beam of finite width in the frame moving with the front).
 
 Reference figures (BENCHMARKS.md, 1.5 cells per adhesive zone, time runs at rtol 3e-6):
-the time-stepped 2 cm beam's centre front moves at 14.165 mm/s at 50 mm, the wave gives
-14.228 mm/s (+0.44 %); without gravity 14.435 against 14.394 mm/s (−0.28 %).
+the time-stepped 2 cm beam's centre front moves at 14.167 mm/s at 50 mm, the wave gives
+14.228 mm/s (+0.43 %); without gravity 14.439 against 14.394 mm/s (−0.31 %).
 """
 
 import numpy as np
@@ -83,15 +83,15 @@ def test_without_gravity_keeps_the_whole_plate():
                            error_estimate=False)
     assert not flat.diagnostics["cut"]
     assert flat.diagnostics["ahead_m"] == pytest.approx(0.15)
-    # time-stepped at the same cells (BENCHMARKS.md): 14.435 mm/s
-    assert flat.velocity_m_s == pytest.approx(14.435e-3, rel=0.01)
+    # time-stepped at the same cells (BENCHMARKS.md): 14.439 mm/s
+    assert flat.velocity_m_s == pytest.approx(14.439e-3, rel=0.01)
 
 
 def test_default_resolution_error_estimate():
     w = travelling_wave(BEAM)
     assert 0 < w.error_estimate_rel < 0.01
-    # converged 2D time stepping (bench/sim2d.py convergence): 13.948 mm/s
-    assert w.velocity_extrapolated_m_s == pytest.approx(13.948e-3, rel=0.015)
+    # converged 2D time stepping (bench/sim2d.py convergence): 13.949 mm/s
+    assert w.velocity_extrapolated_m_s == pytest.approx(13.949e-3, rel=0.015)
 
 
 def test_narrow_beam_by_continuation_in_width():
