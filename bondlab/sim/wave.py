@@ -516,8 +516,8 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     else:
         c, x_pin, diag, shape, guess, _ = _solve_2d_path(scene, h, x_f, ahead_m,
                                                          far_curvature, y_edge_cells, cushion)
-        extra = {"front_edge_m": shape["x_front_m"][-1],
-                                  "velocity_edge_m_s": c}
+        # every line of a travelling wave moves at c; the free edge leads the centre line
+        extra = {"front_edge_m": shape["x_front_m"][-1], "velocity_edge_m_s": c}
         diag["front_shape_m"] = shape
     wall = time.perf_counter() - t0
     res = WaveResult(scene, "wave", c, x_pin, wall,
