@@ -88,7 +88,8 @@ def test_masks_load_and_rasterise():
     assert len(widths) == 26
     np.testing.assert_allclose(widths, 100e-6 + 20e-6 * np.arange(26), atol=1e-12)
     right = load_mask("trench_right")
-    np.testing.assert_allclose(np.diff([r[0] for r in right.rects]), 4.98e-3, atol=1e-12)
+    centres = [(r[0] + r[1]) / 2 for r in right.rects]  # III.4.2: centres 4.98 mm apart
+    np.testing.assert_allclose(np.diff(centres), 4.98e-3, atol=1e-12)
     b1 = load_mask("tournament_B1")
     zone1 = [r for r in b1.rects if r[0] == 0.02]
     assert len(zone1) == 5
