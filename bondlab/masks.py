@@ -291,6 +291,13 @@ def weighting_rule(zone: Zone, Ea: float) -> WeightingRule:
     Returns
     -------
     WeightingRule
+
+    Examples
+    --------
+    >>> z = load_mask("tournament_B6").zone(3)     # 20 x 0.5 mm at pitch 1 mm
+    >>> r = weighting_rule(z, 0.059)
+    >>> round(r.wi_m * 1e3, 6), round(r.wc_m * 1e3, 6), round(r.Eac_J_m2, 6)
+    (0.5, 10.0, 0.0295)
     """
     wc = zone.bonded_width
     return WeightingRule(zone.wi, wc, float(apparent_energy(Ea, wc, zone.width)))
