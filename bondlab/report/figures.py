@@ -1,37 +1,89 @@
-"""Matplotlib figures of model results (Agg backend, written atomically as PNG)."""
+"""Figure plumbing (no pyplot state) and the figure of a model run.
+
+bondlab never selects a matplotlib backend: figures are :class:`matplotlib.figure.Figure`
+objects made directly (they render to PNG without any GUI backend), so importing bondlab in
+a notebook leaves the user's backend alone. Every plotting function of bondlab takes
+``ax=`` (draw into the caller's axes) and returns the Figure it drew on.
+
+Examples
+--------
+>>> fig, ax = axes_or_new(None, figsize=(3, 2))
+>>> _ = ax.plot([0, 1], [0, 1])
+>>> axes_or_new(ax)[0] is fig
+True
+"""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from bondlab._files import atomic_write
 
-__all__ = ["save_figure", "save_simulation_figure"]
+__all__ = ["axes_or_new", "close_figure", "plot_simulation", "save_figure",
+           "save_simulation_figure"]
+
+
+def axes_or_new(ax=None, *, figsize=(6.4, 4.2), ncols: int = 1):
+    """The figure and axes to draw on: the caller's ``ax``, or a new pyplot-free Figure.
+
+    Parameters
+    ----------
+    ax : Axes or sequence of Axes, optional
+        Axes to draw into (``ncols`` of them for a multi-panel figure).
+    figsize : (float, float)
+        Size in inches of a new figure.
+    ncols : int
+        Panels side by side in a new figure.
+
+    Returns
+    -------
+    (Figure, Axes or ndarray of Axes)
+    """
+    if ax is None:
+        fig = Figure(figsize=figsize)
+        axes = fig.subplots(1, ncols)
+        return fig, axes
+    if ncols > 1:
+        axes = np.asarray(ax, dtype=object).ravel()
+        if axes.size != ncols:
+            raise ValueError(f"ax: expected {ncols} Axes, got {axes.size}")
+        return axes[0].figure, axes
+    return ax.figure, ax
+
+
+def close_figure(fig) -> None:
+    """Release a figure that pyplot may be holding (a no-op for plain Figures)."""
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:
+        pyplot.close(fig)
 
 
 def save_figure(fig, path: str | Path, dpi: int = 120) -> Path:
-    """Save a figure to PNG through a temp file, then close it."""
+    """Save a figure to PNG through a temp file (atomic), then release it."""
     out = atomic_write(Path(path), lambda p: fig.savefig(p, dpi=dpi, format="png"))
-    plt.close(fig)
+    close_figure(fig)
     return out
 
 
-def save_simulation_figure(result, path: str | Path) -> Path:
+def plot_simulation(result, ax=None):
     """Front position x(t) with the steady fit, and gap profiles near the front.
 
     Parameters
     ----------
     result : bondlab.sim.result.SimulationResult
-    path : str or Path
-        PNG file to write.
+    ax : pair of Axes, optional
+        Axes for x(t) and for the profiles (a new two-panel figure when omitted).
+
+    Returns
+    -------
+    Figure
     """
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    own = ax is None
+    fig, (ax1, ax2) = axes_or_new(ax, figsize=(11, 4), ncols=2)
     t = result.front["t_s"].to_numpy()
     x = result.front["x_front_m"].to_numpy()
     ax1.plot(t, x * 1e3, lw=1.5, label="front (|g − z0| < 15 nm)")
@@ -54,5 +106,22 @@ def save_simulation_figure(result, path: str | Path) -> Path:
         ax2.set_xlabel("x (mm)")
         ax2.set_ylabel("gap (µm)")
         ax2.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    if own:
+        fig.tight_layout()
+    return fig
+
+
+def save_simulation_figure(result, path: str | Path) -> Path:
+    """Write :func:`plot_simulation` of a result to a PNG file (atomically).
+
+    Parameters
+    ----------
+    result : bondlab.sim.result.SimulationResult
+    path : str or Path
+        PNG file to write.
+
+    Returns
+    -------
+    Path
+    """
+    return save_figure(plot_simulation(result), path)

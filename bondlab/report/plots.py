@@ -1,8 +1,10 @@
-"""Figures of a campaign against the models (matplotlib, Agg): one function per figure.
+"""Figures of a campaign against the models (matplotlib, no pyplot): one function per figure.
 
 Every function takes plain tables (the batch's ``samples``/``results``/``budgets``, a
 comparison table, a sweep table) and returns a :class:`matplotlib.figure.Figure`; nothing
-is read or written here. Velocities are plotted in mm/s, energies in mJ/m², lengths in mm.
+is read or written here. Every function takes ``ax=`` (the caller's axes; a new figure when
+omitted) and returns the Figure it drew on. Velocities are plotted in mm/s, energies in
+mJ/m², lengths in mm.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import pandas as pd
 
 from bondlab.laws import reduction_distance, velocity_2d, velocity_2d_dimensionless
 from bondlab.params import Scene
-from bondlab.report.figures import plt
+from bondlab.report.figures import axes_or_new
 
 __all__ = [
     "plot_budgets",
@@ -51,7 +53,7 @@ def _law_legend(ax, offset_J_m2: float) -> None:
 
 
 def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
-                           sweep: pd.DataFrame | None = None):
+                           sweep: pd.DataFrame | None = None, ax=None):
     """Measured v(w) per nominal Ea, with the 2D law (IV.6) at Ea and at Ea + offset.
 
     Parameters
@@ -64,12 +66,15 @@ def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: f
         Fitted Ea offset (0: none drawn).
     sweep : DataFrame, optional
         A :func:`bondlab.compare.sweep.sweep` over ``plate.width`` (models' points).
+    ax : Axes, optional
+        Axes to draw into (a new figure when omitted).
 
     Returns
     -------
     Figure
     """
-    fig, ax = plt.subplots(figsize=(8.4, 4.2))
+    own = ax is None
+    fig, ax = axes_or_new(ax, figsize=(8.4, 4.2))
     s = _wave_samples(samples)
     for Ea, grp in s.groupby("Ea_scene_J_m2"):
         w = grp["width_m"].to_numpy(float)
@@ -96,18 +101,28 @@ def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: f
     ax.set_title("velocity vs width")
     _law_legend(ax, offset_J_m2)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    if own:
+        fig.tight_layout()
     return fig
 
 
-def plot_velocity_vs_energy(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0):
+def plot_velocity_vs_energy(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
+                            ax=None):
     """Measured v(Ea) per width, with the 2D law at Ea and at Ea + offset.
+
+    Parameters
+    ----------
+    samples, base, offset_J_m2
+        As for :func:`plot_velocity_vs_width`.
+    ax : Axes, optional
+        Axes to draw into (a new figure when omitted).
 
     Returns
     -------
     Figure
     """
-    fig, ax = plt.subplots(figsize=(8.4, 4.2))
+    own = ax is None
+    fig, ax = axes_or_new(ax, figsize=(8.4, 4.2))
     s = _wave_samples(samples)
     for w, grp in s.groupby("width_m"):
         if grp["Ea_scene_J_m2"].nunique() < 2:
@@ -127,12 +142,21 @@ def plot_velocity_vs_energy(samples: pd.DataFrame, base: Scene, *, offset_J_m2: 
     ax.set_title("velocity vs adhesion energy")
     _law_legend(ax, offset_J_m2)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    if own:
+        fig.tight_layout()
     return fig
 
 
-def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0):
+def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
+                       ax=None):
     """v/v0 against w/d (IV.9, IV.10), with Ea + offset in v0 and d.
+
+    Parameters
+    ----------
+    samples, base, offset_J_m2
+        As for :func:`plot_velocity_vs_width`.
+    ax : Axes, optional
+        Axes to draw into (a new figure when omitted).
 
     Returns
     -------
@@ -140,7 +164,8 @@ def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float
     """
     from bondlab.laws import velocity_2d_v0
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    own = ax is None
+    fig, ax = axes_or_new(ax, figsize=(6.4, 4.2))
     s = _wave_samples(samples)
     xs, ys, us = [], [], []
     for _, row in s.iterrows():
@@ -162,18 +187,27 @@ def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float
     if xs:
         ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    if own:
+        fig.tight_layout()
     return fig
 
 
-def plot_budgets(budgets: pd.DataFrame):
+def plot_budgets(budgets: pd.DataFrame, ax=None):
     """Energy budgets: relative contribution of every input, per blade experiment.
+
+    Parameters
+    ----------
+    budgets : DataFrame
+        The batch's budgets table (``experiment``, ``input``, ``contribution_rel``).
+    ax : Axes, optional
+        Axes to draw into (a new figure when omitted).
 
     Returns
     -------
     Figure
     """
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    own = ax is None
+    fig, ax = axes_or_new(ax, figsize=(6.4, 3.6))
     if len(budgets):
         exps = list(dict.fromkeys(budgets["experiment"]))
         inputs = list(dict.fromkeys(budgets["input"]))
@@ -188,17 +222,20 @@ def plot_budgets(budgets: pd.DataFrame):
     ax.set_ylabel("contribution to u(E)/E (%)")
     ax.set_title("energy budgets")
     ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
+    if own:
+        fig.tight_layout()
     return fig
 
 
-def plot_energy_time(series: pd.DataFrame):
+def plot_energy_time(series: pd.DataFrame, ax=None):
     """L(t) and Ea(t) of the blade experiments (the S-curve in log t).
 
     Parameters
     ----------
     series : DataFrame
         ``t_s``, ``L_m``, ``energy_J_m2`` and optionally ``energy_u_J_m2``.
+    ax : pair of Axes, optional
+        Axes for L(t) and Ea(t) (a new two-panel figure when omitted).
 
     Returns
     -------
@@ -206,7 +243,8 @@ def plot_energy_time(series: pd.DataFrame):
     """
     from bondlab.energy import plot_energy_series
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    own = ax is None
+    fig, (ax1, ax2) = axes_or_new(ax, figsize=(10, 3.8), ncols=2)
     if len(series):
         ax1.plot(series["t_s"], series["L_m"] * 1e3, "o-")
         ax1.set_xscale("log")
@@ -219,5 +257,6 @@ def plot_energy_time(series: pd.DataFrame):
     ax1.set_title("L(t)")
     ax1.grid(alpha=0.3)
     ax2.set_title("Ea(t)")
-    fig.tight_layout()
+    if own:
+        fig.tight_layout()
     return fig

@@ -70,7 +70,7 @@ def test_report_lists_failure_fit_and_model_cost(report):
     text = report.read_text(encoding="utf-8")
     assert "BROKEN/cycle1" in text and "Failed experiments" in text
     assert "adhesion.Ea_offset" in text
-    assert "predicted_cost_s" in text and "flat uniform beam" in text
+    assert "predicted cost (s)" in text and "flat uniform beam" in text
 
 
 def _chromium():
