@@ -3,8 +3,10 @@
 :func:`plot_chronograph` draws the front at every time over the first frame, coloured by
 time (the whole contour when it was tracked, else the points on the measuring lines);
 :func:`plot_velocity` plots the front position against the timestamps with the steady fit
-of every line, and the local velocity (sliding linear fits) against time. Matplotlib is
-imported on first use (Agg backend, via :mod:`bondlab.report.figures`).
+of every line, and the local velocity (sliding linear fits over the fitted points) against
+time; the points the steady fit left out are drawn hollow and get no local velocity.
+Matplotlib is imported on first use; the figures are plain ``Figure`` objects (no pyplot
+state, no backend chosen).
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ __all__ = ["plot_chronograph", "plot_velocity"]
 
 
 def _pyplot():
-    from bondlab.report import figures  # sets the Agg backend
+    import matplotlib
+    from matplotlib.figure import Figure
 
-    return figures.plt, figures.save_figure
+    from bondlab.report.figures import save_figure
+
+    return Figure, matplotlib, save_figure
 
 
 def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int = 60):
@@ -54,19 +59,20 @@ def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int =
     >>> plot_chronograph(tr, d / "chrono.png").name
     'chrono.png'
     """
-    plt, save_figure = _pyplot()
+    Figure, mpl, save_figure = _pyplot()
     img = np.asarray(track.reference_frame, dtype=np.float64)
     rows, cols = img.shape
     px_x, px_y = track.px_per_m
     extent = (-0.5 / px_x * 1e3, (cols - 0.5) / px_x * 1e3,
               (rows - 0.5) / px_y * 1e3, -0.5 / px_y * 1e3)
-    fig, ax = plt.subplots(figsize=(8, max(2.5, 8 * rows / cols + 1)))
+    fig = Figure(figsize=(8, max(2.5, 8 * rows / cols + 1)))
+    ax = fig.subplots()
     lo, hi = np.percentile(img, (1, 99.5))
     ax.imshow(img, cmap="gray", extent=extent, vmin=lo, vmax=hi if hi > lo else lo + 1,
               aspect="equal")
     times = np.asarray(track.times_s, dtype=np.float64)
     t_span = max(float(times[-1] - times[0]), 1e-12) if times.size else 1.0
-    cmap = plt.get_cmap("viridis")
+    cmap = mpl.colormaps["viridis"]
     frames = list(track.frame_numbers)
     step = max(1, int(np.ceil(len(frames) / max_fronts)))
     chosen = set(frames[::step])
@@ -81,7 +87,7 @@ def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int =
                cmap=cmap, vmin=0.0, vmax=t_span, s=8, marker="o", edgecolors="none")
     for y_m in track.lines["y_m"]:
         ax.axhline(y_m * 1e3, color="w", lw=0.4, ls=":")
-    mappable = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0.0, t_span))
+    mappable = mpl.cm.ScalarMappable(cmap=cmap, norm=mpl.colors.Normalize(0.0, t_span))
     fig.colorbar(mappable, ax=ax, label="t (s)", shrink=0.8)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
@@ -119,8 +125,9 @@ def plot_velocity(track, velocity, path: str | Path | None = None):
     >>> plot_velocity(tr, front_velocity(tr), d / "v.png").name
     'v.png'
     """
-    plt, save_figure = _pyplot()
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    Figure, _, save_figure = _pyplot()
+    fig = Figure(figsize=(11, 4))
+    ax1, ax2 = fig.subplots(1, 2)
     by_line = {ln.line: ln for ln in velocity.lines}
     for line, grp in track.fronts.groupby("line"):
         grp = grp[np.isfinite(grp["x_m"])].sort_values("t_s")
@@ -130,17 +137,24 @@ def plot_velocity(track, velocity, path: str | Path | None = None):
             label += f" ({res.status})"
         t = grp["t_s"].to_numpy(float)
         x = grp["x_m"].to_numpy(float)
-        (handle,) = ax1.plot(t, x * 1e3, "o", ms=3, label=label)
+        fitted = np.ones(t.size, bool)
+        if res is not None and res.frames_fitted:  # the steady fit's own points
+            fitted = np.isin(grp["frame"].to_numpy(), res.frames_fitted)
+        (handle,) = ax1.plot(t[fitted], x[fitted] * 1e3, "o", ms=3, label=label)
+        if (~fitted).any():
+            ax1.scatter(t[~fitted], x[~fitted] * 1e3, s=12, facecolors="none",
+                        edgecolors=handle.get_color(),
+                        label="_" if ax1.collections else "hollow: not in the fit")
         if res is not None and res.velocity_m_s is not None:
-            sel = (t >= res.t_start_s) & (t <= res.t_end_s)
+            sel = (t >= res.t_start_s) & (t <= res.t_end_s) & fitted
             if sel.sum() >= 2:
                 intercept = float(np.mean(x[sel] - res.velocity_m_s * t[sel]))
                 tt = np.array([res.t_start_s, res.t_end_s])
                 ax1.plot(tt, (intercept + res.velocity_m_s * tt) * 1e3, "-",
                          color=handle.get_color(), lw=1)
-        if t.size >= 3:
-            v_loc = local_velocity(t, x, span=5)
-            ax2.plot(t, v_loc * 1e3, "-", color=handle.get_color(), lw=1, label=label)
+        if fitted.sum() >= 3:
+            v_loc = local_velocity(t[fitted], x[fitted], span=5)
+            ax2.plot(t[fitted], v_loc * 1e3, "-", color=handle.get_color(), lw=1, label=label)
     if velocity.velocity_m_s is not None:
         ax2.axhline(velocity.velocity_m_s * 1e3, color="k", ls="--", lw=1,
                     label=f"steady {velocity.velocity_m_s * 1e3:.3g} mm/s")
