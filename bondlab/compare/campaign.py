@@ -123,7 +123,8 @@ def render_campaign(root: str | Path, *, samples=DEFAULT_SAMPLES, cycles: int = 
             v = v_law * (1.0 + noise_rel * float(rng.standard_normal()))
             exp = f"{sample}/cycle{c}"
             folder = root / sample / f"cycle{c}"
-            spec = WaveSpec(name="wave", shape=(48, 240), n_frames=n_frames, fps=12.0,
+            rows = round(w * 1e3 * _PX_PER_MM / 0.8)  # the beam (80 % of the rows) is w wide
+            spec = WaveSpec(name="wave", shape=(rows, 240), n_frames=n_frames, fps=12.0,
                             velocity_m_s=v, x0_m=3e-3, px_mm_x=_PX_PER_MM, ramp_m=6e-3,
                             supersample=1, noise_rel=0.01, jitter_s=0.002,
                             drop_fraction=0.1, seed=int(rng.integers(1 << 31)))
