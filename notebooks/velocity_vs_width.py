@@ -22,6 +22,7 @@
 import tempfile
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 from IPython.display import display
 
@@ -57,4 +58,8 @@ display(fit.residuals)
 # %%
 fitted = base.with_overrides([f"adhesion.Ea={0.04 + offset!r}"])
 models = sweep(fitted, "plate.width", [0.01, 0.02, 0.04], workers=1, cache_dir=work / "cache")
-fig = plot_velocity_vs_width(batch.samples, base, offset_J_m2=offset, sweep=models)
+# bondlab's plots draw into the axes they are given (``ax=``) and return the Figure; here
+# pyplot makes the axes, so the notebook shows the figure inline.
+fig, ax = plt.subplots(figsize=(8.4, 4.2))
+plot_velocity_vs_width(batch.samples, base, offset_J_m2=offset, sweep=models, ax=ax)
+fig.tight_layout()
