@@ -91,8 +91,9 @@ def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: f
         for model, grp in sweep.groupby("model"):
             w = grp["value"].to_numpy(float)
             finite = np.isfinite(w)
-            ax.plot(w[finite] * 1e3, grp["velocity_m_s"][finite] * 1e3, "s", mfc="none",
-                    ms=7, label=f"model {model} (sweep)")
+            if finite.any():
+                ax.plot(w[finite] * 1e3, grp["velocity_m_s"][finite] * 1e3, "s", mfc="none",
+                        ms=7, label=f"model {model} (sweep)")
             if (~finite).any():
                 ax.axhline(float(grp["velocity_m_s"][~finite].iloc[0]) * 1e3, ls="--", lw=0.8,
                            color="gray", label=f"model {model}, w = ∞")
