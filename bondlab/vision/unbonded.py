@@ -460,10 +460,7 @@ def annotate_unbonded(image, result: UnbondedLength, path: str | os.PathLike) ->
     -------
     pathlib.Path
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # no backend needed (none is chosen)
 
     img = np.asarray(image, dtype=np.float64)
     out = Path(path)
