@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bondlab._files import atomic_write
 from bondlab.steady import local_velocity
 
 __all__ = ["plot_chronograph", "plot_velocity"]
@@ -24,9 +25,12 @@ def _pyplot():
     import matplotlib
     from matplotlib.figure import Figure
 
-    from bondlab.report.figures import save_figure
+    return Figure, matplotlib, _save_png
 
-    return Figure, matplotlib, save_figure
+
+def _save_png(fig, path) -> Path:
+    """Write a figure to PNG through a temp file (a plain Figure needs no closing)."""
+    return atomic_write(Path(path), lambda p: fig.savefig(p, dpi=120, format="png"))
 
 
 def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int = 60):

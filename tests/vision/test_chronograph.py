@@ -1,6 +1,6 @@
 """Chronograph (thesis Fig. III.5) and x(t), v(t) figures (bondlab.vision.chronograph)."""
 
-import matplotlib
+import matplotlib.pyplot  # close("all") below; the figures themselves need no pyplot
 import numpy as np
 import pytest
 
