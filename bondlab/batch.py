@@ -62,6 +62,7 @@ import json
 import math
 import sys
 import time
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -69,10 +70,10 @@ import numpy as np
 import pandas as pd
 
 from bondlab import __version__
-from bondlab._files import atomic_write, ensure_out_dir, write_table
+from bondlab._files import atomic_write, ensure_out_dir, json_text, write_table
 from bondlab._toml import read_toml
 from bondlab.compare.executor import open_executor
-from bondlab.errors import InputError
+from bondlab.errors import BatchInterrupted, InputError
 
 __all__ = [
     "EXPERIMENT_FILE",
@@ -374,7 +375,8 @@ def process_experiment(folder: str, root: str, out_dir: str | None = None) -> di
               "error": None, "cacheable": True, "rows": [], "budget": [], "files": {}}
     try:
         cfg = read_experiment(folder_p)
-        scene = load_scene(cfg.scene_base, cfg.scene_set)
+        scene = load_scene(cfg.scene_base, cfg.scene_set,
+                           origin=f"{cfg.folder / EXPERIMENT_FILE}: scene.set")
         base = {"experiment": exp_id, "sample": cfg.sample, "cycle": cfg.cycle,
                 "kind": cfg.kind, "width_m": cfg.width_m, "time_s": cfg.time_s,
                 "Ea_scene_J_m2": scene.adhesion.Ea, "scene_digest": scene.digest(),
@@ -389,17 +391,9 @@ def process_experiment(folder: str, root: str, out_dir: str | None = None) -> di
         record["rows"] = [{"experiment": exp_id, "status": "failed", "error": record["error"]}]
     record["wall_s"] = time.perf_counter() - t0
     if out is not None and record["cacheable"]:
-        text = json.dumps(record, allow_nan=False, default=_json_default)
+        text = json_text(record)
         atomic_write(out / "result.json", lambda p: p.write_text(text, encoding="utf-8"))
     return record
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
 def _cached(folder: Path, root: Path, out: Path) -> dict | None:
@@ -581,16 +575,10 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
             todo.append(f)
     skipped = len(records)
     bar = _progress_bar(bool(progress) and bool(todo), len(todo))
+    interrupted = False
     try:
         if todo:
-            with open_executor(workers if len(todo) > 1 else 1, scheduler) as ex:
-                futures = [ex.submit(process_experiment, str(f), str(root), str(out_dir))
-                           for f in todo]
-                for fut in futures:
-                    rec = fut.result()
-                    records[rec["experiment"]] = rec
-                    if bar is not None:
-                        bar.advance(bar.task_ids[0])
+            interrupted = _run_all(todo, root, out_dir, records, workers, scheduler, bar)
     finally:
         if bar is not None:
             bar.stop()
@@ -616,10 +604,49 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
               if r["status"] == "failed"]
     meta = {"root": str(root.resolve()), "out_dir": str(out_dir), "workers": workers,
             "scheduler": None if scheduler is None else str(scheduler),
-            "experiments": len(folders), "ran": len(todo), "skipped": skipped,
+            "experiments": len(folders), "ran": len(records) - skipped, "skipped": skipped,
+            "interrupted": interrupted,
             "failed": failed, "bondlab": __version__, "wall_s": time.perf_counter() - t0,
             "files": {r["experiment"]: r.get("files", {}) for r in ordered}}
-    text = json.dumps(meta, indent=1, default=_json_default)
+    text = json_text(meta, indent=1)
     files.append(atomic_write(out_dir / "batch.json",
                               lambda p: p.write_text(text, encoding="utf-8")))
-    return BatchResult(results, samples, budgets, failed, skipped, out_dir, files, meta)
+    result = BatchResult(results, samples, budgets, failed, skipped, out_dir, files, meta)
+    if interrupted:
+        done = len(records) - skipped
+        raise BatchInterrupted(result, f"{done} of {len(todo)} experiments to run finished "
+                               f"and are saved in {out_dir} ({len(todo) - done} not run); "
+                               "running the same batch again resumes it")
+    return result
+
+
+def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers, scheduler,
+             bar) -> bool:
+    """Run the experiments of ``todo`` into ``records``; True when Ctrl-C stopped it.
+
+    On Ctrl-C (SIGINT) no more work is submitted, the pending experiments are cancelled,
+    the running ones finish (pool workers ignore SIGINT; in this process, with
+    ``workers=1``, the running experiment stops and is not saved), and every experiment
+    that finished is kept in ``records``.
+    """
+    futures = []
+    interrupted = False
+    with open_executor(workers if len(todo) > 1 else 1, scheduler) as ex:
+        try:
+            for f in todo:
+                futures.append(ex.submit(process_experiment, str(f), str(root), str(out_dir)))
+            for fut in as_completed(futures):
+                rec = fut.result()
+                records[rec["experiment"]] = rec
+                if bar is not None:
+                    bar.advance(bar.task_ids[0])
+        except KeyboardInterrupt:
+            interrupted = True
+            for fut in futures:
+                fut.cancel()  # pending ones; the running ones finish as the pool closes
+    if interrupted:  # what finished while the pool closed
+        for fut in futures:
+            if fut.done() and not fut.cancelled() and fut.exception() is None:
+                rec = fut.result()
+                records[rec["experiment"]] = rec
+    return interrupted

@@ -10,13 +10,13 @@ from __future__ import annotations
 import functools
 import json
 import math
+import shlex
 import sys
 from pathlib import Path
 
-import numpy as np
 import typer
 
-from bondlab.errors import InputError, SolverError
+from bondlab.errors import BatchInterrupted, InputError, SolverError, Terminated
 
 app = typer.Typer(
     no_args_is_help=True,
@@ -30,48 +30,63 @@ def _root() -> None:
     """bondlab: bonding-wave velocity, adhesion energy and the bonding-wave simulator."""
 
 
-def _jsonable(obj):
-    """Convert numpy scalars/arrays and paths so ``json.dumps`` accepts them; refuse NaN."""
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return _jsonable(obj.item())
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, float) and math.isnan(obj):
-        raise ValueError("NaN in a result: refusing to print it")
-    return obj
-
-
 def emit(result: dict, as_json: bool) -> None:
-    """Print a result: one JSON object (``--json``) or ``key: value`` lines."""
-    clean = _jsonable(result)
+    """Print a result: one strict JSON object (``--json``) or ``key: value`` lines.
+
+    Both go through :func:`bondlab._files.json_ready`: a non-finite number is ``null``
+    (docs/formats.md, "JSON output"), never ``NaN`` or ``Infinity``.
+    """
+    from bondlab._files import json_ready, json_text
+
     if as_json:
-        typer.echo(json.dumps(clean, allow_nan=True))
+        typer.echo(json_text(result))
         return
-    for key, value in clean.items():
+    for key, value in json_ready(result).items():
         if isinstance(value, (list, dict)):
             value = json.dumps(value)
         typer.echo(f"{key}: {value}")
 
 
-def command(func):
-    """Wrap a command: InputError → one line + exit 2, SolverError → one line + exit 3."""
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def command(func=None, *, keep_written: bool = False):
+    """Wrap a command: one stderr line and an exit code for every way it can stop.
+
+    InputError → exit 2, SolverError → exit 3, Ctrl-C → exit 130, SIGTERM/SIGHUP →
+    128 + the signal. A command that fails leaves no output behind: the files it wrote
+    and the folders it created are removed (:func:`bondlab._files.output_session`;
+    ``keep_written``: a batch keeps its per-experiment results, they are what a resumed
+    batch starts from).
+    """
+    if func is None:
+        return functools.partial(command, keep_written=keep_written)
+    kept = ("the results saved so far are kept; run the same command again to resume"
+            if keep_written else "the outputs of this run were removed")
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
+        from bondlab._files import output_session, signals_raise
+
         try:
-            return func(*args, **kwargs)
+            with signals_raise(), output_session(keep_written=keep_written):
+                return func(*args, **kwargs)
         except InputError as exc:
-            typer.echo(f"error: {exc}", err=True)
+            typer.echo(f"error: {_one_line(exc)}", err=True)
             raise typer.Exit(code=2) from None
         except SolverError as exc:
-            typer.echo(f"solver error: {exc}", err=True)
+            typer.echo(f"solver error: {_one_line(exc)}", err=True)
             raise typer.Exit(code=3) from None
+        except BatchInterrupted as exc:
+            typer.echo(f"interrupted: {_one_line(exc)}", err=True)
+            raise typer.Exit(code=130) from None
+        except KeyboardInterrupt:
+            typer.echo(f"interrupted: {kept}", err=True)
+            raise typer.Exit(code=130) from None
+        except Terminated as exc:
+            typer.echo(f"terminated by signal {exc.signum}: {kept}", err=True)
+            raise typer.Exit(code=128 + exc.signum) from None
 
     return wrapper
 
@@ -406,12 +421,18 @@ def lc(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
 ):
     """Unbonded length L = Lc + a + b of a stopped front, and its DCB energy (III.3)."""
-    import os
-    import tempfile
-
+    from bondlab._files import atomic_write, ensure_out_dir
     from bondlab.energy import energy_budget
     from bondlab.vision.unbonded import annotate_unbonded, measure_unbonded, read_image
 
+    out_dir = None
+    if out is not None:
+        out_dir = ensure_out_dir(out, (image,))
+        png = out_dir / f"{Path(image).stem}_lc.png"
+        csv = out_dir / f"{Path(image).stem}_lc_lines.csv"
+        if Path(image).resolve() in (png, csv):
+            raise InputError("--out", "DIR", "a folder that does not overwrite the input",
+                             str(out))
     img = read_image(image)
     res = measure_unbonded(img, px_mm=px_mm, tb=tb, b_mm=b_mm, b_u_mm=b_u_mm,
                            wavelength=wavelength, lines=lines, blade_side=blade_side,
@@ -420,24 +441,11 @@ def lc(
     result = res.as_dict()
     result.update({"energy_J_m2": bud.energy, "energy_u_J_m2": bud.u,
                    "energy_u_rel": bud.u_rel, "material": bud.diagnostics["material"]})
-    if out is not None:
-        out = Path(out)
-        if out.exists() and not out.is_dir():
-            raise InputError("--out", "out", "a folder", str(out))
-        out.mkdir(parents=True, exist_ok=True)
-        png = out / f"{Path(image).stem}_lc.png"
-        csv = out / f"{Path(image).stem}_lc_lines.csv"
-        if Path(image).resolve() in (png.resolve(), csv.resolve()):
-            raise InputError("--out", "out", "a folder that does not overwrite the input",
-                             str(out))
+    if out_dir is not None:
         annotate_unbonded(img, res, png)
-        fd, tmp = tempfile.mkstemp(suffix=".csv", prefix=".tmp_", dir=out)
-        os.close(fd)
-        res.lines.to_csv(tmp, index=False)
-        os.replace(tmp, csv)
+        atomic_write(csv, lambda p: res.lines.to_csv(p, index=False))
         result["files"] = [str(png), str(csv)]
     emit(result, as_json)
-
 
 
 _BATCH_ROOT_ARG = typer.Argument(..., help="Campaign folder: experiment folders, each with "
@@ -451,7 +459,7 @@ _SCHEDULER_OPT = typer.Option(None, "--scheduler", help="Dask scheduler address 
 
 
 @app.command("batch")
-@command
+@command(keep_written=True)
 def batch(
     root: Path = _BATCH_ROOT_ARG,
     out: Path = _BATCH_OUT_OPT,
@@ -462,8 +470,15 @@ def batch(
     """Measure every experiment of a campaign: velocities over cycles, energies, budgets."""
     from bondlab.batch import run_batch
 
-    res = run_batch(root, out, workers=workers, scheduler=scheduler,
-                    progress=False if as_json else None)
+    try:
+        res = run_batch(root, out, workers=workers, scheduler=scheduler,
+                        progress=False if as_json else None)
+    except BatchInterrupted as exc:
+        again = ["bondlab", "batch", str(root), "--out", str(out)]
+        again += [] if workers is None else ["--workers", str(workers)]
+        again += [] if scheduler is None else ["--scheduler", str(scheduler)]
+        raise BatchInterrupted(exc.result, f"{exc}; resume with: {shlex.join(again)}"
+                               ) from None
     summary = res.summary()
     if as_json:
         emit(summary, True)
@@ -494,14 +509,14 @@ def compare_cmd(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
 ):
     """Hold measured velocities against the cheapest adequate model; fit free parameters."""
+    from bondlab._files import ensure_out_dir, write_table
     from bondlab.compare.comparison import compare, load_comparison
 
-    comp = compare(load_comparison(experiments, model=model))
+    spec = load_comparison(experiments, model=model)
+    out_dir = None if out is None else ensure_out_dir(out, (experiments,))
+    comp = compare(spec)
     result = comp.to_dict()
-    if out is not None:
-        from bondlab._files import ensure_out_dir, write_table
-
-        out_dir = ensure_out_dir(out, (experiments,))
+    if out_dir is not None:
         result["files"] = [str(p) for p in write_table(comp.table, out_dir, "comparison")]
     if as_json:
         emit(result, True)
@@ -519,15 +534,17 @@ def compare_cmd(
 
 
 @app.command("demo")
-@command
+@command(keep_written=True)
 def demo(
     out: Path = _DEMO_OUT_ARG,
     workers: int | None = _DEMO_WORKERS_OPT,
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
 ):
     """Whole pipeline on a synthetic campaign: render, batch, compare, report."""
+    from bondlab._files import ensure_out_dir
     from bondlab.report.demo import run_demo
 
+    ensure_out_dir(out, option="OUT")  # refused before any rendering
     res = run_demo(out, workers=workers, progress=False if as_json else None)
     if as_json:
         emit(res, True)

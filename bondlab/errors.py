@@ -8,11 +8,16 @@ Bad input and numerical failure are different things and are reported differentl
 * :class:`SolverError` — a model did not converge, produced a negative gap, or otherwise
   failed numerically. It carries a ``diagnostics`` dict so the failure can be inspected;
   it is never turned into a result.
+* :class:`Terminated` — SIGTERM or SIGHUP arrived while bondlab was writing outputs
+  (:func:`bondlab._files.signals_raise`); like ``KeyboardInterrupt`` it is not an
+  ``Exception``, so only cleanup code sees it. The CLI exits 128 + the signal number.
+* :class:`BatchInterrupted` — a batch stopped on Ctrl-C after writing the tables of the
+  experiments that finished; it says how to resume. The CLI exits 130.
 """
 
 from __future__ import annotations
 
-__all__ = ["BondlabError", "InputError", "SolverError"]
+__all__ = ["BatchInterrupted", "BondlabError", "InputError", "SolverError", "Terminated"]
 
 
 class BondlabError(Exception):
@@ -58,4 +63,34 @@ class SolverError(BondlabError, RuntimeError):
 
     def __init__(self, message: str, diagnostics: dict | None = None):
         self.diagnostics = dict(diagnostics or {})
+        super().__init__(message)
+
+
+class Terminated(BaseException):
+    """SIGTERM/SIGHUP turned into an exception so that outputs are cleaned up.
+
+    Parameters
+    ----------
+    signum : int
+        The signal number; the process should exit with ``128 + signum``.
+    """
+
+    def __init__(self, signum: int):
+        self.signum = int(signum)
+        super().__init__(f"terminated by signal {self.signum}")
+
+
+class BatchInterrupted(BondlabError):
+    """A batch stopped by Ctrl-C (SIGINT) once the finished experiments were saved.
+
+    Parameters
+    ----------
+    result : object
+        The :class:`bondlab.batch.BatchResult` of what finished (tables written).
+    message : str
+        One line: what finished and how to resume.
+    """
+
+    def __init__(self, result, message: str):
+        self.result = result
         super().__init__(message)

@@ -43,6 +43,7 @@ __all__ = [
     "Substrate",
     "load_scene",
     "model_dir",
+    "scene_key",
     "scene_path",
 ]
 
@@ -53,10 +54,22 @@ MECH_EDGES = ("pivot", "clamped", "free", "symmetry", "blade")
 FLUID_EDGES = ("reservoir", "watertight", "symmetry")
 
 
+#: Largest adhesion energy accepted, J m⁻². An adhesion energy cannot exceed the fracture
+#: energy of the bonded solid: a fully covalent (annealed) Si–Si interface reaches about
+#: 2.5 J m⁻², room-temperature bonding tens of mJ m⁻² (docs/physics.md §2: ~40 → 80
+#: mJ m⁻²). A value above 10 J m⁻² is a unit slip (mJ for J), not an energy.
+EA_MAX_J_M2 = 10.0
+
+
 def _positive(where, name, value, strict=True):
     ok = value > 0 if strict else value >= 0
     if not ok or math.isnan(value):
         raise InputError(where, name, "> 0" if strict else ">= 0", value)
+
+
+def _finite_non_negative(where, name, value):
+    if not (math.isfinite(value) and value >= 0):
+        raise InputError(where, name, "a finite number >= 0", value)
 
 
 def _finite_positive(where, name, value):
@@ -103,7 +116,9 @@ class Plate:
         _finite_positive(where, "plate.rho", self.rho)
         _finite_positive(where, "plate.thickness", self.thickness)
         _finite_positive(where, "plate.length", self.length)
-        _positive(where, "plate.width", self.width)
+        if not self.width > 0:  # inf: the infinitely wide (1D) plate; NaN fails too
+            raise InputError(where, "plate.width", "a number > 0 (inf: infinitely wide)",
+                             self.width)
         if self.thickness >= self.length:
             raise InputError(where, "plate.thickness", "smaller than plate.length", self.thickness)
 
@@ -157,8 +172,9 @@ class Adhesion:
     beta: float = 10e-9
 
     def validate(self, where: str) -> None:
-        if not (math.isfinite(self.Ea) and self.Ea >= 0):
-            raise InputError(where, "adhesion.Ea", "a finite number >= 0", self.Ea)
+        if not (math.isfinite(self.Ea) and 0 < self.Ea <= EA_MAX_J_M2):
+            raise InputError(where, "adhesion.Ea",
+                             f"an adhesion energy in (0, {EA_MAX_J_M2:g}] J/m²", self.Ea)
         _finite_positive(where, "adhesion.z0", self.z0)
         _finite_positive(where, "adhesion.beta", self.beta)
 
@@ -209,8 +225,8 @@ class Substrate:
 
     def validate(self, where: str) -> None:
         _choice(where, "substrate.shape", self.shape, SUBSTRATES)
-        _positive(where, "substrate.bow", self.bow, strict=False)
-        _positive(where, "substrate.amplitude", self.amplitude, strict=False)
+        _finite_non_negative(where, "substrate.bow", self.bow)
+        _finite_non_negative(where, "substrate.amplitude", self.amplitude)
         if self.periods < 1:
             raise InputError(where, "substrate.periods", "an integer >= 1", self.periods)
         _finite_positive(where, "substrate.spacer_length", self.spacer_length)
@@ -408,28 +424,88 @@ class Scene:
             raise InputError(source, bad, "a known section: " + ", ".join(allowed))
         return cls(**kwargs)
 
-    def with_overrides(self, assignments: typing.Iterable[str]) -> Scene:
+    def with_overrides(self, assignments: typing.Iterable[str], origin: str = "--set"
+                       ) -> Scene:
         """Return a copy with ``section.key=value`` assignments applied (the ``--set`` option).
 
         Values are parsed as TOML values (``1e-3``, ``inf``, ``"cubic"``); a bare word that is
-        not a TOML value is taken as a string.
+        not a TOML value is taken as a string. An assignment that makes the scene invalid
+        is named as the error's source: ``<origin> adhesion.Ea=nan: adhesion.Ea: ...``.
         """
         data = self.to_dict()
+        applied: list[tuple[str, str]] = []  # (key, the assignment as typed)
         for text in assignments:
             if "=" not in text:
-                raise InputError("--set", text, "section.key=value")
+                raise InputError(origin, text, "section.key=value")
             key, raw = (s.strip() for s in text.split("=", 1))
             value = _parse_value(raw)
             parts = key.split(".")
             if len(parts) == 1 and parts[0] in ("scenario", "name"):
                 data[parts[0]] = value
+                applied.append((key, text.strip()))
                 continue
             if len(parts) != 2 or parts[0] not in _SECTIONS:
-                raise InputError("--set", key, "section.key with section one of "
-                                 + ", ".join(_SECTIONS))
+                raise InputError(f"{origin} {text.strip()}", key, "section.key with section "
+                                 "one of " + ", ".join(_SECTIONS))
             section, name = parts
             data.setdefault(section, {})[name] = value
-        return Scene.from_dict(data, source=self.source)
+            applied.append((key, text.strip()))
+        try:
+            return Scene.from_dict(data, source=self.source)
+        except InputError as exc:
+            raise _blame_override(exc, applied, origin) from None
+
+
+def _blame_override(exc: InputError, applied: list[tuple[str, str]], origin: str
+                    ) -> InputError:
+    """Name the ``--set`` assignment that made a valid scene invalid as the error's source.
+
+    The assignment whose key is the refused field is blamed; else those whose key the
+    message names (``plate.thickness: expected smaller than plate.length``); else all.
+    """
+    if not applied:
+        return exc
+    blamed = [text for key, text in applied if key == exc.field]
+    if not blamed:
+        message = f"{exc.field} {exc.expected}"
+        blamed = [text for key, text in applied if key in message]
+    blamed = blamed or [text for _, text in applied]
+    source = " ".join(f"{origin} {text}" for text in dict.fromkeys(blamed))
+    return InputError(source, exc.field, exc.expected, exc.got)
+
+
+def scene_key(key: str, source: str, field: str = "key") -> tuple[str, str]:
+    """Check that ``section.key`` names a numeric scene key; return (section, name).
+
+    Parameters
+    ----------
+    key : str
+        ``section.key`` (``adhesion.Ea``).
+    source, field : str
+        Where the key came from, for the error message.
+
+    Raises
+    ------
+    InputError
+        Not ``section.key``, an unknown section or key, or a key that is not a number.
+
+    Examples
+    --------
+    >>> scene_key("adhesion.Ea", "compare.toml")
+    ('adhesion', 'Ea')
+    """
+    parts = key.split(".") if isinstance(key, str) else []
+    if len(parts) != 2 or parts[0] not in _SECTIONS:
+        raise InputError(source, field, "section.key with section one of "
+                         + ", ".join(_SECTIONS), key)
+    section, name = parts
+    hints = typing.get_type_hints(_SECTIONS[section])
+    if name not in hints:
+        raise InputError(source, field, f"a key of [{section}]: "
+                         + ", ".join(sorted(hints)), key)
+    if hints[name] is not float:
+        raise InputError(source, field, "a numeric scene key", key)
+    return section, name
 
 
 def _parse_value(raw: str):
@@ -464,7 +540,8 @@ def _build(klass, raw, source: str, section: str):
     return klass(**kwargs)
 
 
-def load_scene(path: str | Path, overrides: typing.Iterable[str] = ()) -> Scene:
+def load_scene(path: str | Path, overrides: typing.Iterable[str] = (),
+               origin: str = "--set") -> Scene:
     """Read a scene TOML file (opened read-only) and apply ``--set`` overrides.
 
     Parameters
@@ -473,6 +550,8 @@ def load_scene(path: str | Path, overrides: typing.Iterable[str] = ()) -> Scene:
         A TOML file, or the name of a bundled scene (``thesis_beam``) under ``model/scenes``.
     overrides : iterable of str
         ``section.key=value`` assignments.
+    origin : str
+        Where the overrides came from, for error messages (``--set``, or a file's key).
 
     Returns
     -------
@@ -481,7 +560,7 @@ def load_scene(path: str | Path, overrides: typing.Iterable[str] = ()) -> Scene:
     p = scene_path(path)
     data = read_toml(p, "an existing scene TOML file")
     scene = Scene.from_dict(data, source=str(p), name=p.stem)
-    return scene.with_overrides(overrides) if overrides else scene
+    return scene.with_overrides(overrides, origin) if overrides else scene
 
 
 def model_dir() -> Path:

@@ -11,7 +11,7 @@ covariance is scaled by the reduced χ²), and the residual of every experiment.
 Examples
 --------
 >>> from bondlab.laws import velocity_2d
->>> from bondlab.params import Scene
+>>> from bondlab.params import Scene, scene_key
 >>> scenes = [Scene().with_overrides([f"plate.width={w}"]) for w in (0.01, 0.02, 0.04)]
 >>> v = [float(velocity_2d(0.064, 50e-9, 1.85e-5, s.plate.D, s.plate.width)) for s in scenes]
 >>> obs = [Measurement(f"w{i}", s, vi, 0.03 * vi) for i, (s, vi) in enumerate(zip(scenes, v))]
@@ -31,7 +31,7 @@ from scipy.optimize import least_squares
 
 from bondlab.compare.fidelity import choose_model
 from bondlab.errors import InputError
-from bondlab.params import Scene
+from bondlab.params import Scene, scene_key
 from bondlab.sim.models import predict
 
 __all__ = ["CalibrationResult", "FreeParameter", "Measurement", "calibrate"]
@@ -60,13 +60,23 @@ class FreeParameter:
     initial: float | None = None
     bounds: tuple[float, float] = (-math.inf, math.inf)
 
+    source: str = field(default="free", compare=False)
+
     def __post_init__(self):
+        scene_key(self.key, self.source, "free.key")
         if self.kind not in _KINDS:
-            raise InputError("free", f"{self.key}.kind", "offset, value or scale", self.kind)
-        if len(self.key.split(".")) != 2:
-            raise InputError("free", "key", "section.key", self.key)
+            raise InputError(self.source, f"free {self.key}: kind", "offset, value or scale",
+                             self.kind)
         if self.kind == "value" and self.initial is None:
-            raise InputError("free", f"{self.key}.initial", "a starting value for kind value")
+            raise InputError(self.source, f"free {self.key}: initial",
+                             "a starting value for kind value")
+        for name, value in (("initial", self.initial), *zip(("bounds[0]", "bounds[1]"),
+                                                             self.bounds, strict=True)):
+            if value is not None and (isinstance(value, bool) or math.isnan(value)):
+                raise InputError(self.source, f"free {self.key}: {name}", "a number", value)
+        if not self.bounds[0] < self.bounds[1]:
+            raise InputError(self.source, f"free {self.key}: bounds", "[low, high], low < high",
+                             list(self.bounds))
 
     @property
     def name(self) -> str:
@@ -138,6 +148,8 @@ class CalibrationResult:
         (residual / u).
     chi2, dof, chi2_red : float, int, float
     success : bool
+        False when the optimiser failed, or when a parameter is not identifiable (the
+        model does not depend on it): its uncertainty is then NaN, never 0.
     message : str
     metadata : dict
         Every setting used.
@@ -247,7 +259,19 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
     cov = np.linalg.pinv(J.T @ J)
     if not absolute_sigma:
         cov = cov * chi2_red
-    sig = np.sqrt(np.diag(cov))
+    sig = np.sqrt(np.abs(np.diag(cov)))
+    success, message = bool(res.success), str(res.message)
+    flat = [p.key for p, col in zip(free, J.T, strict=True)
+            if not (np.all(np.isfinite(col)) and np.any(col != 0))]
+    if flat or np.linalg.matrix_rank(J) < len(free) or not np.all(np.isfinite(sig) & (sig > 0)):
+        # a parameter the model velocity does not depend on (or only through another
+        # one) has no defined uncertainty: the fit is not a result (never u = 0)
+        success = False
+        which = ", ".join(flat) if flat else ", ".join(p.key for p in free)
+        message = (f"not identifiable: the model velocity does not depend on {which} "
+                   "(or not independently) at the fitted values; uncertainty undefined")
+        sig = np.full(len(free), math.nan)
+        cov = np.full((len(free), len(free)), math.nan)
     v_fit = predicted(theta)
     v_nom = predicted(theta0)
     table = pd.DataFrame({
@@ -259,7 +283,7 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
         values={p.name: float(t) for p, t in zip(free, theta, strict=True)},
         uncertainties={p.name: float(s) for p, s in zip(free, sig, strict=True)},
         covariance=cov, parameters=free, residuals=table, chi2=chi2, dof=dof,
-        chi2_red=chi2_red, success=bool(res.success), message=str(res.message),
+        chi2_red=chi2_red, success=success, message=message,
         metadata={"model": model, "absolute_sigma": absolute_sigma, "nfev": int(res.nfev),
                   "options": repr(sorted(options.items())), "diff_step": diff_step,
                   "free": [{"key": p.key, "kind": p.kind, "initial": p.start,

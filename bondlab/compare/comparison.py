@@ -37,7 +37,7 @@ from bondlab._toml import read_toml
 from bondlab.compare.calibrate import CalibrationResult, FreeParameter, Measurement, calibrate
 from bondlab.compare.fidelity import predict_scene
 from bondlab.errors import InputError
-from bondlab.params import Scene, load_scene
+from bondlab.params import Scene, load_scene, scene_key
 
 __all__ = ["Comparison", "ComparisonSpec", "compare", "load_comparison",
            "measurements_from_samples"]
@@ -125,10 +125,50 @@ def measurements_from_samples(samples: pd.DataFrame, base: Scene,
         v, u = row.velocity_m_s, row.velocity_u_m_s
         if not (isinstance(v, float) and math.isfinite(v) and math.isfinite(u) and u > 0):
             continue
-        overrides = json.loads(row.scene_set) if isinstance(row.scene_set, str) else []
-        out.append(Measurement(str(row.sample), base.with_overrides(overrides), float(v),
-                               float(u)))
+        try:
+            overrides = json.loads(row.scene_set) if isinstance(row.scene_set, str) else []
+        except ValueError:
+            overrides = None
+        if not (isinstance(overrides, list) and all(isinstance(o, str) for o in overrides)):
+            raise InputError(source, f"sample {row.sample}: scene_set",
+                             'a JSON list of "section.key=value" strings', row.scene_set)
+        scene = base.with_overrides(overrides, origin=f"{source}: sample {row.sample}")
+        out.append(Measurement(str(row.sample), scene, float(v), float(u)))
     return out
+
+
+def _tables(value, source: str, key: str) -> list:
+    if not isinstance(value, list):
+        raise InputError(source, key, f"an array of tables [[{key}]]", value)
+    return value
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _free_parameter(item, source: str, where: str) -> FreeParameter:
+    """One ``[[free]]`` table, checked (key names a numeric scene key)."""
+    if not isinstance(item, dict) or not isinstance(item.get("key"), str):
+        raise InputError(source, f"{where}.key", 'a table with key = "section.key"', item)
+    unknown = sorted(set(item) - {"key", "kind", "initial", "bounds"})
+    if unknown:
+        raise InputError(source, f"{where}.{unknown[0]}", "one of bounds, initial, key, kind "
+                         "(unknown key)")
+    scene_key(item["key"], source, f"{where}.key")
+    kind = item.get("kind", "offset")
+    if not isinstance(kind, str):
+        raise InputError(source, f"{where}.kind", "offset, value or scale", kind)
+    initial = item.get("initial")
+    if initial is not None and not (_is_number(initial) and math.isfinite(initial)):
+        raise InputError(source, f"{where}.initial", "a finite number", initial)
+    bounds = item.get("bounds", [-math.inf, math.inf])
+    if not (isinstance(bounds, list) and len(bounds) == 2 and all(map(_is_number, bounds))
+            and not any(map(math.isnan, bounds)) and bounds[0] < bounds[1]):
+        raise InputError(source, f"{where}.bounds", "[low, high] numbers with low < high",
+                         bounds)
+    return FreeParameter(item["key"], kind, None if initial is None else float(initial),
+                         (float(bounds[0]), float(bounds[1])), source=source)
 
 
 def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpec:
@@ -151,17 +191,15 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
     for key in data:
         if key not in known:
             raise InputError(src, key, "one of " + ", ".join(sorted(known)) + " (unknown key)")
+    for key in ("scene", "model", "results"):
+        if key in data and not isinstance(data[key], str):
+            raise InputError(src, key, "a string", data[key])
     scene_arg = data.get("scene", "thesis_beam")
     scene_file = path.parent / scene_arg
     base = load_scene(scene_file if scene_file.is_file() else scene_arg,
-                      _str_list(data.get("set"), src, "set"))
-    free = []
-    for i, item in enumerate(data.get("free", [])):
-        if not isinstance(item, dict) or "key" not in item:
-            raise InputError(src, f"free[{i}]", "a table with key = \"section.key\"", item)
-        bounds = tuple(float(b) for b in item.get("bounds", (-math.inf, math.inf)))
-        free.append(FreeParameter(item["key"], item.get("kind", "offset"),
-                                  item.get("initial"), bounds))
+                      _str_list(data.get("set"), src, "set"), origin=f"{src}: set")
+    free = [_free_parameter(item, src, f"free[{i}]")
+            for i, item in enumerate(_tables(data.get("free", []), src, "free"))]
     measurements: list[Measurement] = []
     if "results" in data:
         rpath = path.parent / str(data["results"])
@@ -171,14 +209,16 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
         table = (pd.read_parquet(rpath) if rpath.suffix == ".parquet"
                  else pd.read_csv(rpath))
         measurements += measurements_from_samples(table, base, str(rpath))
-    for i, item in enumerate(data.get("experiment", [])):
+    for i, item in enumerate(_tables(data.get("experiment", []), src, "experiment")):
         where = f"experiment[{i}]"
         if not isinstance(item, dict):
             raise InputError(src, where, "a table [[experiment]]", item)
         for key in ("velocity_m_s", "velocity_u_m_s"):
-            if not isinstance(item.get(key), (int, float)) or isinstance(item.get(key), bool):
-                raise InputError(src, f"{where}.{key}", "a number in m/s", item.get(key))
-        scene = base.with_overrides(_str_list(item.get("set"), src, f"{where}.set"))
+            value = item.get(key)
+            if not (_is_number(value) and math.isfinite(value) and value > 0):
+                raise InputError(src, f"{where}.{key}", "a finite number > 0 in m/s", value)
+        scene = base.with_overrides(_str_list(item.get("set"), src, f"{where}.set"),
+                                    origin=f"{src}: {where}.set")
         measurements.append(Measurement(str(item.get("id", where)), scene,
                                         float(item["velocity_m_s"]),
                                         float(item["velocity_u_m_s"])))

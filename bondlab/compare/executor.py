@@ -3,9 +3,14 @@
 * default: a :class:`~concurrent.futures.ProcessPoolExecutor` (``spawn`` start method: no
   fork of a threaded parent);
 * ``workers=1``: run in this process, one task after the other (no pool start-up cost);
+  Ctrl-C stops the task that is running and is not turned into a task failure;
 * ``scheduler=ADDRESS`` (``tcp://host:8786``), or a ``distributed.Client`` /
   ``LocalCluster``: the same code on a Dask cluster, through
   ``distributed.Client.get_executor()`` (needs ``bondlab[dask]``).
+
+The pool's workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group,
+and only the parent decides what stops (a batch cancels the pending tasks and lets the
+running ones finish, :func:`bondlab.batch.run_batch`).
 
 Examples
 --------
@@ -19,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import signal
 from collections.abc import Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
@@ -34,9 +40,15 @@ class InlineExecutor(Executor):
         future: Future = Future()
         try:
             future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # delivered through the future, like a pool would
+        except Exception as exc:  # delivered through the future, like a pool would
             future.set_exception(exc)
+        # KeyboardInterrupt and SystemExit propagate: Ctrl-C stops the caller's loop
         return future
+
+
+def _ignore_sigint() -> None:
+    """Pool worker initializer: Ctrl-C is the parent's to handle."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextlib.contextmanager
@@ -84,6 +96,6 @@ def open_executor(workers: int | None = None, scheduler=None) -> Iterator[Execut
         yield InlineExecutor()
         return
     n = workers or os.cpu_count() or 1
-    with ProcessPoolExecutor(max_workers=n,
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_ignore_sigint) as pool:
         yield pool

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bondlab._files import atomic_write
+from bondlab._files import atomic_write, json_text
 from bondlab.compare.executor import open_executor
 from bondlab.compare.fidelity import choose_model
 from bondlab.errors import InputError
@@ -104,7 +104,7 @@ def run_point(scene_toml: str, model: str, options: dict, cache_dir: str | None)
         "predicted_cost_s": choice.predicted_cost_s, "cached": False,
     }
     if path is not None:
-        text = json.dumps(row)
+        text = json_text(row)
         atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
     return row
 

@@ -19,8 +19,13 @@ runs along +x (left to right) whatever the camera orientation.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
+import os
 import re
+import sys
+import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -51,6 +56,61 @@ _FRAME_NAME = re.compile(
 )
 _GRAY_DTYPES = (np.dtype(np.uint8), np.dtype(np.uint16))
 _EXPECTED_IMAGE = "a readable 8- or 16-bit grayscale image"
+
+
+class _LogRecords(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(re.sub(r"^<[^>]*>\s*", "", record.getMessage()))
+
+
+@contextlib.contextmanager
+def _tifffile_checked(source: str, expected: str = _EXPECTED_IMAGE) -> Iterator[None]:
+    """Refuse a TIFF that tifffile only warns about (a truncated stack loses its last
+    pages with an "invalid page offset" log line and no exception): one InputError line
+    instead of the log lines on stderr."""
+    logger = logging.getLogger("tifffile")
+    handler = _LogRecords()
+    propagate = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+    if handler.messages:
+        raise InputError(source, "file", expected,
+                         got=f"truncated or corrupt TIFF ({handler.messages[0]})")
+
+
+@contextlib.contextmanager
+def _native_stderr(lines: list[str]) -> Iterator[None]:
+    """Collect what native code (OpenCV, FFmpeg) writes on file descriptor 2 into
+    ``lines`` instead of the terminal: a bad video is one InputError line, not a page
+    of decoder messages."""
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as capture:
+        os.dup2(capture.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            capture.seek(0)
+            text = capture.read().decode("utf-8", errors="replace")
+            lines.extend(line.strip() for line in text.splitlines() if line.strip())
+
+
+def _decoder_said(lines: list[str]) -> str | None:
+    if not lines:
+        return None
+    return "decoder: " + re.sub(r"^\[[^\]]*@ 0x[0-9a-fA-F]+\]\s*", "", lines[0])[:100]
 
 
 def _check_gray(image: np.ndarray | None, source: str) -> np.ndarray:
@@ -96,7 +156,10 @@ def read_image(path: str | Path) -> np.ndarray:
     image = None
     if ext in ("tif", "tiff"):
         try:
-            image = tifffile.imread(path)
+            with _tifffile_checked(source):
+                image = tifffile.imread(path)
+        except InputError:
+            raise
         except Exception as exc:  # tifffile raises many types on corrupt files
             raise InputError(source, "image", _EXPECTED_IMAGE, got=type(exc).__name__) from None
     elif ext in IMAGE_EXTENSIONS:
@@ -135,7 +198,10 @@ class _FolderReader:
         ext = path.suffix.lower()
         if ext in (".tif", ".tiff"):
             try:
-                image = tifffile.imread(path)
+                with _tifffile_checked(str(path)):
+                    image = tifffile.imread(path)
+            except InputError:
+                raise
             except Exception as exc:
                 raise InputError(
                     str(path), "image", _EXPECTED_IMAGE, got=type(exc).__name__
@@ -153,7 +219,8 @@ class _StackReader:
     def __init__(self, path: Path):
         self.path = path
         try:
-            with tifffile.TiffFile(path) as tif:
+            with _tifffile_checked(str(path), "a complete multi-page TIFF"), \
+                    tifffile.TiffFile(path) as tif:
                 pages = list(tif.pages)
                 self.byteorder = tif.byteorder
                 self.layout = []
@@ -194,7 +261,10 @@ class _StackReader:
                     raise ValueError("truncated page")
                 image = data.reshape(shape).astype(np.dtype(dtype).newbyteorder("="), copy=False)
             else:
-                image = tifffile.imread(self.path, key=i)
+                with _tifffile_checked(source):
+                    image = tifffile.imread(self.path, key=i)
+        except InputError:
+            raise
         except Exception as exc:
             raise InputError(source, "image", _EXPECTED_IMAGE, got=type(exc).__name__) from None
         return _check_gray(image, source)
@@ -210,15 +280,20 @@ class _VideoReader:
         self.path = path
         self._capture = None
         self._position = 0
-        capture = cv2.VideoCapture(str(path))
-        if not capture.isOpened():
-            raise InputError(str(path), "file", "a video OpenCV can open (AVI)")
-        count = 0
-        while capture.grab():  # count frames by reading: the header count can lie
-            count += 1
-        capture.release()
+        said: list[str] = []
+        with _native_stderr(said):
+            capture = cv2.VideoCapture(str(path))
+            opened = capture.isOpened()
+            count = 0
+            while opened and capture.grab():  # count frames by reading: the header can lie
+                count += 1
+            capture.release()
+        if not opened:
+            raise InputError(str(path), "file", "a video OpenCV can open (AVI)",
+                             got=_decoder_said(said))
         if count == 0:
-            raise InputError(str(path), "frames", "at least one readable video frame", got=0)
+            raise InputError(str(path), "frames", "at least one readable video frame",
+                             got=_decoder_said(said) or 0)
         self.count = count
 
     def __len__(self) -> int:
@@ -228,17 +303,20 @@ class _VideoReader:
         return f"{self.path} frame {i + 1}"
 
     def read(self, i: int) -> np.ndarray:
-        if self._capture is None or i < self._position:
-            self.close()
-            self._capture = cv2.VideoCapture(str(self.path))
-            self._position = 0
-        while self._position < i:
-            if not self._capture.grab():
-                break
-            self._position += 1
-        ok, image = self._capture.read()
+        said: list[str] = []
+        with _native_stderr(said):
+            if self._capture is None or i < self._position:
+                self.close()
+                self._capture = cv2.VideoCapture(str(self.path))
+                self._position = 0
+            while self._position < i:
+                if not self._capture.grab():
+                    break
+                self._position += 1
+            ok, image = self._capture.read()
         if not ok:
-            raise InputError(self.source_of(i), "image", "a decodable video frame")
+            raise InputError(self.source_of(i), "image", "a decodable video frame",
+                             got=_decoder_said(said))
         self._position += 1
         if image.ndim == 3:
             image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)

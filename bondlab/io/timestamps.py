@@ -27,6 +27,12 @@ Rules (documented, tested):
   line. If the indices contain 0 and no file is numbered 0, the indices are 0-based and
   are shifted by +1 (reported). A ``seconds``-only file has no numbers: it pairs with the
   files in order and must then have exactly one line per file.
+* Times must increase with the frame number: a kept frame whose time is not later than
+  the previous kept frame's (times that go backwards, or equal times) is refused with
+  one :class:`~bondlab.errors.InputError` naming the file, the line and the frame. Such
+  a file cannot say which of the two times is wrong, and excluding one frame would keep
+  the other's wrong time; nothing is corrected. (Clock times that decrease by more than
+  12 h are a midnight crossing, above, not a backwards time.)
 * Frame numbers above :data:`MAX_FRAME_NUMBER` make a line unreadable.
 * Any other line that cannot be read raises :class:`~bondlab.errors.InputError`
   naming the file and the line.
@@ -143,7 +149,9 @@ class TimestampReport:
     duplicates : list of int
         Frame numbers with more than one line (the first line is kept).
     backwards : list of int
-        Kept frames whose time is not later than the previous kept frame's (not corrected).
+        Kept frames whose time is not later than the previous kept frame's. Always empty
+        from :func:`pair_by_number` and :func:`pair_in_order`, which refuse such files
+        (kept in the report's fields for the ``info`` JSON contract).
     long_intervals : list of int
         Kept frames preceded by an interval > 1.5 × the median frame interval although the
         numbers are consecutive: a drop the numbering does not show.
@@ -511,6 +519,25 @@ def detect_long_intervals(frame_numbers, times_s) -> tuple[list[int], float | No
     return numbers[1:][long].tolist(), median
 
 
+def _refuse_backwards(table: TimestampTable, numbers: np.ndarray, times: np.ndarray,
+                      rows: np.ndarray) -> None:
+    """Refuse kept frames whose time is not later than the previous kept frame's.
+
+    ``rows`` are the positions of the kept frames' lines in ``table``.
+    """
+    if numbers.size < 2:
+        return
+    bad = np.flatnonzero(np.diff(times) <= 0)
+    if bad.size == 0:
+        return
+    k = int(bad[0]) + 1
+    raise InputError(
+        table.source, f"line {int(table.line_numbers[rows[k]])}",
+        f"times increasing with the frame number (frame {int(numbers[k])} at "
+        f"{times[k]:.6g} s is not later than frame {int(numbers[k - 1])} at "
+        f"{times[k - 1]:.6g} s)", got=f"{bad.size} backwards or repeated time(s)")
+
+
 def _finish(report: TimestampReport, numbers: np.ndarray, times: np.ndarray) -> float | None:
     """Fill dropped/backwards/long-interval fields; return the median interval."""
     report.n_frames = int(numbers.size)
@@ -576,6 +603,7 @@ def pair_by_number(
         report.corrections.append("seconds-only timestamps paired with the files in order")
         numbers = files[order]
         times = table.times_s.copy()
+        _refuse_backwards(table, numbers, times, np.arange(numbers.size))
         _finish(report, numbers, times)
         report.dropped_frames = missing_numbers(numbers)
         return numbers, times, order.astype(np.int64), report
@@ -618,7 +646,9 @@ def pair_by_number(
         )
     position = {n: i for i, n in enumerate(files.tolist())}
     file_index = np.asarray([position[n] for n in kept.tolist()], dtype=np.int64)
-    times = table.times_s[[first_line[n] for n in kept.tolist()]]
+    rows = np.asarray([first_line[n] for n in kept.tolist()], dtype=np.int64)
+    times = table.times_s[rows]
+    _refuse_backwards(table, kept, times, rows)
     _finish(report, kept, times)
     return kept, times, file_index, report
 
@@ -696,5 +726,6 @@ def pair_in_order(
             report.corrections.append("0-based timestamp indices shifted by +1")
         report.dropped_frames = missing_numbers(numbers)
     times = table.times_s.copy()
+    _refuse_backwards(table, numbers, times, np.arange(numbers.size))
     _finish(report, numbers, times)
     return numbers, times, report

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -487,12 +486,6 @@ def annotate_unbonded(image, result: UnbondedLength, path: str | os.PathLike) ->
                  f"(Lc = {result.Lc * 1e3:.3f}, a = {result.a * 1e3:.3f}, "
                  f"b = {result.b * 1e3:.3f} mm)   ▼ blade  ○ 1st fringe  × contact")
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".tmp_", dir=out.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120, format="png")
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return out
+    from bondlab._files import atomic_write  # temp name, 0644, cleaned up on failure
+
+    return atomic_write(out, lambda p: fig.savefig(p, dpi=120, format="png"))

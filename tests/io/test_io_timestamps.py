@@ -131,12 +131,25 @@ def test_pairing_missing_lines_files_and_drops():
     assert report.to_dict()["missing_files"] == [5]
 
 
-def test_duplicates_keep_first_and_backwards_reported():
-    table = parse_timestamps("1 0.0\n2 0.1\n2 0.15\n3 0.05\n4 0.3\n")
+def test_duplicates_keep_first():
+    table = parse_timestamps("1 0.0\n2 0.1\n2 0.05\n3 0.2\n4 0.3\n")
     _, times, _, report = pair_by_number([1, 2, 3, 4], table)
     assert report.duplicates == [2]
-    np.testing.assert_allclose(times, [0.0, 0.1, 0.05, 0.3], atol=1e-12)
-    assert report.backwards == [3]
+    np.testing.assert_allclose(times, [0.0, 0.1, 0.2, 0.3], atol=1e-12)
+    assert report.backwards == []
+
+
+@pytest.mark.parametrize(("text", "line", "frame"), [
+    ("1 0.0\n2 0.1\n2 0.15\n3 0.05\n4 0.3\n", "line 4", "frame 3 at 0.05 s"),
+    ("1 0.5\n2 0.5\n3 0.5\n", "line 2", "frame 2 at 0.5 s"),       # all equal
+    ("# t\n1 0.0\n2 0.3\n3 0.2\n4 0.1\n", "line 4", "frame 3"),  # a swap
+])
+def test_backwards_or_equal_times_are_refused(text, line, frame):
+    table = parse_timestamps(text, source="w.txt")
+    with pytest.raises(InputError, match=f"^w.txt: {line}: expected times increasing.*{frame}"):
+        pair_by_number([1, 2, 3, 4], table)
+    with pytest.raises(InputError, match=r"^w.txt: line \d+: expected "):
+        pair_in_order(len(table), table)
 
 
 def test_zero_based_indices_are_shifted():
