@@ -60,9 +60,10 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import sys
 import time
-from concurrent.futures import as_completed
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -557,6 +558,8 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     BatchResult
     """
     t0 = time.perf_counter()
+    if workers is not None and (isinstance(workers, bool) or workers < 1):
+        raise InputError("--workers", "workers", "an integer >= 1", workers)
     root = Path(root)
     folders = find_experiments(root)
     if not folders:
@@ -615,8 +618,7 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     if interrupted:
         done = len(records) - skipped
         raise BatchInterrupted(result, f"{done} of {len(todo)} experiments to run finished "
-                               f"and are saved in {out_dir} ({len(todo) - done} not run); "
-                               "running the same batch again resumes it")
+                               f"and are saved in {out_dir}, {len(todo) - done} not run")
     return result
 
 
@@ -624,29 +626,47 @@ def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers
              bar) -> bool:
     """Run the experiments of ``todo`` into ``records``; True when Ctrl-C stopped it.
 
-    On Ctrl-C (SIGINT) no more work is submitted, the pending experiments are cancelled,
-    the running ones finish (pool workers ignore SIGINT; in this process, with
-    ``workers=1``, the running experiment stops and is not saved), and every experiment
-    that finished is kept in ``records``.
+    Experiments are submitted as workers free up (no more in flight than local workers),
+    so that on Ctrl-C (SIGINT) nothing more is started: the experiments in flight finish
+    (pool workers ignore SIGINT; in this process, with ``workers=1``, the running
+    experiment stops and is not saved), the rest are not run, and every experiment that
+    finished is kept in ``records``.
     """
-    futures = []
+    n = 1 if len(todo) == 1 else workers
+    in_flight = len(todo) if scheduler is not None else (n or os.cpu_count() or 1)
+    queue = iter(todo)
+    submitted: list = []
+    running: set = set()
     interrupted = False
-    with open_executor(workers if len(todo) > 1 else 1, scheduler) as ex:
+
+    def record(fut) -> None:
+        rec = fut.result()
+        if rec["experiment"] not in records:
+            records[rec["experiment"]] = rec
+            if bar is not None:
+                bar.advance(bar.task_ids[0])
+
+    with open_executor(n, scheduler) as ex:
         try:
-            for f in todo:
-                futures.append(ex.submit(process_experiment, str(f), str(root), str(out_dir)))
-            for fut in as_completed(futures):
-                rec = fut.result()
-                records[rec["experiment"]] = rec
-                if bar is not None:
-                    bar.advance(bar.task_ids[0])
+            while True:
+                while len(running) < in_flight:
+                    folder = next(queue, None)
+                    if folder is None:
+                        break
+                    fut = ex.submit(process_experiment, str(folder), str(root), str(out_dir))
+                    submitted.append(fut)
+                    running.add(fut)
+                if not running:
+                    break
+                done, running = wait(running, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    record(fut)
         except KeyboardInterrupt:
             interrupted = True
-            for fut in futures:
-                fut.cancel()  # pending ones; the running ones finish as the pool closes
-    if interrupted:  # what finished while the pool closed
-        for fut in futures:
+            for fut in running:
+                fut.cancel()  # not started yet; the running ones finish as the pool closes
+    if interrupted:  # also what finished while the pool closed
+        for fut in submitted:
             if fut.done() and not fut.cancelled() and fut.exception() is None:
-                rec = fut.result()
-                records[rec["experiment"]] = rec
+                record(fut)
     return interrupted

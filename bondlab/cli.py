@@ -15,10 +15,39 @@ import sys
 from pathlib import Path
 
 import typer
+import typer.core
 
 from bondlab.errors import BatchInterrupted, InputError, SolverError, Terminated
 
+
+class _OneLineErrors(typer.core.TyperGroup):
+    """Usage errors (a missing option, a value of the wrong type) as one stderr line too.
+
+    Click prints a usage block or a framed panel; bondlab's contract is one line and exit
+    code 2 for every bad input.
+    """
+
+    def main(self, *args, standalone_mode: bool = True, **kwargs):
+        try:
+            rv = super().main(*args, standalone_mode=False, **kwargs)
+        except typer.TyperException as exc:  # Click's usage errors derive from it
+            if type(exc).__name__ == "NoArgsIsHelpError":  # bare `bondlab`: the help page
+                return super().main(*args, standalone_mode=standalone_mode, **kwargs)
+            ctx = getattr(exc, "ctx", None)
+            where = ctx.command_path if ctx is not None else "bondlab"
+            typer.echo(f"error: {where}: {_one_line(exc.format_message())} "
+                       f"(see {where} --help)", err=True)
+            rv = exc.exit_code
+        except typer.Abort:
+            typer.echo("interrupted", err=True)
+            rv = 130
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
 app = typer.Typer(
+    cls=_OneLineErrors,
     no_args_is_help=True,
     add_completion=False,
     help="bondlab: bonding-wave velocity, adhesion energy and the bonding-wave simulator.",
@@ -279,6 +308,7 @@ def track(
         if not (math.isfinite(px_mm) and px_mm > 0):
             raise InputError("--px-mm", "px_mm", "a positive pixel size in mm", px_mm)
         cal = manual_calibration(1.0 / px_mm, source="--px-mm")
+    velocity_window = _parse_window(window)  # refused before any tracking
     roi_box = None
     if roi is not None:
         try:
@@ -293,7 +323,7 @@ def track(
     with open_sequence(seq, fps=fps, roi=roi_box, direction=direction, px_mm=cal) as sequence:
         tracked = track_fronts(sequence, lines=lines, width_px=width_px, strips=strips,
                                method=method, contour=out_dir is not None)
-    result = front_velocity(tracked, window=_parse_window(window))
+    result = front_velocity(tracked, window=velocity_window)
     summary = result.to_dict()
     summary["lines"] = [
         {key: ln[key] for key in ("line", "y_m", "status", "velocity_m_s", "velocity_u_m_s",
@@ -477,8 +507,8 @@ def batch(
         again = ["bondlab", "batch", str(root), "--out", str(out)]
         again += [] if workers is None else ["--workers", str(workers)]
         again += [] if scheduler is None else ["--scheduler", str(scheduler)]
-        raise BatchInterrupted(exc.result, f"{exc}; resume with: {shlex.join(again)}"
-                               ) from None
+        raise BatchInterrupted(exc.result, exc.message,
+                               f"resume with: {shlex.join(again)}") from None
     summary = res.summary()
     if as_json:
         emit(summary, True)
@@ -515,6 +545,9 @@ def compare_cmd(
     spec = load_comparison(experiments, model=model)
     out_dir = None if out is None else ensure_out_dir(out, (experiments,))
     comp = compare(spec)
+    if comp.calibration is not None and not comp.calibration.success:
+        free = ", ".join(comp.calibration.values)
+        raise SolverError(f"{experiments}: fit of {free} failed: {comp.calibration.message}")
     result = comp.to_dict()
     if out_dir is not None:
         result["files"] = [str(p) for p in write_table(comp.table, out_dir, "comparison")]
@@ -543,6 +576,9 @@ def demo(
     """Whole pipeline on a synthetic campaign: render, batch, compare, report."""
     from bondlab._files import ensure_out_dir
     from bondlab.report.demo import run_demo
+
+    if workers is not None and workers < 1:
+        raise InputError("--workers", "workers", "an integer >= 1", workers)
 
     ensure_out_dir(out, option="OUT")  # refused before any rendering
     res = run_demo(out, workers=workers, progress=False if as_json else None)

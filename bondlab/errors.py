@@ -88,9 +88,14 @@ class BatchInterrupted(BondlabError):
     result : object
         The :class:`bondlab.batch.BatchResult` of what finished (tables written).
     message : str
-        One line: what finished and how to resume.
+        One line: what finished.
+    hint : str
+        How to resume, appended to the message.
     """
 
-    def __init__(self, result, message: str):
+    def __init__(self, result, message: str,
+                 hint: str = "run the same batch again to resume"):
         self.result = result
-        super().__init__(message)
+        self.message = message
+        self.hint = hint
+        super().__init__(f"{message}; {hint}")

@@ -157,7 +157,7 @@ def _free_parameter(item, source: str, where: str) -> FreeParameter:
                          "(unknown key)")
     scene_key(item["key"], source, f"{where}.key")
     kind = item.get("kind", "offset")
-    if not isinstance(kind, str):
+    if kind not in ("offset", "value", "scale"):
         raise InputError(source, f"{where}.kind", "offset, value or scale", kind)
     initial = item.get("initial")
     if initial is not None and not (_is_number(initial) and math.isfinite(initial)):
@@ -225,6 +225,9 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
     if not measurements:
         raise InputError(src, "experiment", "at least one measured velocity "
                          "([[experiment]] or results =)")
+    if free and len(measurements) <= len(free):
+        raise InputError(src, "experiment", f"more measured velocities than [[free]] "
+                         f"parameters ({len(free)}) to fit them", len(measurements))
     return ComparisonSpec(base, measurements, free, model or data.get("model", "auto"), src)
 
 

@@ -79,9 +79,10 @@ def open_executor(workers: int | None = None, scheduler=None) -> Iterator[Execut
         elif isinstance(scheduler, str):
             try:
                 client = distributed.Client(scheduler, timeout="10s")
-            except OSError as exc:
+            except (OSError, ValueError, TypeError) as exc:  # unreachable or malformed
                 raise InputError("--scheduler", "scheduler",
-                                 f"a reachable Dask scheduler ({exc})", scheduler) from None
+                                 f"a reachable Dask scheduler address tcp://host:port ({exc})",
+                                 scheduler) from None
         else:
             client = distributed.Client(scheduler)
         try:
