@@ -36,3 +36,47 @@ def test_out_dir_must_not_be_a_file(tmp_path):
     f.write_text("")
     with pytest.raises(InputError, match="--out"):
         ensure_out_dir(f)
+
+
+def test_sigterm_while_writing_removes_the_temp_file(tmp_path):
+    import signal
+
+    from bondlab.errors import Terminated
+
+    def interrupted(path):
+        path.write_text("half")
+        os.kill(os.getpid(), signal.SIGTERM)  # handled here, as an exception
+
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(Terminated) as err:
+        atomic_write(tmp_path / "x.png", interrupted)
+    assert err.value.signum == signal.SIGTERM
+    assert list(tmp_path.iterdir()) == []
+    assert signal.getsignal(signal.SIGTERM) is before  # the handler is restored
+
+
+def test_failed_session_removes_what_it_wrote_and_the_folders_it_made(tmp_path):
+    from bondlab._files import output_session
+
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "keep.txt").write_text("from an earlier run")
+    with pytest.raises(RuntimeError), output_session():
+        new = ensure_out_dir(tmp_path / "a" / "b")
+        atomic_write(new / "x.csv", lambda p: p.write_text("1"))
+        atomic_write(ensure_out_dir(old) / "y.csv", lambda p: p.write_text("2"))
+        raise RuntimeError("the command failed")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+    assert [p.name for p in old.iterdir()] == ["keep.txt"]
+    with pytest.raises(RuntimeError), output_session(keep_written=True):  # a batch
+        atomic_write(ensure_out_dir(tmp_path / "batch") / "r.json", lambda p: p.write_text(""))
+        ensure_out_dir(tmp_path / "empty")
+        raise RuntimeError("interrupted")
+    assert (tmp_path / "batch" / "r.json").is_file() and not (tmp_path / "empty").exists()
+
+
+def test_out_dir_that_cannot_be_made_or_written(tmp_path):
+    with pytest.raises(InputError, match="^--out: DIR: expected a folder that can be created"):
+        ensure_out_dir("/proc/bondlab-test/x")
+    with pytest.raises(InputError, match="^OUT: DIR: expected a folder that is not an input"):
+        ensure_out_dir(tmp_path, (tmp_path,), option="OUT")

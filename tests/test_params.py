@@ -1,6 +1,7 @@
 """Scene schema: defaults, TOML round trip, overrides, and one-line validation errors."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -106,3 +107,41 @@ def test_masks_load_and_rasterise():
     d1 = cavity_depth(s, xs)
     assert (d1 > 0).sum() * 1e-5 == pytest.approx(widths.sum(), rel=0.01)
     assert d1.max() == 2e-5
+
+
+@pytest.mark.parametrize("override", [
+    "adhesion.Ea=0", "adhesion.Ea=nan", "adhesion.Ea=inf", "adhesion.Ea=1e9",
+    "adhesion.Ea=10.5", "adhesion.z0=inf", "adhesion.beta=nan", "fluid.eta=0",
+    "plate.E=inf", "plate.rho=nan", "plate.length=inf", "plate.width=nan",
+    "plate.width=-inf", "substrate.bow=inf", "substrate.amplitude=nan", "gravity.g=inf",
+    "run.t_end=inf", "blade.thickness=nan",
+])
+def test_non_physical_values_are_refused_and_the_override_is_named(override):
+    key = override.split("=")[0]
+    with pytest.raises(InputError, match=rf"^--set {re.escape(override)}: {re.escape(key)}: "):
+        load_scene("thesis_beam", [override])
+
+
+def test_physical_limits_that_are_accepted():
+    assert Scene().with_overrides(["adhesion.Ea=10.0"]).adhesion.Ea == 10.0
+    assert Scene().with_overrides(["adhesion.Ea=1e-6"]).adhesion.Ea == 1e-6
+    assert Scene().with_overrides(["plate.width=inf"]).plate.is_1d
+
+
+def test_the_override_that_broke_another_key_is_named():
+    with pytest.raises(InputError, match=r"^--set plate.length=1e-4: plate.thickness: "):
+        Scene().with_overrides(["adhesion.Ea=0.05", "plate.length=1e-4"])
+    with pytest.raises(InputError, match=r"^scene.toml: adhesion.Ea: "):
+        Scene.from_dict({"adhesion": {"Ea": 0.0}}, source="scene.toml")
+    with pytest.raises(InputError, match=r"^x.toml: experiment\[0\].set adhesion.Ea=0: "):
+        Scene().with_overrides(["adhesion.Ea=0"], origin="x.toml: experiment[0].set")
+
+
+def test_scene_key():
+    from bondlab.params import scene_key
+
+    assert scene_key("plate.width", "f") == ("plate", "width")
+    for bad, match in (("adhesion.Eaa", "a key of"), ("Ea", "section.key"),
+                       ("glue.Ea", "section.key"), ("initial.profile", "numeric")):
+        with pytest.raises(InputError, match=match):
+            scene_key(bad, "f")

@@ -111,3 +111,18 @@ def test_calibrate_through_the_1d_simulator():
     assert set(fit.residuals["model"]) == {"1d"}
     assert fit.values["adhesion.Ea_offset"] == pytest.approx(0.01, abs=5e-4)
     assert fit.metadata["diff_step"] == 1e-2
+
+
+def test_a_parameter_the_model_ignores_is_not_a_success():
+    scenes = [Scene().with_overrides([f"plate.width={w}"]) for w in (0.01, 0.02, 0.04)]
+    obs = [Measurement(f"w{i}", s, 0.015, 0.001) for i, s in enumerate(scenes)]
+    fit = calibrate(obs, [FreeParameter("gravity.g", "scale")], model="law")
+    assert fit.success is False and "not identifiable" in fit.message
+    assert np.isnan(fit.uncertainties["gravity.g_scale"])  # never a zero uncertainty
+
+
+def test_free_parameter_key_is_checked():
+    with pytest.raises(InputError, match="free.key: expected a key of"):
+        FreeParameter("adhesion.Eaa")
+    with pytest.raises(InputError, match="bounds"):
+        FreeParameter("adhesion.Ea", bounds=(1.0, 0.0))
