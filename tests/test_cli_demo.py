@@ -12,6 +12,10 @@ from bondlab.compare.campaign import render_campaign
 runner = CliRunner()
 
 
+def _refuse(token):
+    raise AssertionError(f"non-standard JSON token {token}")
+
+
 @pytest.fixture(scope="module")
 def demo_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo") / "bondlab-demo"
@@ -39,7 +43,7 @@ def test_demo_again_resumes_and_json(demo_dir):
     out, _, _ = demo_dir
     res = runner.invoke(app, ["demo", str(out), "--json"])
     assert res.exit_code == 0, res.output
-    data = json.loads(res.stdout)
+    data = json.loads(res.stdout, parse_constant=_refuse)  # strict JSON (issue 15)
     assert data["skipped"] == data["experiments"] == 19
     assert abs(data["offset_J_m2"] - data["offset_true_J_m2"]) < 3 * data["offset_u_J_m2"]
     assert data["report"].endswith("report.html")
