@@ -579,9 +579,13 @@ def demo(
 
     if workers is not None and workers < 1:
         raise InputError("--workers", "workers", "an integer >= 1", workers)
-
     ensure_out_dir(out, option="OUT")  # refused before any rendering
-    res = run_demo(out, workers=workers, progress=False if as_json else None)
+    try:
+        res = run_demo(out, workers=workers, progress=False if as_json else None)
+    except BatchInterrupted as exc:
+        again = shlex.join(["bondlab", "demo", str(out)]
+                           + ([] if workers is None else ["--workers", str(workers)]))
+        raise BatchInterrupted(exc.result, exc.message, f"resume with: {again}") from None
     if as_json:
         emit(res, True)
         return
