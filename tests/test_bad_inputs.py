@@ -370,3 +370,21 @@ def test_bad_input_is_one_line_and_leaves_nothing(inputs, tmp_path, args, code, 
     assert not any(Path(inputs["ro"] or tmp_path).iterdir())
     assert _digest(inputs["inputs"]) == before
     assert _digest(FIXTURES) == fixtures_before
+
+
+@pytest.mark.parametrize(("name", "needle"), [("corrupt.avi", "corrupt.avi: frames"),
+                                              ("trunc.tif", "trunc.tif: file")])
+def test_native_decoder_messages_stay_off_stderr(inputs, name, needle):
+    """FFmpeg/OpenCV write on file descriptor 2 and tifffile logs: CliRunner cannot see
+    either, a real process can."""
+    import os
+    import sys
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(FIXTURES.parent) + os.pathsep + env.get("PYTHONPATH", "")
+    proc = subprocess.run([sys.executable, "-m", "bondlab.cli", "info",
+                           str(inputs["inputs"] / name), "--fps", "10"], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], proc.stderr
