@@ -8,7 +8,6 @@ a numerical failure of a model is one line on stderr and exit code 3.
 from __future__ import annotations
 
 import functools
-import json
 import math
 import shlex
 import sys
@@ -62,17 +61,20 @@ def _root() -> None:
 def emit(result: dict, as_json: bool) -> None:
     """Print a result: one strict JSON object (``--json``) or ``key: value`` lines.
 
-    Both go through :func:`bondlab._files.json_ready`: a non-finite number is ``null``
-    (docs/formats.md, "JSON output"), never ``NaN`` or ``Infinity``.
+    JSON goes through :func:`bondlab._files.json_text`: a non-finite number is ``null``
+    (docs/formats.md, "JSON output"), never ``NaN`` or ``Infinity``. The lines show a
+    number as it is (``w_over_d: inf``), lists and tables as that same strict JSON.
     """
-    from bondlab._files import json_ready, json_text
+    from bondlab._files import json_text
 
     if as_json:
         typer.echo(json_text(result))
         return
-    for key, value in json_ready(result).items():
-        if isinstance(value, (list, dict)):
-            value = json.dumps(value)
+    for key, value in result.items():
+        if hasattr(value, "tolist"):  # numpy scalar or array
+            value = value.tolist()
+        if isinstance(value, (list, tuple, dict)):
+            value = json_text(value)
         typer.echo(f"{key}: {value}")
 
 
