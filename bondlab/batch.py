@@ -60,8 +60,10 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import sys
 import time
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -69,10 +71,10 @@ import numpy as np
 import pandas as pd
 
 from bondlab import __version__
-from bondlab._files import atomic_write, ensure_out_dir, write_table
+from bondlab._files import atomic_write, ensure_out_dir, json_text, write_table
 from bondlab._toml import read_toml
 from bondlab.compare.executor import open_executor
-from bondlab.errors import InputError
+from bondlab.errors import BatchInterrupted, InputError
 
 __all__ = [
     "EXPERIMENT_FILE",
@@ -374,7 +376,8 @@ def process_experiment(folder: str, root: str, out_dir: str | None = None) -> di
               "error": None, "cacheable": True, "rows": [], "budget": [], "files": {}}
     try:
         cfg = read_experiment(folder_p)
-        scene = load_scene(cfg.scene_base, cfg.scene_set)
+        scene = load_scene(cfg.scene_base, cfg.scene_set,
+                           origin=f"{cfg.folder / EXPERIMENT_FILE}: scene.set")
         base = {"experiment": exp_id, "sample": cfg.sample, "cycle": cfg.cycle,
                 "kind": cfg.kind, "width_m": cfg.width_m, "time_s": cfg.time_s,
                 "Ea_scene_J_m2": scene.adhesion.Ea, "scene_digest": scene.digest(),
@@ -389,17 +392,9 @@ def process_experiment(folder: str, root: str, out_dir: str | None = None) -> di
         record["rows"] = [{"experiment": exp_id, "status": "failed", "error": record["error"]}]
     record["wall_s"] = time.perf_counter() - t0
     if out is not None and record["cacheable"]:
-        text = json.dumps(record, allow_nan=False, default=_json_default)
+        text = json_text(record)
         atomic_write(out / "result.json", lambda p: p.write_text(text, encoding="utf-8"))
     return record
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
 def _cached(folder: Path, root: Path, out: Path) -> dict | None:
@@ -563,6 +558,8 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     BatchResult
     """
     t0 = time.perf_counter()
+    if workers is not None and (isinstance(workers, bool) or workers < 1):
+        raise InputError("--workers", "workers", "an integer >= 1", workers)
     root = Path(root)
     folders = find_experiments(root)
     if not folders:
@@ -581,16 +578,10 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
             todo.append(f)
     skipped = len(records)
     bar = _progress_bar(bool(progress) and bool(todo), len(todo))
+    interrupted = False
     try:
         if todo:
-            with open_executor(workers if len(todo) > 1 else 1, scheduler) as ex:
-                futures = [ex.submit(process_experiment, str(f), str(root), str(out_dir))
-                           for f in todo]
-                for fut in futures:
-                    rec = fut.result()
-                    records[rec["experiment"]] = rec
-                    if bar is not None:
-                        bar.advance(bar.task_ids[0])
+            interrupted = _run_all(todo, root, out_dir, records, workers, scheduler, bar)
     finally:
         if bar is not None:
             bar.stop()
@@ -616,10 +607,66 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
               if r["status"] == "failed"]
     meta = {"root": str(root.resolve()), "out_dir": str(out_dir), "workers": workers,
             "scheduler": None if scheduler is None else str(scheduler),
-            "experiments": len(folders), "ran": len(todo), "skipped": skipped,
+            "experiments": len(folders), "ran": len(records) - skipped, "skipped": skipped,
+            "interrupted": interrupted,
             "failed": failed, "bondlab": __version__, "wall_s": time.perf_counter() - t0,
             "files": {r["experiment"]: r.get("files", {}) for r in ordered}}
-    text = json.dumps(meta, indent=1, default=_json_default)
+    text = json_text(meta, indent=1)
     files.append(atomic_write(out_dir / "batch.json",
                               lambda p: p.write_text(text, encoding="utf-8")))
-    return BatchResult(results, samples, budgets, failed, skipped, out_dir, files, meta)
+    result = BatchResult(results, samples, budgets, failed, skipped, out_dir, files, meta)
+    if interrupted:
+        done = len(records) - skipped
+        raise BatchInterrupted(result, f"{done} of {len(todo)} experiments to run finished "
+                               f"and are saved in {out_dir}, {len(todo) - done} not run")
+    return result
+
+
+def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers, scheduler,
+             bar) -> bool:
+    """Run the experiments of ``todo`` into ``records``; True when Ctrl-C stopped it.
+
+    Experiments are submitted as workers free up (no more in flight than local workers),
+    so that on Ctrl-C (SIGINT) nothing more is started: the experiments in flight finish
+    (pool workers ignore SIGINT; in this process, with ``workers=1``, the running
+    experiment stops and is not saved), the rest are not run, and every experiment that
+    finished is kept in ``records``.
+    """
+    n = 1 if len(todo) == 1 else workers
+    in_flight = len(todo) if scheduler is not None else (n or os.cpu_count() or 1)
+    queue = iter(todo)
+    submitted: list = []
+    running: set = set()
+    interrupted = False
+
+    def record(fut) -> None:
+        rec = fut.result()
+        if rec["experiment"] not in records:
+            records[rec["experiment"]] = rec
+            if bar is not None:
+                bar.advance(bar.task_ids[0])
+
+    with open_executor(n, scheduler) as ex:
+        try:
+            while True:
+                while len(running) < in_flight:
+                    folder = next(queue, None)
+                    if folder is None:
+                        break
+                    fut = ex.submit(process_experiment, str(folder), str(root), str(out_dir))
+                    submitted.append(fut)
+                    running.add(fut)
+                if not running:
+                    break
+                done, running = wait(running, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    record(fut)
+        except KeyboardInterrupt:
+            interrupted = True
+            for fut in running:
+                fut.cancel()  # not started yet; the running ones finish as the pool closes
+    if interrupted:  # also what finished while the pool closed
+        for fut in submitted:
+            if fut.done() and not fut.cancelled() and fut.exception() is None:
+                record(fut)
+    return interrupted
