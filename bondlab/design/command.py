@@ -1,0 +1,158 @@
+"""``bondlab design SCENE_OR_MASK``: will this pattern bond, where does it stop, what margin?
+
+This tier is the static energy screen (:mod:`bondlab.design.screen`); the record it
+returns (:mod:`bondlab.design.record`) leaves the dynamic tier's times and velocities null.
+:func:`design` is the command's body as a plain function; the CLI registers it.
+
+The argument is a scene (a TOML file or a bundled scene name) or a mask (a mask TOML file
+or a bundled mask name): a mask is laid on the thesis beam (table II.2, the mask's own
+width), with the thesis's cavity depth p = 10 µm — the screen does not depend on it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+from bondlab._toml import read_toml
+from bondlab.design.margin import margin as margin_of
+from bondlab.design.path import BeamPath
+from bondlab.design.record import design_record
+from bondlab.design.screen import screen
+from bondlab.design.substrate import Substrate, substrate_of
+from bondlab.errors import InputError
+from bondlab.masks import list_masks, load_mask
+from bondlab.params import Cavity, Plate, Scene, load_scene, model_dir
+
+__all__ = ["design", "load_target", "parse_waviness", "with_substrate"]
+
+_MASK_KEYS = {"rect", "polygon", "stripes"}
+_SCENE_KEYS = {"scenario", "plate", "fluid", "adhesion", "blade", "initial", "substrate",
+               "edges", "gravity", "run", "cavity"}
+
+
+def _mask_scene(path: Path) -> Scene:
+    """The mask laid on the thesis beam (table II.2 with the mask's width)."""
+    mask = load_mask(path)
+    cav = Cavity(kind="mask", file=str(path), depth=Cavity().depth)
+    return Scene(name=mask.name, plate=dataclasses.replace(Plate(), width=mask.width),
+                 cavities=(cav,), source=str(path))
+
+
+def load_target(target: str) -> Scene:
+    """A scene from a scene file or name, or the thesis beam carrying a mask file or name.
+
+    Raises
+    ------
+    InputError
+        Neither an existing scene/mask file nor a bundled name.
+    """
+    p = Path(target)
+    if p.is_file():
+        data = read_toml(p, "a scene or mask TOML file")
+        if _MASK_KEYS & set(data) and not _SCENE_KEYS & set(data):
+            return _mask_scene(p)
+        return load_scene(p)
+    if p.parent == Path("."):
+        scene = model_dir() / "scenes" / f"{p.stem}.toml"
+        if scene.exists():
+            return load_scene(scene)
+        mask = model_dir() / "masks" / f"{p.stem}.toml"
+        if mask.exists():
+            return _mask_scene(mask)
+    raise InputError(target, "SCENE_OR_MASK", "a scene or mask TOML file, or a bundled "
+                     "name (masks: " + ", ".join(list_masks()) + ")")
+
+
+def parse_waviness(text: str) -> tuple[float, int]:
+    """``"A,N"`` → (amplitude a in m, periods n) of the sinusoid (eq. II.18)."""
+    try:
+        a_txt, n_txt = text.split(",")
+        a, n = float(a_txt), int(n_txt)
+    except ValueError:
+        raise InputError("--waviness", "A,N", "an amplitude in m and an integer number of "
+                         "half periods, e.g. 5e-6,2", text) from None
+    if not (math.isfinite(a) and a >= 0.0 and n >= 1):
+        raise InputError("--waviness", "A,N", "A >= 0 (m) and N >= 1", text)
+    return a, n
+
+
+def with_substrate(scene: Scene, bow: float | None, waviness: str | None,
+                   Ea: float | None) -> Scene:
+    """The scene with the command's ``--bow``, ``--waviness`` and ``--Ea`` applied.
+
+    ``--bow`` sets the bow height b: a ``spacer`` substrate keeps its spacer, any other
+    becomes a ``bow`` (eq. II.17). ``--waviness A,N`` makes it a sinusoid (eq. II.18). A
+    scene has one substrate shape, so the two cannot be combined.
+    """
+    if bow is not None and waviness is not None:
+        raise InputError("--bow/--waviness", "substrate", "one of them: a scene has one "
+                         "substrate shape")
+    sub = scene.substrate
+    if bow is not None:
+        if not (math.isfinite(bow) and bow >= 0.0):
+            raise InputError("--bow", "B", "a bow height >= 0, m", bow)
+        shape = "spacer" if sub.shape == "spacer" else "bow"
+        sub = dataclasses.replace(sub, shape=shape, bow=float(bow))
+    if waviness is not None:
+        a, n = parse_waviness(waviness)
+        sub = dataclasses.replace(sub, shape="sinusoid", amplitude=a, periods=n)
+    adhesion = scene.adhesion
+    if Ea is not None:
+        if not (math.isfinite(Ea) and Ea > 0.0):
+            raise InputError("--Ea", "E", "an adhesion energy > 0, J/m²", Ea)
+        adhesion = dataclasses.replace(adhesion, Ea=float(Ea))
+    return dataclasses.replace(scene, substrate=sub, adhesion=adhesion)
+
+
+def design(scene_or_mask: str, bow: float | None = None, waviness: str | None = None,
+           Ea: float | None = None, margin: str | None = None, as_json: bool = False,
+           out: str | Path | None = None, substrate: Substrate | None = None) -> dict:
+    """Screen a scene or mask: bonds fully? where and why does it stop? what margin?
+
+    Parameters
+    ----------
+    scene_or_mask : str
+        Scene or mask file, or bundled name.
+    bow : float, optional
+        Bow height b, m (``--bow``).
+    waviness : str, optional
+        ``"A,N"``: sinusoid amplitude (m) and half periods (``--waviness``).
+    Ea : float, optional
+        Adhesion energy, J m⁻² (``--Ea``; default: the scene's).
+    margin : str, optional
+        ``bow``, ``Ea`` or ``depth`` (``--margin``).
+    as_json : bool
+        Accepted for the CLI's signature; the record is the same either way.
+    out : str or Path, optional
+        Folder for ``design.png`` and the ``path``/``zones``/``features`` tables.
+    substrate : Substrate, optional
+        A substrate the scene cannot express (e.g. Fig. IV.31's clamped-both-ends
+        spacer beam); default the scene's.
+
+    Returns
+    -------
+    dict
+        The record of :func:`bondlab.design.record.design_record`.
+    """
+    del as_json  # the CLI prints; the record is the same
+    t0 = time.perf_counter()
+    scene = with_substrate(load_target(scene_or_mask), bow, waviness, Ea)
+    out_dir = None
+    if out is not None:
+        from bondlab._files import ensure_out_dir
+
+        out_dir = ensure_out_dir(out, (scene_or_mask,))
+    sub = substrate_of(scene) if substrate is None else substrate
+    path = BeamPath(scene)
+    res = screen(scene, sub, path=path)
+    marg = None if margin is None else margin_of(margin, scene, sub, scene.adhesion.Ea, path)
+    record = design_record(res, scene.name, marg)
+    if out_dir is not None:
+        from bondlab.design.figures import write_design_outputs
+
+        record["files"] = [str(p) for p in write_design_outputs(res, scene, record, out_dir)]
+    record["wall_s"] = time.perf_counter() - t0
+    return record
