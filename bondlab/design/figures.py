@@ -74,14 +74,14 @@ def write_design_outputs(res: ScreenResult, scene: Scene, record: dict, out_dir:
     path = pd.DataFrame({"x_m": res.x, "wc_m": res.wc, "Eac_J_m2": res.Eac,
                          "El_J_m2": res.El})
     written = [png, *write_table(path, out_dir, "path")]
-    zone_cols = ["x0_m", "x1_m", "wc_start_m", "wc_end_m", "Eac_min_J_m2", "El_max_J_m2",
-                 "reached", "velocity_m_s"]
+    zone_cols = ["x0_m", "x1_m", "wc_start_m", "wc_end_m", "bonded_ratio_start",
+                 "bonded_ratio_end", "Eac_min_J_m2", "El_max_J_m2", "reached", "velocity_m_s"]
     feat_cols = ["kind", "x1_m", "x2_m", "width_m", "substrate_drop_m", "gravity_sag_m",
                  "gap_m", "range_m", "rebonds", "reached", "crossing_time_s", "stall_s"]
     for stem, rows, cols in (("zones", record["zones"], zone_cols),
                              ("features", record["features"], feat_cols)):
         df = pd.DataFrame(rows, columns=cols)
-        for c in ("velocity_m_s", "crossing_time_s", "stall_s"):
+        for c in ("velocity_m_s", "crossing_time_s", "stall_s", "wc_start_m", "wc_end_m"):
             if c in df:  # dynamic-tier columns: empty (not computed), typed for Parquet
                 df[c] = df[c].astype("float64")
         written += write_table(df, out_dir, stem)

@@ -97,15 +97,15 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
         value = substrate.deviation
 
         def bonds(v):
-            return verdict(path, substrate.with_deviation(v), Ea, D, q=q,
-                           beta=beta).bonds_fully
+            return verdict(path, substrate.with_deviation(v), Ea, D, q=q, beta=beta,
+                           locate=False).bonds_fully
 
         crit = _critical(bonds, value, up_is_worse=True)
     else:
         param, value = "adhesion.Ea", float(Ea)
 
         def bonds(v):
-            return verdict(path, substrate, v, D, q=q, beta=beta).bonds_fully
+            return verdict(path, substrate, v, D, q=q, beta=beta, locate=False).bonds_fully
 
         crit = _critical(bonds, value, up_is_worse=False)
     units = "m" if kind == "bow" else "J m-2"

@@ -11,7 +11,9 @@ Keys (SI units, suffix = unit):
 * ``time_to_bond_s``: **null** from the screen: the static screen has no time. The dynamic
   tier fills it in (the time for the front to reach the far edge or its stop);
 * ``zones[]``: the bonded stretches of the path between trenches (``x0_m``, ``x1_m``,
-  ``wc_start_m``, ``wc_end_m``, ``Eac_min_J_m2``, ``El_max_J_m2``, ``reached``) with
+  ``wc_start_m``, ``wc_end_m`` — null on an infinitely wide plate, where only
+  ``bonded_ratio_start``/``_end`` = wc/w mean something —, ``Eac_min_J_m2``,
+  ``El_max_J_m2``, ``reached``) with
   ``velocity_m_s`` **null**: filled in by the dynamic tier;
 * ``features[]``: every trench (``kind = "trench"``, ``x1_m``, ``x2_m``, ``width_m``, the
   static check ``substrate_drop_m``, ``gravity_sag_m``, ``gap_m``, ``range_m``,
@@ -46,7 +48,10 @@ def _zones(res: ScreenResult) -> list[dict]:
             res.substrate.elastic_energy(z.x0, res.D))
         Eac_min = float(res.Eac[sel].min()) if sel.any() else float(
             res.path.apparent_energy(res.Ea, z.x0))
-        out.append({"x0_m": z.x0, "x1_m": z.x1, "wc_start_m": z.wc0, "wc_end_m": z.wc1,
+        w = res.path.width
+        wc0, wc1 = (None, None) if res.path.one_d else (z.wc0, z.wc1)
+        out.append({"x0_m": z.x0, "x1_m": z.x1, "wc_start_m": wc0, "wc_end_m": wc1,
+                    "bonded_ratio_start": z.wc0 / w, "bonded_ratio_end": z.wc1 / w,
                     "Eac_min_J_m2": Eac_min, "El_max_J_m2": El_max,
                     "reached": stop is None or z.x0 <= stop, "velocity_m_s": None})
     return out
@@ -82,7 +87,8 @@ def design_record(res: ScreenResult, scene_name: str, margin: dict | None = None
         "stop_x_m": v.stop_x,
         "stop_cause": v.cause,
         "stop_kind": v.kind,
-        "wc_at_stop_m": None if v.stop_x is None else float(res.path.bonded_width(v.stop_x)),
+        "wc_at_stop_m": (None if v.stop_x is None or res.path.one_d
+                         else float(res.path.bonded_width(v.stop_x))),
         "verdict_robust": res.robust,
         "stop_x_band_m": [res.low.stop_x, res.high.stop_x],
         "time_to_bond_s": None,

@@ -114,15 +114,17 @@ def _refine(f, a: float, b: float, tol: float) -> float:
 def _energy_cause(x: float, Eac: float, El: float, wc: float, label: str) -> str:
     """The stop message: the values just past the stop (a jump) or at the crossing."""
     where = f"x = {x * 1e3:.2f} mm (wc = {wc * 1e3:.2f} mm)"
+    start = "the front does not start: " if x <= 0.0 else ""
     if El - Eac > 0.01 * El:
-        return f"El {El * 1e3:.3g} mJ/m² > Eac {Eac * 1e3:.3g} mJ/m² at {where} ({label})"
+        return (f"{start}El {El * 1e3:.3g} mJ/m² > Eac {Eac * 1e3:.3g} mJ/m² at {where} "
+                f"({label})")
     return (f"El {El * 1e3:.3g} mJ/m² reaches Eac = Ea·wc/w at {where} and exceeds it "
             f"beyond ({label})")
 
 
 def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: float,
             beta: float, trenches: list[TrenchCheck] | None = None,
-            range_betas: float = RANGE_BETAS) -> Verdict:
+            range_betas: float = RANGE_BETAS, locate: bool = True) -> Verdict:
     """First stop along the path: Eac(x) < El(x) on the bonded surface, or a trench.
 
     Parameters
@@ -139,6 +141,9 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
         Width of the adhesion well, m (trench criterion).
     trenches : list of TrenchCheck, optional
         Precomputed trench checks (they do not depend on Ea).
+    locate : bool
+        Refine the stop by bisection and word its cause (``False``: the sampled stop
+        only, enough for :attr:`Verdict.bonds_fully`, as the margins need).
 
     Returns
     -------
@@ -154,7 +159,7 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
     if bad.any():
         i = int(np.argmax(bad))
         stop_energy = float(x[i])
-        if i > 0 and not trench_x[i - 1]:
+        if locate and i > 0 and not trench_x[i - 1]:
 
             def f(xx):
                 if path.in_trench(np.asarray(xx)):
@@ -168,6 +173,8 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
         return Verdict(stop_trench.x1, "trench", stop_trench.cause(label), stop_trench)
     if stop_energy is None:
         return Verdict(None)
+    if not locate:
+        return Verdict(stop_energy, "energy")
     past = min(stop_energy + 1e-6 * path.length, np.nextafter(path.length, 0.0))
     Eac = float(path.apparent_energy(Ea, past))
     El = float(substrate.elastic_energy(past, D))

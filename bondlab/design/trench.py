@@ -35,6 +35,14 @@ tangent above it by |κ| ℓ²/2; gravity pulls it down by ≈ q L² ℓ² / (4D
 front stops when (|κ| − q L²/(2D)) ℓ²/2 > n β, so a large enough amplitude or curvature
 always stops it, a narrow trench or a convex stretch (κ > 0, the tangent dips into the
 substrate) never does.
+
+**Consequence.** The energy screen already stops the front where D κ²/2 > Eac, i.e.
+|κ| > sqrt(2 Eac / D). A trench can only stop a front that the energy lets through if
+(|κ| − q L²/(2D)) ℓ²/2 > n β with |κ| < sqrt(2 Ea / D): without gravity, only trenches
+wider than ℓ* = sqrt(2 n β / sqrt(2 Ea / D)) — 0.76 mm on the thesis beam at
+Ea = 30 mJ/m², β = 10 nm, n = 3 — and wider still with the weight. The criterion depends
+on the adhesion range n β, which the thesis's well takes as a regularisation (β ≤ 50 nm,
+docs/physics.md §3): it is reported with each trench (``range_m``) for that reason.
 """
 
 from __future__ import annotations
