@@ -610,6 +610,25 @@ def demo(
     typer.echo(f"report: {res['report']}")
 
 
+@app.command("design")
+@command
+def design(
+    target: str = typer.Argument(..., help="Scene or mask TOML file, or a bundled name."),
+    bow: float = typer.Option(None, "--bow", help="Bow height b, m (eq. II.17)."),
+    waviness: str = typer.Option(None, "--waviness", help='Sinusoid "A,N": m, half periods '
+                                 "(eq. II.18)."),
+    Ea: float = typer.Option(None, "--Ea", help="Adhesion energy, J/m² (default: scene's)."),
+    margin: str = typer.Option(None, "--margin", help="Bisect a margin: bow, Ea or depth."),
+    out: Path = typer.Option(None, "--out", help="Write design.png and the tables (CSV, "
+                             "Parquet) here."),
+    as_json: bool = JsonOpt,
+):
+    """Will this pattern bond? Static screen: Eac = Ea·wc/w against El (IV.15, IV.16)."""
+    from bondlab.design.command import design as design_screen
+
+    emit(design_screen(target, bow, waviness, Ea, margin, as_json, out), as_json)
+
+
 # -- commands end --
 
 
