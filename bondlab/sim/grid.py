@@ -4,7 +4,8 @@ The adhesive zone at the front is only ``ℓ = (D β² / (2 Ea))^(1/4)`` long (�
 table II.2) and cells must be well below it there, or the front pins on the grid
 (PHYSICS.md §5). Elsewhere the plate is smooth and cells can be millimetres long. A
 :class:`Grid1D` is a uniform fine zone ``[0, x_fine]`` followed by a geometrically growing
-coarse zone up to the far edge.
+coarse zone up to the far edge, and a :class:`FineZonePolicy` says where the fine zone of a
+time run goes and when it moves.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Grid1D", "adhesive_zone_length", "front_zone_grid", "zone_grid"]
+__all__ = ["FineZonePolicy", "Grid1D", "adhesive_zone_length", "front_zone_grid",
+           "graded_offsets", "zone_grid"]
 
 
 def adhesive_zone_length(D: float, beta: float, Ea: float) -> float:
@@ -71,8 +73,25 @@ class Grid1D:
         return a, -(a + c), c
 
 
-def _graded(h0: float, span: float, growth: float, h_max: float) -> np.ndarray:
-    """Offsets 0 < d1 < … = span of cells growing from h0 by ``growth`` (capped at h_max)."""
+def graded_offsets(h0: float, span: float, growth: float, h_max: float) -> np.ndarray:
+    """Offsets 0 < d1 < … = span of cells growing from h0 by ``growth`` (capped at h_max).
+
+    Parameters
+    ----------
+    h0 : float
+        The cell before the first offset, m (the first cell is ``h0 · growth``).
+    span : float
+        Where the last offset lands, exactly, m.
+    growth : float
+        Ratio of successive cells.
+    h_max : float
+        Largest cell, m.
+
+    Returns
+    -------
+    ndarray
+        The offsets (empty when ``span ≤ 0``).
+    """
     if span <= 0:
         return np.zeros(0)
     d, h, out = 0.0, h0, []
@@ -113,8 +132,8 @@ def zone_grid(length: float, h_fine: float, x_a: float, x_b: float, growth: floa
         if length - i_b * h_fine < 0.5 * h_fine:
             i_b -= 1
     fine = np.arange(i_a, i_b + 1) * h_fine
-    left = fine[0] - _graded(h_fine, fine[0], growth, h_max)[::-1]
-    right = fine[-1] + _graded(h_fine, length - fine[-1], growth, h_max)
+    left = fine[0] - graded_offsets(h_fine, fine[0], growth, h_max)[::-1]
+    right = fine[-1] + graded_offsets(h_fine, length - fine[-1], growth, h_max)
     x = np.concatenate([left, fine, right])
     x[0] = 0.0
     return Grid1D(x, h_fine, float(fine[-1]), float(fine[0]))
@@ -124,3 +143,62 @@ def front_zone_grid(length: float, h_fine: float, x_fine: float, growth: float =
                     h_max: float | None = None) -> Grid1D:
     """A uniform fine zone ``[0, x_fine]`` then growing cells up to ``length`` (waves)."""
     return zone_grid(length, h_fine, 0.0, x_fine, growth, h_max)
+
+
+@dataclass(frozen=True)
+class FineZonePolicy:
+    """Where the fine zone of a time run lies, and when and where it moves.
+
+    A ``moving`` zone travels with the front, from ``behind`` it to ``ahead`` of it (a
+    flat, uniform beam: behind the front the plate lies bonded and flat, far ahead it is
+    smooth). Otherwise the zone covers the whole path predicted for the run,
+    ``1.3 v_scale t_end + 2 margin`` beyond the initial front, and is extended by
+    ``extend · length`` whenever the front gets further.
+
+    Parameters
+    ----------
+    length : float
+        The beam, m.
+    h_fine : float
+        Fine cell size, m.
+    margin : float
+        A new zone is due when the front comes within this distance of the zone's end, m.
+    moving : bool
+        Whether the zone travels with the front.
+    behind, ahead : float
+        Moving zone: its extent behind and ahead of the front, m.
+    v_scale, t_end : float
+        Fixed zone: expected front speed, m/s, and duration of the run, s.
+    extend : float
+        Fixed zone: extension at each regrid, as a fraction of ``length``.
+    """
+
+    length: float
+    h_fine: float
+    margin: float
+    moving: bool
+    behind: float = 0.0
+    ahead: float = 0.0
+    v_scale: float = 0.0
+    t_end: float = 0.0
+    extend: float = 0.3
+
+    def grid(self, x: float) -> Grid1D:
+        """The grid of a moving zone around a front at ``x``, or of a zone ending at ``x``."""
+        if self.moving:
+            return zone_grid(self.length, self.h_fine, x - self.behind, x + self.ahead)
+        return front_zone_grid(self.length, self.h_fine, x)
+
+    def initial(self, x_front: float) -> Grid1D:
+        """The first grid, for a front starting at ``x_front``."""
+        if self.moving:
+            return self.grid(x_front)
+        return self.grid(x_front + 1.3 * self.v_scale * self.t_end + 2 * self.margin)
+
+    def due(self, grid: Grid1D, x_front: float) -> bool:
+        """True when the front at ``x_front`` is within ``margin`` of the zone's end."""
+        return not grid.fully_fine and x_front > grid.x_fine - self.margin
+
+    def next(self, grid: Grid1D, x_front: float) -> Grid1D:
+        """The grid that replaces ``grid`` once :meth:`due`."""
+        return self.grid(x_front if self.moving else grid.x_fine + self.extend * self.length)

@@ -25,16 +25,16 @@ import math
 
 import numpy as np
 
+from bondlab.errors import InputError
 from bondlab.laws import static_unbonded_length
-from bondlab.masks import cavity_depth
+from bondlab.masks import cavity_depth, cavity_shapes
 from bondlab.params import Scene
+from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.linalg import BAND, banded_solve
 
-__all__ = ["BondingProblem1D", "substrate_profile"]
-
-_EXP_CAP = 600.0  # exp(-600) is still a normal double: no underflow under seterr(all="raise")
+__all__ = ["BondingProblem1D", "check_1d", "substrate_profile"]
 
 
 def substrate_profile(scene: Scene, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -63,8 +63,24 @@ def substrate_profile(scene: Scene, x: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return np.zeros_like(x), np.zeros_like(x)
 
 
-class BondingProblem1D:
-    """The discrete 1D bonding problem of a scene on a grid.
+def check_1d(scene: Scene) -> None:
+    """The 1D model holds full-width trenches only; refuse stripes and polygons.
+
+    Raises
+    ------
+    InputError
+        Naming the first cavity the 1D model cannot represent.
+    """
+    for i, cav in enumerate(scene.cavities):
+        rects, polys = cavity_shapes(cav)
+        if polys or any(not (np.isinf(y0) and np.isinf(y1)) for _, _, y0, y1 in rects):
+            raise InputError(scene.source, f"cavity[{i}]", "only full-width trenches "
+                             "(y0 = -inf, y1 = inf) in the 1D model; use the 2d model for "
+                             "other cavities")
+
+
+class BondingProblem1D(AdhesionWell):
+    """The discrete 1D bonding problem of a scene on a grid (a :class:`DiscreteProblem`).
 
     Parameters
     ----------
@@ -87,7 +103,8 @@ class BondingProblem1D:
         self.Ea, self.z0, self.beta = ad.Ea, ad.z0, ad.beta
         self.tb = scene.blade.thickness
         x = grid.x
-        self.n = x.size
+        self.n = self.nx = x.size
+        self.ny = 1  # one row: the infinitely wide plate
         self.s, self.s_x = substrate_profile(scene, x)
         self.depth = cavity_depth(scene, x)
         self.adhesive = (self.depth == 0.0).astype(float)
@@ -105,14 +122,7 @@ class BondingProblem1D:
         #: sets it to match an outer plate shape).
         self.far_curvature = 0.0
 
-    # -- pieces of the model -----------------------------------------------------------
-    def attraction(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Matt(g) (eq. II.6) and its derivative; zero inside cavities."""
-        z = (g - self.z0) / self.beta
-        e = np.exp(-np.minimum(z * z, _EXP_CAP))
-        k = 2.0 * self.Ea / self.beta * self.adhesive
-        return -k * z * e, -k / self.beta * e * (1.0 - 2.0 * z * z)
-
+    # -- pieces of the model (the well, Matt, is :class:`AdhesionWell`'s) ----------------
     def air_gap(self, u: np.ndarray) -> np.ndarray:
         """Gap seen by the air: g + cavity depth."""
         return u - self.s + self.depth
@@ -202,6 +212,10 @@ class BondingProblem1D:
     def leading_front(self, gap: np.ndarray) -> float:
         """The front (largest x with |g − z0| < tol), m."""
         return front_position(self.grid.x, gap, self.z0, self.front_tol)
+
+    def row_fronts(self, gap: np.ndarray) -> np.ndarray:
+        """The front of the one row, m (as :meth:`BondingProblem2D.row_fronts`)."""
+        return np.array([self.leading_front(gap)])
 
     def jacobian(self, y: np.ndarray, c_udot: float) -> np.ndarray:
         """∂F/∂y + c_udot · ∂F/∂u_t in row-band form ``J[k, off + 5] = ∂F_k/∂y_{k+off}``."""

@@ -30,13 +30,12 @@ from scipy.sparse.linalg import splu
 from bondlab.errors import SolverError
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
+from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["BondingProblem2D"]
-
-_EXP_CAP = 600.0
 
 
 def _dual_widths(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -68,7 +67,7 @@ def _second_difference_1d(z: np.ndarray, mirror_first: bool) -> sp.csr_matrix:
     return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
 
 
-class BondingProblem2D:
+class BondingProblem2D(AdhesionWell):
     """The discrete 2D bonding problem of a scene.
 
     Parameters
@@ -239,9 +238,7 @@ class BondingProblem2D:
         self._reynolds_rows = ~self.v_fixed
         self._plate_rows = plate
 
-    # -- model pieces ------------------------------------------------------------------
-    attraction = BondingProblem1D.attraction
-
+    # -- model pieces (the well, Matt, is :class:`AdhesionWell`'s) ----------------------
     def _reynolds(self, u, v):
         """Face mobilities, fluxes and the rows they feed."""
         ga = u - self.s + self.depth

@@ -8,23 +8,25 @@ escapes sideways and the front bends; along the beam the front zone is the 1D on
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
 from bondlab.errors import InputError, SolverError
-from bondlab.laws import static_unbonded_length
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
-from bondlab.sim.grid import _graded, adhesive_zone_length, zone_grid
+from bondlab.sim.blade import blade_window, clamped_length, without_gravity
+from bondlab.sim.driver import Resolution, WaveRun, companion_error, outcome, run_wave
+from bondlab.sim.grid import graded_offsets
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.result import BladeResult, SimulationResult
-from bondlab.sim.run import Resolution, _clamped_length, _outcome, _richardson, _run_wave
 from bondlab.sim.solvers import solve_static
 from bondlab.sim.trackers import LinesTracker
 from bondlab.steady import fit_steady_velocity
 
-__all__ = ["blade_equilibrium_2d", "cavity_feature_y", "cross_nodes", "is_symmetric",
-           "simulate_2d", "y_nodes"]
+__all__ = ["Run2D", "blade_equilibrium_2d", "cavity_feature_y", "cross_nodes",
+           "is_symmetric", "simulate_2d", "y_nodes"]
 
 
 def is_symmetric(scene: Scene, samples: int = 801) -> bool:
@@ -60,24 +62,13 @@ def y_nodes(scene: Scene, h_edge: float, symmetric: bool, growth: float = 1.2,
     if scene.edges.sides == "symmetry":
         n = max(int(np.ceil(half / h_max)), 2)
         return np.linspace(half, w, n + 1) if symmetric else np.linspace(0, w, 2 * n + 1)
-    offsets = _graded(h_edge, half, growth, h_max)  # from the edge inwards
+    offsets = graded_offsets(h_edge, half, growth, h_max)  # from the edge inwards
     from_edge = np.concatenate([[0.0], offsets])
     upper = w - from_edge[::-1]  # centre ... edge
     if symmetric:
         return upper
     lower = from_edge[:-1]
     return np.concatenate([lower, upper])
-
-
-def _remap2d(old: BondingProblem2D, new: BondingProblem2D):
-    def mapping(y):
-        Y = y.reshape(old.ny, old.nx, 3)
-        out = np.empty((new.ny, new.nx, 3))
-        for j in range(old.ny):
-            for c in range(3):
-                out[j, :, c] = np.interp(new.grid.x, old.grid.x, Y[j, :, c])
-        return out.ravel()
-    return mapping
 
 
 def _line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
@@ -127,16 +118,47 @@ def cross_nodes(scene: Scene, h_fine: float, y_edge_cells: float = 2.0):
     return y_nodes(scene, min(y_edge_cells * h_fine, h_max), symmetric, h_max=h_max), symmetric
 
 
-def _run(scene, res, *, progress, snapshot_interval, solver_options, y_edge_cells):
+@dataclass
+class Run2D:
+    """A 2D time run: the driver's record, the front on every row, the rows.
+
+    Attributes
+    ----------
+    run : WaveRun
+    lines : DataFrame
+        ``t_s``, ``y_m``, ``x_front_m``: the front on every row at every step.
+    y : ndarray
+        The rows across the beam, m.
+    symmetric : bool
+        Half beam (the first row is the centre line) or full width.
+    """
+
+    run: WaveRun
+    lines: pd.DataFrame
+    y: np.ndarray
+    symmetric: bool
+
+    @property
+    def y_center(self) -> float:
+        """The centre line's row, m."""
+        return float(self.y[0] if self.symmetric else self.y[self.y.size // 2])
+
+    @property
+    def center_front(self) -> pd.DataFrame:
+        """The front table (t_s, x_front_m) of the centre line."""
+        return _line(self.lines, self.y_center)
+
+
+def _run(scene, res, *, progress=False, snapshot_interval=None, solver_options=None,
+         y_edge_cells=2.0) -> Run2D:
     y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
     lines = LinesTracker()
-    front, profiles, reason, wall, diag = _run_wave(
-        scene, res, progress=progress, snapshot_interval=snapshot_interval,
-        t_end=scene.run.t_end, solver_options=solver_options,
-        make_problem=lambda g: BondingProblem2D(scene, g, y, symmetric),
-        remap=_remap2d, extra_trackers=(lines,))
-    diag.update({"ny": int(y.size), "symmetric": symmetric})
-    return front, profiles, reason, wall, diag, _lines_table(lines, y), y, symmetric
+    run = run_wave(scene, res, progress=progress, snapshot_interval=snapshot_interval,
+                   t_end=scene.run.t_end, solver_options=solver_options,
+                   make_problem=lambda g: BondingProblem2D(scene, g, y, symmetric),
+                   extra_trackers=(lines,))
+    run.diagnostics.update({"ny": int(y.size), "symmetric": symmetric})
+    return Run2D(run, _lines_table(lines, y), y, symmetric)
 
 
 def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="auto",
@@ -168,33 +190,28 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
         raise InputError(scene.source, "plate.width", "a finite width for the 2D model "
                          "(use the 1d model for width = inf)", scene.plate.width)
     res = resolution or Resolution.for_scene(scene)
-    _, profiles, reason, wall, diag, lines, y, symmetric = _run(
-        scene, res, progress=progress, snapshot_interval=snapshot_interval,
-        solver_options=solver_options, y_edge_cells=y_edge_cells)
-    length = scene.plate.length
-    centre_y = y[0] if symmetric else y[y.size // 2]
-    edge_y = y[-1]
-    centre, edge = _line(lines, centre_y), _line(lines, edge_y)
+    r = _run(scene, res, progress=progress, snapshot_interval=snapshot_interval,
+             solver_options=solver_options, y_edge_cells=y_edge_cells)
+    run, edge_y = r.run, float(r.y[-1])
+    centre, edge = r.center_front, _line(r.lines, edge_y)
     extra = {"front_center_m": float(centre["x_front_m"].iloc[-1]),
              "front_edge_m": float(edge["x_front_m"].iloc[-1]),
-             "y_center_m": float(centre_y), "y_edge_m": float(edge_y)}
-    status, v, u, win, stopped_at = _outcome(centre, window, length, reason, diag)
-    if v is not None:
+             "y_center_m": r.y_center, "y_edge_m": edge_y}
+    out = outcome(centre, window, scene.plate.length, run.reason, run.diagnostics)
+    if out.velocity_m_s is not None:
         t = edge["t_s"].to_numpy()
         tu = np.linspace(t[0], t[-1], 400)
         xe = np.interp(tu, t, edge["x_front_m"].to_numpy())
-        efit = fit_steady_velocity(tu, xe, win, source="simulated edge front")
+        efit = fit_steady_velocity(tu, xe, out.window_s, source="simulated edge front")
         extra["velocity_edge_m_s"] = efit.velocity_m_s
-    result = SimulationResult(scene, "2d", status, v, u, win, centre, profiles, wall, diag,
-                              stopped_at_m=stopped_at)
-    result.lines, result.extra = lines, extra
-    if error_estimate and v is not None:
+    result = SimulationResult(scene, "2d", out.status, out.velocity_m_s, out.velocity_u_m_s,
+                              out.window_s, centre, run.profiles, run.wall_s,
+                              run.diagnostics, stopped_at_m=out.stopped_at_m)
+    result.lines, result.extra = r.lines, extra
+    if error_estimate and out.velocity_m_s is not None:
         coarse = res.coarser()
-        c = _run(scene, coarse, progress=False, snapshot_interval=None,
-                 solver_options=solver_options, y_edge_cells=y_edge_cells)
-        c_y = c[6]
-        c_front = _line(c[5], c_y[0] if symmetric else c_y[c_y.size // 2])
-        _richardson(result, c_front, c[2], c[3], coarse)
+        c = _run(scene, coarse, solver_options=solver_options, y_edge_cells=y_edge_cells)
+        companion_error(result, c.run, coarse, c.center_front)
     return result
 
 
@@ -213,22 +230,14 @@ def blade_equilibrium_2d(scene: Scene, resolution: Resolution | None = None, *,
         quantity of eq. II.12); the threshold-front lengths on the centre line and on the
         free edge are in ``diagnostics`` (``L_front_center_m``, ``L_front_edge_m``).
     """
-    from dataclasses import replace
-
     if scene.plate.is_1d:
         raise InputError(scene.source, "plate.width", "a finite width for the 2D model",
                          scene.plate.width)
     if not gravity:
-        scene = replace(scene, gravity=replace(scene.gravity, g=0.0))
+        scene = without_gravity(scene)
     p, a = scene.plate, scene.adhesion
     res = resolution or Resolution.for_scene(scene)
-    L_law = float(static_unbonded_length(scene.blade.thickness, p.D, a.Ea))
-    if L_law >= p.length:
-        raise InputError(scene.source, "blade.thickness", "a blade whose unbonded length "
-                         f"(II.12: {L_law:.4g} m) fits on the plate", scene.blade.thickness)
-    ell = adhesive_zone_length(p.D, a.beta, a.Ea)
-    x_c = p.length - L_law
-    grid = zone_grid(p.length, res.h_fine, x_c - 0.15 * L_law - 20 * ell, x_c + 0.15 * L_law)
+    grid, L_law = blade_window(scene, res.h_fine)
     symmetric = is_symmetric(scene)
     y = y_nodes(scene, y_edge_cells * res.h_fine, symmetric)
     prob = BondingProblem2D(scene, grid, y, symmetric, static=True)
@@ -239,8 +248,8 @@ def blade_equilibrium_2d(scene: Scene, resolution: Resolution | None = None, *,
     rows = prob.row_fronts(gap)
     j_c = 0 if symmetric else y.size // 2
     centre_gap = gap.reshape(prob.ny, prob.nx)[j_c]
-    L_fit = _clamped_length(grid.x, centre_gap - a.z0, scene.blade.thickness, p.length,
-                            rows[j_c])
+    L_fit = clamped_length(grid.x, centre_gap - a.z0, scene.blade.thickness, p.length,
+                           rows[j_c])
     diag.update({"nodes": prob.n, "ny": int(y.size), "h_fine_m": res.h_fine,
                  "L_front_center_m": float(p.length - rows[j_c]),
                  "L_front_edge_m": float(p.length - rows[-1]),

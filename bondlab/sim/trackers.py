@@ -1,8 +1,9 @@
 """Trackers observe a running simulation (in the style of py-pde's trackers).
 
 A tracker is called after accepted time steps, on its own schedule (``interval`` in
-simulated seconds; ``None`` means every step). ``handle`` may return a stop reason
-(``"reached_end"``, ``"stopped"``, ``"regrid"``) that ends the controller's loop.
+simulated seconds; ``None`` means every step). ``handle`` may return an event for the
+controller (:class:`bondlab.sim.controller.Controller`): :class:`Stop` ends the run,
+:class:`Regrid` asks for a new fine zone.
 """
 
 from __future__ import annotations
@@ -13,16 +14,52 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from bondlab.sim.grid import FineZonePolicy
+
 __all__ = [
+    "Event",
     "FrontTracker",
     "LinesTracker",
     "ProfileTracker",
     "ProgressTracker",
+    "Regrid",
     "RegridTracker",
     "SimState",
+    "Stop",
     "StopTracker",
     "Tracker",
+    "TrackerCollection",
 ]
+
+#: Why a run stopped early: the front reached the far edge, or it came to rest.
+STOP_REASONS = ("reached_end", "stopped")
+
+
+@dataclass(frozen=True)
+class Stop:
+    """Event: end the run.
+
+    Attributes
+    ----------
+    reason : str
+        One of :data:`STOP_REASONS`.
+    """
+
+    reason: str
+
+    def __post_init__(self):
+        if self.reason not in STOP_REASONS:
+            raise ValueError(f"stop reason {self.reason!r} is not one of {STOP_REASONS}")
+
+
+@dataclass(frozen=True)
+class Regrid:
+    """Event: the front (at ``front_m``) nears the end of the fine zone; move or extend it."""
+
+    front_m: float
+
+
+Event = Stop | Regrid
 
 
 @dataclass
@@ -69,12 +106,48 @@ class Tracker:
     def initialize(self, state: SimState) -> None:
         """Called once before the first step."""
 
-    def handle(self, state: SimState) -> str | None:
-        """Called on schedule; return a stop reason or None."""
+    def handle(self, state: SimState) -> Event | None:
+        """Called on schedule; return an event for the controller, or None."""
         return None
 
     def finalize(self, state: SimState) -> None:
         """Called once after the last step."""
+
+
+class TrackerCollection:
+    """Trackers called in order; the controller sees the events they return.
+
+    Parameters
+    ----------
+    trackers : iterable of Tracker
+    """
+
+    def __init__(self, trackers=()):
+        self.trackers: list[Tracker] = list(trackers)
+
+    def append(self, tracker: Tracker) -> None:
+        """Add a tracker, called after the others."""
+        self.trackers.append(tracker)
+
+    def initialize(self, state: SimState) -> None:
+        """Every tracker's :meth:`Tracker.initialize`."""
+        for tr in self.trackers:
+            tr.initialize(state)
+
+    def handle(self, state: SimState) -> list[Event]:
+        """Call the trackers that are due; their events, in tracker order."""
+        events = []
+        for tr in self.trackers:
+            if tr.due(state.t):
+                event = tr.handle(state)
+                if event is not None:
+                    events.append(event)
+        return events
+
+    def finalize(self, state: SimState) -> None:
+        """Every tracker's :meth:`Tracker.finalize`."""
+        for tr in self.trackers:
+            tr.finalize(state)
 
 
 class FrontTracker(Tracker):
@@ -183,27 +256,32 @@ class StopTracker(Tracker):
         self._t.append(state.t)
         self._x.append(x)
         if x >= self.length - self.margin:
-            return "reached_end"
+            return Stop("reached_end")
         t_now = state.t
         if t_now > 2.0 * self.window:
             x_then = float(np.interp(t_now - self.window, self._t, self._x))
             if x - x_then < self.stop_fraction * self.v_scale * self.window:  # or receding
-                return "stopped"
+                return Stop("stopped")
         return None
 
 
 class RegridTracker(Tracker):
-    """Asks for a new fine zone (moved with the front, or extended) when the front comes
-    within ``margin`` of its end."""
+    """Asks for a new fine zone (moved with the front, or extended) when the policy says
+    the front nears the end of the present one.
 
-    def __init__(self, margin: float, interval: float | None = None):
+    Parameters
+    ----------
+    policy : FineZonePolicy
+    interval : float, optional
+    """
+
+    def __init__(self, policy: FineZonePolicy, interval: float | None = None):
         super().__init__(interval)
-        self.margin = margin
+        self.policy = policy
 
     def handle(self, state):
-        grid = state.problem.grid
-        if not grid.fully_fine and state.front > grid.x_fine - self.margin:
-            return "regrid"
+        if self.policy.due(state.problem.grid, state.front):
+            return Regrid(state.front)
         return None
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -28,9 +29,11 @@ from scipy.sparse.linalg import splu
 from bondlab.errors import InputError, SolverError
 from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
+from bondlab.sim.discrete import remap_state
 from bondlab.sim.grid import adhesive_zone_length, zone_grid
 from bondlab.sim.linalg import BAND
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
+from bondlab.sim.richardson import richardson
 
 __all__ = ["WaveResult", "outer_sensitivity", "travelling_wave"]
 
@@ -250,15 +253,16 @@ def _guess(scene: Scene, x_front: float, x_lab: np.ndarray):
     Only the Newton initial guess comes from time stepping (cells of 1.5 per adhesive
     zone, a fraction of a second of wall time); the answer is the steady solve's.
     """
-    from bondlab.sim.run import Resolution, _run_wave
+    from bondlab.sim.driver import Resolution, run_wave
 
     p, a = scene.plate, scene.adhesion
     one = replace(scene, plate=replace(p, width=math.inf), cavities=(), source=scene.source)
     v_law = float(velocity_infinite(a.Ea, a.z0, scene.fluid.eta, p.D))
     t_end = 1.6 * x_front / v_law
     one = replace(one, run=replace(one.run, t_end=t_end))
-    front, prof, _, _, _ = _run_wave(one, Resolution.for_scene(one, 1.5), progress=False,
-                                     snapshot_interval=t_end / 80, t_end=t_end)
+    run = run_wave(one, Resolution.for_scene(one, 1.5), snapshot_interval=t_end / 80,
+                   t_end=t_end)
+    front, prof = run.front, run.profiles
     t_hit = float(np.interp(x_front, front["x_front_m"], front["t_s"]))
     times = prof["t_s"].unique()
     t_snap = times[np.argmin(np.abs(times - t_hit))]
@@ -331,23 +335,15 @@ def _window_ahead(scene: Scene, x_lab: np.ndarray, gap: np.ndarray, x_front: flo
     return float(min(ahead[cut][0], remaining)) if cut.any() else remaining
 
 
-def _map_across(y_old: np.ndarray, old, new) -> np.ndarray:
-    """A 2D state moved onto another window's nodes (x in the lab frame, y scaled by the
-    width); beyond the old window the rows are held at their last value."""
-    def frac(prob):
-        w = prob.scene.plate.width
-        return (prob.y - 0.5 * w) / (0.5 * w) if prob.symmetric else prob.y / w
-    Y = y_old.reshape(old.ny, old.nx, 3)
-    along = np.empty((old.ny, new.nx, 3))
-    for j in range(old.ny):
-        for k in range(3):
-            along[j, :, k] = np.interp(new.grid.x, old.grid.x, Y[j, :, k])
-    fo, fn = frac(old), frac(new)
-    out = np.empty((new.ny, new.nx, 3))
-    for i in range(new.nx):
-        for k in range(3):
-            out[:, i, k] = np.interp(fn, fo, along[:, i, k])
-    return out.reshape(-1, 3)
+class Wave2DSolution(NamedTuple):
+    """A moving-frame solve on a beam of finite width (:func:`_solve_2d`)."""
+
+    velocity_m_s: float
+    front_m: float
+    diagnostics: dict
+    shape: dict
+    guess: tuple
+    state: tuple
 
 
 def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
@@ -390,7 +386,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
     if start is not None:
-        c, Y = start[0], _map_across(start[1], start[2], prob)
+        c, Y = start[0], remap_state(start[1], start[2], prob)
     else:
         Y = np.zeros((prob.n, 3))
         Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
@@ -405,7 +401,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     diag.update({"ny": int(ny), "symmetric": symmetric, "ahead_m": float(min(A, remaining)),
                  "cut": bool(cut), "window_m": [float(x0), float(x0 + length)]})
     shape = {"y_m": y_nodes.tolist(), "x_front_m": rows.tolist()}
-    return c, float(x[i_pin] + x0), diag, shape, guess, (y, prob)
+    return Wave2DSolution(c, float(x[i_pin] + x0), diag, shape, guess, (y, prob))
 
 
 #: Beams narrower than this many reduction distances d (eq. IV.9) are reached by
@@ -448,8 +444,9 @@ def _solve_2d_path(scene: Scene, h_fine: float, x_front: float, ahead, far_curva
                 if given or shortened >= 3:
                     raise
                 ahead, shortened = 0.8 * ahead, shortened + 1
-        c, _, diag, _, guess, (y, prob) = out
-        ahead, start = diag["ahead_m"], (c, y, prob)
+        y, prob = out.state
+        diag, guess = out.diagnostics, out.guess
+        ahead, start = diag["ahead_m"], (out.velocity_m_s, y, prob)
     diag["continuation_widths_m"] = [float(w) for w in widths]
     diag["cut_shortened"] = shortened
     return out
@@ -514,8 +511,9 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
         c, x_pin, diag, _, _ = _solve(scene, h, x_f, far_curvature)
         extra = {}
     else:
-        c, x_pin, diag, shape, guess, _ = _solve_2d_path(scene, h, x_f, ahead_m,
-                                                         far_curvature, y_edge_cells, cushion)
+        sol = _solve_2d_path(scene, h, x_f, ahead_m, far_curvature, y_edge_cells, cushion)
+        c, x_pin, diag, shape, guess = (sol.velocity_m_s, sol.front_m, sol.diagnostics,
+                                        sol.shape, sol.guess)
         # every line of a travelling wave moves at c; the free edge leads the centre line
         extra = {"front_edge_m": shape["x_front_m"][-1], "velocity_edge_m_s": c}
         diag["front_shape_m"] = shape
@@ -528,9 +526,10 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
             c2 = _solve(scene, 2 * h, x_f, far_curvature)[0]
         else:
             c2 = _solve_2d_path(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
-                                y_edge_cells, cushion, guess)[0]
-        res.error_estimate_rel = float(abs(c - c2) / 3.0 / c)
-        res.velocity_extrapolated_m_s = float(c + (c - c2) / 3.0)
+                                y_edge_cells, cushion, guess).velocity_m_s
+        est = richardson(c, c2)
+        res.error_estimate_rel = float(est.error_rel)
+        res.velocity_extrapolated_m_s = float(est.extrapolated)
         res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}
         res.wall_s = time.perf_counter() - t0
     return res

@@ -1,0 +1,151 @@
+"""What every discrete bonding problem offers, and the pieces the 1D and 2D ones share.
+
+:class:`DiscreteProblem` is the protocol the stepper, the static solver, the controller
+and the travelling-wave solver rely on; :class:`~bondlab.sim.problem.BondingProblem1D`
+and :class:`~bondlab.sim.problem2d.BondingProblem2D` implement it. :class:`AdhesionWell`
+is the adhesion well of both (eq. II.6), and :func:`remap_state` moves a state onto
+another problem's nodes (after a regrid, or between two travelling-wave windows).
+
+Nodes are numbered row by row, ``k = j · nx + i`` for x-node i on row j (a 1D problem is
+one row), with the three unknowns (u, w, v) interleaved per node.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from bondlab.params import Scene
+from bondlab.sim.grid import Grid1D
+
+__all__ = ["AdhesionWell", "DiscreteProblem", "remap_state"]
+
+_EXP_CAP = 600.0  # exp(-600) is still a normal double: no underflow under seterr(all="raise")
+
+
+@runtime_checkable
+class DiscreteProblem(Protocol):
+    """A scene discretised on a grid: residual, Jacobian, initial state and fronts.
+
+    Attributes
+    ----------
+    scene : Scene
+    grid : Grid1D
+        Nodes along the propagation direction x.
+    n, nx, ny : int
+        Nodes in all, along x, and rows across the beam (1 in 1D).
+    s : ndarray
+        Substrate altitude at every node, m (the gap is ``u − s``).
+    z0, beta, Ea, eta, front_tol : float
+        Well position and width, adhesion energy, air viscosity, front threshold.
+    """
+
+    scene: Scene
+    grid: Grid1D
+    n: int
+    nx: int
+    ny: int
+    s: np.ndarray
+    z0: float
+    beta: float
+    Ea: float
+    eta: float
+    front_tol: float
+
+    def residual(self, y: np.ndarray, udot: np.ndarray) -> np.ndarray:
+        """F(y, u_t), shape (3n,)."""
+
+    def jacobian(self, y: np.ndarray, c_udot: float):
+        """∂F/∂y + c_udot ∂F/∂u_t (banded array in 1D, sparse matrix in 2D)."""
+
+    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
+                      first: bool = True) -> np.ndarray:
+        """The Newton correction −J⁻¹F."""
+
+    def initial_state(self) -> np.ndarray:
+        """The scene's initial plate, shape (3n,)."""
+
+    def profile(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, gap, pressure) along the centre line."""
+
+    def leading_front(self, gap: np.ndarray) -> float:
+        """The front furthest from the start edge, m."""
+
+    def row_fronts(self, gap: np.ndarray) -> np.ndarray:
+        """The front on every row, m."""
+
+
+class AdhesionWell:
+    """The adhesion well Matt(g) of eq. II.6, shared by the 1D and 2D problems.
+
+    A mixin: the problem carries ``Ea``, ``z0``, ``beta`` (which the static solver's
+    continuation changes in place) and ``adhesive`` (1 where the substrate bonds, 0 over
+    cavities).
+    """
+
+    Ea: float
+    z0: float
+    beta: float
+    adhesive: np.ndarray
+
+    def attraction(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Matt(g) (eq. II.6) and its derivative; zero inside cavities.
+
+        Parameters
+        ----------
+        g : ndarray
+            Gap at every node, m.
+
+        Returns
+        -------
+        matt, dmatt : ndarray
+            The attraction, Pa, and ∂Matt/∂g, Pa/m.
+        """
+        z = (g - self.z0) / self.beta
+        e = np.exp(-np.minimum(z * z, _EXP_CAP))
+        k = 2.0 * self.Ea / self.beta * self.adhesive
+        return -k * z * e, -k / self.beta * e * (1.0 - 2.0 * z * z)
+
+
+def _row_fraction(problem) -> np.ndarray:
+    """Rows as a fraction of the modelled width (half beam: from the centre line)."""
+    w = problem.scene.plate.width
+    if problem.symmetric:
+        return (problem.y - 0.5 * w) / (0.5 * w)
+    return problem.y / w
+
+
+def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem) -> np.ndarray:
+    """A state of ``old`` moved onto the nodes of ``new`` by linear interpolation.
+
+    Along x every row is interpolated onto the new x-nodes (both in the same frame; beyond
+    the old nodes a row keeps its end value). When the rows differ (2D, another width or
+    other y-nodes) the result is then interpolated across the beam, rows placed by their
+    fraction of the modelled width.
+
+    Parameters
+    ----------
+    y : ndarray
+        State of ``old``, shape (3 · old.n,).
+    old, new : DiscreteProblem
+
+    Returns
+    -------
+    ndarray
+        State of ``new``, shape (3 · new.n,).
+    """
+    Y = y.reshape(old.ny, old.nx, 3)
+    along = np.empty((old.ny, new.nx, 3))
+    for j in range(old.ny):
+        for k in range(3):
+            along[j, :, k] = np.interp(new.grid.x, old.grid.x, Y[j, :, k])
+    if old.ny == new.ny and (old.ny == 1 or np.array_equal(_row_fraction(old),
+                                                           _row_fraction(new))):
+        return along.ravel()
+    f_old, f_new = _row_fraction(old), _row_fraction(new)
+    out = np.empty((new.ny, new.nx, 3))
+    for i in range(new.nx):
+        for k in range(3):
+            out[:, i, k] = np.interp(f_new, f_old, along[:, i, k])
+    return out.ravel()
