@@ -46,6 +46,11 @@ def _dual_widths(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return h, dc
 
 
+def _rows(mask: np.ndarray, M: sp.spmatrix) -> sp.csr_matrix:
+    """M with the rows outside ``mask`` zeroed."""
+    return sp.diags(mask.astype(float)) @ M
+
+
 def _second_difference_1d(z: np.ndarray, mirror_first: bool) -> sp.csr_matrix:
     """Three-point f'' on nodes z; end rows copy their neighbour's stencil (one-sided),
     or mirror (f'(z0) = 0) on the first node when ``mirror_first``."""
@@ -179,14 +184,7 @@ class BondingProblem2D(AdhesionWell):
         Txx, Tyy = self._tangential()
         eye = sp.identity(n, format="csr")
         Z = sp.csr_matrix((n, n))
-
-        def rows(mask, M):
-            return sp.diags(mask.astype(float)) @ M
-
-        def shifted_difference(M, shift):
-            """(M u)_k − (M u)_{k−shift} as a matrix."""
-            S = sp.eye(n, k=-shift, format="csr")
-            return M - S @ M
+        rows = _rows
 
         # curvature rows (slot 1)
         interior_def = ~(self.u_fixed | self.far_free | self.side_free)
@@ -213,17 +211,7 @@ class BondingProblem2D(AdhesionWell):
         # plate rows (slot 2)
         plate = ~self.u_fixed
         Pw = D * rows(plate, L0)
-        shear = sp.csr_matrix((n, n))
-        if self.far_free.any():
-            g = sp.diags(np.where(self.far_free, 1.0 / (self.hx[-1] * self.dxc[-1]), 0.0))
-            shear = shear - (1 - nu) * (g @ shifted_difference(Tyy, 1))
-        if self.top_free.any():
-            g = sp.diags(np.where(self.top_free, 1.0 / (self.hy[-1] * self.dyc[-1]), 0.0))
-            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, self.nx))
-        if self.bottom_free.any():
-            g = sp.diags(np.where(self.bottom_free, 1.0 / (self.hy[0] * self.dyc[0]), 0.0))
-            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, -self.nx))
-        Pu = D * rows(plate, shear) + rows(self.u_fixed, eye)
+        Pu = D * rows(plate, self._free_edge_shear(Txx, Tyy)) + rows(self.u_fixed, eye)
         Pv = -rows(plate, eye)
         lift = np.where(self.far_node & (self.far == "blade"), self.tb, 0.0)
         b_p = np.where(plate, -self.G, -(self.s + self.z0 + lift))
@@ -237,6 +225,27 @@ class BondingProblem2D(AdhesionWell):
         self._b = np.column_stack([np.zeros(n), b_c, b_p]).ravel()
         self._reynolds_rows = ~self.v_fixed
         self._plate_rows = plate
+
+    def _free_edge_shear(self, Txx, Tyy) -> sp.csr_matrix:
+        """The free edges' boundary flux of the plate equation, −(1 − ν) ∂n u_tt / cell."""
+        n, nu = self.n, self.nu
+
+        def shifted_difference(M, shift):
+            """(M u)_k − (M u)_{k−shift} as a matrix."""
+            S = sp.eye(n, k=-shift, format="csr")
+            return M - S @ M
+
+        shear = sp.csr_matrix((n, n))
+        if self.far_free.any():
+            g = sp.diags(np.where(self.far_free, 1.0 / (self.hx[-1] * self.dxc[-1]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Tyy, 1))
+        if self.top_free.any():
+            g = sp.diags(np.where(self.top_free, 1.0 / (self.hy[-1] * self.dyc[-1]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, self.nx))
+        if self.bottom_free.any():
+            g = sp.diags(np.where(self.bottom_free, 1.0 / (self.hy[0] * self.dyc[0]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, -self.nx))
+        return shear
 
     # -- model pieces (the well, Matt, is :class:`AdhesionWell`'s) ----------------------
     def _reynolds(self, u, v):
