@@ -107,6 +107,15 @@ class AdhesionWell:
         k = 2.0 * self.Ea / self.beta * self.adhesive
         return -k * z * e, -k / self.beta * e * (1.0 - 2.0 * z * z)
 
+    def adhesion_depth(self, g: np.ndarray) -> np.ndarray:
+        """How deep in the well a gap sits: W(g) = Ea exp(−z²), z = (g − z0)/β, J/m².
+
+        The well's potential energy is −W (Matt = ∂W/∂g): −Ea where the plate is
+        bonded, 0 far from the substrate and over cavities.
+        """
+        z = (g - self.z0) / self.beta
+        return self.Ea * self.adhesive * np.exp(-np.minimum(z * z, _EXP_CAP))
+
 
 def _row_fraction(problem) -> np.ndarray:
     """Rows as a fraction of the modelled width (half beam: from the centre line)."""

@@ -43,6 +43,9 @@ class SimulationResult:
         companion run with cells ×2 and step tolerance ×8), or None if not computed.
     diagnostics : dict
         Steps, rejected steps, Newton iterations, grid, tolerances, versions.
+    energy_audit : dict or None
+        1D: the run's energy balance (:class:`bondlab.sim.energy.EnergyAudit`, J per
+        metre of width, with ``residual_rel``); None where it is not computed.
     """
 
     scene: Scene
@@ -60,6 +63,7 @@ class SimulationResult:
     velocity_extrapolated_m_s: float | None = None
     lines: pd.DataFrame | None = None
     extra: dict = field(default_factory=dict)
+    energy_audit: dict | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready summary (unit-suffixed keys; no arrays but the front table's tail)."""
@@ -79,6 +83,8 @@ class SimulationResult:
         }
         if self.stopped_at_m is not None:
             out["stopped_at_m"] = self.stopped_at_m
+        if self.energy_audit is not None:
+            out["energy_audit"] = self.energy_audit
         out.update(self.extra)
         return {k: (None if isinstance(v, float) and math.isnan(v) else v)
                 for k, v in out.items()}

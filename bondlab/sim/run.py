@@ -16,6 +16,7 @@ from bondlab.errors import InputError, SolverError
 from bondlab.params import Scene
 from bondlab.sim.blade import blade_equilibrium_1d
 from bondlab.sim.driver import Resolution, companion_error, outcome, run_wave
+from bondlab.sim.energy import EnergyTracker
 from bondlab.sim.problem import check_1d
 from bondlab.sim.result import SimulationResult
 from bondlab.sim.richardson import richardson
@@ -55,6 +56,7 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
     Returns
     -------
     SimulationResult
+        With its ``energy_audit`` (:class:`bondlab.sim.energy.EnergyTracker`).
 
     Raises
     ------
@@ -76,12 +78,14 @@ def simulate_1d(scene: Scene, resolution: Resolution | None = None, *, window="a
     check_1d(scene)
     res = resolution or Resolution.for_scene(scene)
     t_end = scene.run.t_end
+    energy = EnergyTracker()
     run = run_wave(scene, res, progress=progress, snapshot_interval=snapshot_interval,
-                   t_end=t_end, solver_options=solver_options)
+                   t_end=t_end, solver_options=solver_options, extra_trackers=(energy,))
     out = outcome(run.front, window, scene.plate.length, run.reason, run.diagnostics)
     result = SimulationResult(scene, "1d", out.status, out.velocity_m_s, out.velocity_u_m_s,
                               out.window_s, run.front, run.profiles, run.wall_s,
-                              run.diagnostics, stopped_at_m=out.stopped_at_m)
+                              run.diagnostics, stopped_at_m=out.stopped_at_m,
+                              energy_audit=energy.audit.to_dict())
     if error_estimate and out.velocity_m_s is not None:
         coarse = res.coarser()
         companion = run_wave(scene, coarse, t_end=t_end, solver_options=solver_options)

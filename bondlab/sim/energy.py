@@ -1,0 +1,213 @@
+"""Energy audit of a 1D time run: where the adhesion work goes (docs/physics.md §3).
+
+The plate equation of eq. II.7 is the variation of the potential energy
+
+    Π(u) = ∫ [ D/2 u_xx² − G u − W(g) ] dx,   W(g) = Ea exp(−z²), z = (g − z0)/β,
+
+(δΠ/δu = D u_xxxx − G − Matt = v, Matt = ∂W/∂g, eq. II.6), and Reynolds' equation
+12 η u_t = (m v_x)_x, m = (g + p)³, turns the power ∫ v u_t into dissipation and edge
+work, by parts:
+
+    dΠ/dt = − ∫ m v_x² / (12 η) dx + [ v m v_x / (12 η) ]_edges.
+
+Over a run, then, the adhesion work A = ∫ W(t) − ∫ W(0) pays for the change of bending
+energy ΔB, the change of gravitational potential ΔΓ (−G u: the plate's weight coming down
+releases energy, ΔΓ < 0) and the viscous dissipation V, less the pressure work P done at
+the edges; the residual ΔB + ΔΓ + V − A − P is zero for the exact solution. At a
+reservoir edge v = 0 and at a watertight one the flux m v_x vanishes, so P is zero in
+every time run of this model; it is reported so that the balance is complete.
+
+The discrete sums use the dual-cell widths of the grid (the weights under which the
+three-point operators are symmetric) and the face mobilities of the Reynolds rows, so the
+semi-discrete balance is exact in the interior; the residual that remains measures the
+time stepping, the far-edge half cell and the regrids, and vanishes with resolution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bondlab.sim.problem import BondingProblem1D
+from bondlab.sim.trackers import SimState, Tracker
+
+__all__ = ["EnergyAudit", "EnergyTracker", "plate_energy", "power_balance"]
+
+
+def _node_widths(x: np.ndarray) -> np.ndarray:
+    """Dual-cell widths: half cells at the ends."""
+    h = np.diff(x)
+    d = np.empty(x.size)
+    d[1:-1] = 0.5 * (h[:-1] + h[1:])
+    d[0], d[-1] = 0.5 * h[0], 0.5 * h[-1]
+    return d
+
+
+def plate_energy(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float, float]:
+    """Bending energy, gravitational potential and well depth of a state, J/m.
+
+    Parameters
+    ----------
+    problem : BondingProblem1D
+    y : ndarray
+        A state of ``problem``.
+
+    Returns
+    -------
+    bending : float
+        ∫ D/2 u_xx² (the three-point u_xx inside, the boundary condition's w at the ends).
+    gravity : float
+        ∫ −G u.
+    well : float
+        ∫ W(g), W = Ea exp(−z²): the adhesion work is its increase.
+    """
+    Y = y.reshape(problem.n, 3)
+    u = Y[:, 0]
+    curv = Y[:, 1].copy()
+    a, b, c = problem.a[1:-1], problem.b[1:-1], problem.c[1:-1]
+    curv[1:-1] = a * u[:-2] + b * u[1:-1] + c * u[2:]
+    d = _node_widths(problem.grid.x)
+    bending = 0.5 * problem.D * float(np.sum(d * curv**2))
+    gravity = -problem.G * float(np.sum(d * u))
+    well = float(np.sum(d * problem.adhesion_depth(u - problem.s)))
+    return bending, gravity, well
+
+
+def power_balance(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float]:
+    """Viscous dissipation rate and pressure power at the edges of a state, W/m.
+
+    Returns
+    -------
+    dissipation : float
+        ∫ m v_x² / (12 η), summed over the faces with the Reynolds rows' mobilities.
+    edge_power : float
+        [v m v_x / (12 η)] from the start edge to the far edge.
+    """
+    Y = y.reshape(problem.n, 3)
+    u, v = Y[:, 0], Y[:, 2]
+    m = problem.air_gap(u) ** 3
+    mf = 0.5 * (m[:-1] + m[1:])
+    dv = np.diff(v)
+    flux = mf * dv / problem.grid.h
+    k = 12.0 * problem.eta
+    dissipation = float(np.sum(flux * dv)) / k
+    edge_power = (v[-1] * flux[-1] - v[0] * flux[0]) / k
+    return dissipation, float(edge_power)
+
+
+@dataclass(frozen=True)
+class EnergyAudit:
+    """The energy balance of a run, J per metre of width (1D).
+
+    Attributes
+    ----------
+    adhesion_work : float
+        A: the increase of ∫ W(g), the energy the well released.
+    bending_energy : float
+        ΔB, the change of the plate's bending energy.
+    gravitational_potential : float
+        ΔΓ, the change of ∫ −G u.
+    viscous_dissipation : float
+        V, the air's dissipation ∫∫ m v_x² / (12 η).
+    pressure_work : float
+        P, the work of the air pressure at the edges (zero at reservoir and watertight
+        edges).
+    t_start_s, t_end_s : float
+        The span the balance covers.
+    """
+
+    adhesion_work: float
+    bending_energy: float
+    gravitational_potential: float
+    viscous_dissipation: float
+    pressure_work: float
+    t_start_s: float = 0.0
+    t_end_s: float = 0.0
+
+    @property
+    def residual(self) -> float:
+        """ΔB + ΔΓ + V − A − P (zero for the exact solution), J/m."""
+        return (self.bending_energy + self.gravitational_potential + self.viscous_dissipation
+                - self.adhesion_work - self.pressure_work)
+
+    @property
+    def residual_rel(self) -> float:
+        """|residual| / A."""
+        return abs(self.residual) / abs(self.adhesion_work) if self.adhesion_work else np.inf
+
+    def to_dict(self) -> dict:
+        """JSON-ready: every term in J/m, the residual and ``residual_rel``."""
+        terms = {"adhesion_work": self.adhesion_work, "bending_energy": self.bending_energy,
+                 "gravitational_potential": self.gravitational_potential,
+                 "viscous_dissipation": self.viscous_dissipation,
+                 "pressure_work": self.pressure_work, "residual": self.residual}
+        out = {f"{k}_J_per_m": float(v) for k, v in terms.items()}
+        rel = self.residual_rel
+        out["residual_rel"] = float(rel) if np.isfinite(rel) else None
+        out.update(t_start_s=float(self.t_start_s), t_end_s=float(self.t_end_s))
+        return out
+
+
+def _step_integral(t1: float, t2: float, r1: float, r2: float) -> float:
+    """∫ r dt over a step, r a power of t through both ends (trapezoid where it cannot be).
+
+    After the start the dissipation decays like 1/t (an inconsistent start relaxing on
+    the time scale of the step itself), where the trapezoidal rule is 20 % off over one
+    step of ratio 3; a power law is exact there, and second-order accurate on a smooth
+    rate as the trapezoid is.
+    """
+    if t1 <= 0 or r1 <= 0 or r2 <= 0 or r1 == r2:
+        return 0.5 * (r1 + r2) * (t2 - t1)
+    ratio = t2 / t1
+    alpha = np.log(r2 / r1) / np.log(ratio)
+    if abs(alpha + 1.0) < 1e-9:
+        return float(r1 * t1 * np.log(ratio))
+    return float(r1 * t1 * (ratio ** (alpha + 1.0) - 1.0) / (alpha + 1.0))
+
+
+class EnergyTracker(Tracker):
+    """Keeps the energy balance of a 1D run at every accepted step (:class:`EnergyAudit`).
+
+    The audit runs from the end of the stepper's start-up (its first two steps, 0.3 µs,
+    which it accepts without an error estimate) to the last step: the start state is not
+    one of the model's (w and v are 0, and at a free edge over a reservoir the edge
+    node's altitude is algebraic), and the start-up steps only make it consistent. The
+    energies are differences between the last state and that one; the dissipation is
+    integrated over every step as a power of t through its two ends
+    (:func:`_step_integral`), the edge work by the trapezoidal rule.
+    """
+
+    #: The audit starts after this many accepted steps (see the class notes).
+    start_step = 2
+
+    def __init__(self, interval: float | None = None):
+        super().__init__(interval)
+        self._start = self._last = (0.0, 0.0, 0.0)
+        self._t = self._t_start = 0.0
+        self._rates = (0.0, 0.0)
+        self._dissipated = self._edge_work = 0.0
+
+    def initialize(self, state: SimState) -> None:
+        self._seen = 0
+
+    def handle(self, state: SimState):
+        self._seen += 1
+        if self._seen < self.start_step:
+            return None
+        rates = power_balance(state.problem, state.y)
+        energies = plate_energy(state.problem, state.y)
+        if self._seen == self.start_step:
+            self._start, self._t_start = energies, state.t
+        else:
+            self._dissipated += _step_integral(self._t, state.t, self._rates[0], rates[0])
+            self._edge_work += 0.5 * (self._rates[1] + rates[1]) * (state.t - self._t)
+        self._t, self._rates, self._last = state.t, rates, energies
+        return None
+
+    @property
+    def audit(self) -> EnergyAudit:
+        """The balance from the first state to the last one handled."""
+        (b0, g0, w0), (b1, g1, w1) = self._start, self._last
+        return EnergyAudit(w1 - w0, b1 - b0, g1 - g0, self._dissipated, self._edge_work,
+                           self._t_start, self._t)

@@ -1,0 +1,105 @@
+"""The energy audit of 1D runs: the sums against closed forms, and the balance of flat,
+bow and trench runs closing as the resolution grows."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from bondlab.params import Scene, load_scene
+from bondlab.sim.energy import _step_integral, plate_energy, power_balance
+from bondlab.sim.grid import Grid1D
+from bondlab.sim.problem import BondingProblem1D
+from bondlab.sim.run import Resolution, simulate_1d
+
+BASE = load_scene("thesis_beam_1d")
+
+
+def _uniform(length=0.1, n=201):
+    x = np.linspace(0.0, length, n)
+    return Grid1D(x, x[1], length)
+
+
+def test_plate_energy_of_a_parabola_in_the_well_is_the_closed_form():
+    grid = _uniform()
+    p = BondingProblem1D(BASE, grid)
+    kappa, L, x = 0.02, grid.x[-1], grid.x
+    Y = np.zeros((p.n, 3))
+    Y[:, 0] = p.z0 + 0.5 * kappa * x**2
+    Y[:, 1] = kappa  # the end nodes take the state's curvature
+    bending, gravity, well = plate_energy(p, Y.ravel())
+    assert bending == pytest.approx(0.5 * p.D * kappa**2 * L, rel=1e-9)
+    # trapezoid of a parabola: error h² κ L / 12 on ∫ x²/2
+    assert gravity == pytest.approx(-p.G * (p.z0 * L + kappa * L**3 / 6), rel=1e-4)
+    Y[:, 0] = p.z0  # bonded everywhere: the full well depth Ea per metre
+    assert plate_energy(p, Y.ravel())[2] == pytest.approx(p.Ea * L, rel=1e-12)
+    assert well < p.Ea * L  # the parabola leaves the well beyond a few β
+
+
+def test_dissipation_and_edge_power_of_a_linear_pressure_are_the_closed_form():
+    grid = _uniform()
+    p = BondingProblem1D(BASE, grid)
+    g, p0, L = 2e-6, 30.0, grid.x[-1]
+    Y = np.zeros((p.n, 3))
+    Y[:, 0] = g  # flat substrate: u = g
+    Y[:, 2] = p0 * grid.x / L
+    dissipation, edge = power_balance(p, Y.ravel())
+    assert dissipation == pytest.approx(g**3 * (p0 / L) ** 2 * L / (12 * p.eta), rel=1e-12)
+    assert edge == pytest.approx(p0 * g**3 * p0 / L / (12 * p.eta), rel=1e-12)
+
+
+def test_step_integral_is_exact_for_powers_of_t():
+    assert _step_integral(1e-7, 3e-7, 1 / 1e-7, 1 / 3e-7) == pytest.approx(math.log(3))
+    assert _step_integral(1.0, 2.0, 1.0, 4.0) == pytest.approx(7.0 / 3.0, rel=1e-12)
+    assert _step_integral(0.0, 2.0, 0.0, 4.0) == pytest.approx(4.0)  # trapezoid fallback
+
+
+def _audit(overrides, cells, scene=None):
+    s = (scene or BASE).with_overrides(overrides)
+    r = simulate_1d(s, Resolution.for_scene(s, cells), error_estimate=False)
+    return r, r.energy_audit
+
+
+def _check_closes(overrides, scene=None, default_bound=0.005):
+    r3, a3 = _audit(overrides, 3.0, scene)
+    _, a6 = _audit(overrides, 6.0, scene)
+    # default resolution: the balance closes to well under 1 %; twice the cells (and the
+    # step tolerance / 8): the residual falls by more than 2.5 (second order in the steps)
+    assert a3["residual_rel"] < default_bound
+    assert a6["residual_rel"] < a3["residual_rel"] / 2.5
+    assert a3["pressure_work_J_per_m"] == 0.0  # reservoir edges: v = 0 there
+    assert a3["viscous_dissipation_J_per_m"] > 0 and a3["adhesion_work_J_per_m"] > 0
+    total = (a3["bending_energy_J_per_m"] + a3["gravitational_potential_J_per_m"]
+             + a3["viscous_dissipation_J_per_m"] - a3["adhesion_work_J_per_m"])
+    assert total == pytest.approx(a3["residual_J_per_m"], rel=1e-9, abs=1e-15)
+    json.dumps(r3.to_dict()["energy_audit"], allow_nan=False)
+    return a3
+
+
+def test_flat_run_balance_closes_and_the_weight_comes_down():
+    a = _check_closes(["run.t_end=1.0"], default_bound=0.002)
+    # most of the adhesion work is dissipated in the air; the plate's weight comes down
+    assert a["gravitational_potential_J_per_m"] < 0
+    assert 0.9 < a["viscous_dissipation_J_per_m"] / a["adhesion_work_J_per_m"] < 1.15
+
+
+def test_bow_run_balance_closes_and_pays_the_bending_of_the_dome():
+    a = _check_closes(["run.t_end=1.0", "gravity.g=0", "substrate.shape=\"bow\"",
+                       "substrate.bow=400e-6"])
+    assert a["gravitational_potential_J_per_m"] == 0.0
+    # IV.16: bending the plate onto the dome costs El = 2 D b²/R⁴ = 0.44 Ea per bonded
+    # area; over the run (start included) a third of the adhesion work goes there
+    share = a["bending_energy_J_per_m"] / a["adhesion_work_J_per_m"]
+    D, b, R = BASE.plate.D, 400e-6, BASE.plate.R
+    assert 0.6 < share / (2 * D * b**2 / R**4 / BASE.adhesion.Ea) < 1.0
+
+
+def test_trench_run_balance_closes():
+    d = BASE.to_dict()
+    d["plate"]["length"] = 0.04
+    d["blade"] = {"thickness": 30e-6}
+    d["cavity"] = [{"kind": "rect", "x0": x0, "x1": x0 + w, "y0": -np.inf, "y1": np.inf,
+                    "depth": 10e-6} for x0, w in ((0.008, 100e-6), (0.016, 300e-6))]
+    scene = Scene.from_dict(d, name="trenches")
+    _check_closes(["run.t_end=3.0"], scene)
