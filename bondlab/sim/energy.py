@@ -29,19 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bondlab.sim.grid import dual_cell_widths
 from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.trackers import SimState, Tracker
 
 __all__ = ["EnergyAudit", "EnergyTracker", "plate_energy", "power_balance"]
-
-
-def _node_widths(x: np.ndarray) -> np.ndarray:
-    """Dual-cell widths: half cells at the ends."""
-    h = np.diff(x)
-    d = np.empty(x.size)
-    d[1:-1] = 0.5 * (h[:-1] + h[1:])
-    d[0], d[-1] = 0.5 * h[0], 0.5 * h[-1]
-    return d
 
 
 def plate_energy(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float, float]:
@@ -67,7 +59,7 @@ def plate_energy(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float
     curv = Y[:, 1].copy()
     a, b, c = problem.a[1:-1], problem.b[1:-1], problem.c[1:-1]
     curv[1:-1] = a * u[:-2] + b * u[1:-1] + c * u[2:]
-    d = _node_widths(problem.grid.x)
+    d = dual_cell_widths(problem.grid.x)
     bending = 0.5 * problem.D * float(np.sum(d * curv**2))
     gravity = -problem.G * float(np.sum(d * u))
     well = float(np.sum(d * problem.adhesion_depth(u - problem.s)))

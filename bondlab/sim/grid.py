@@ -14,8 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FineZonePolicy", "Grid1D", "adhesive_zone_length", "front_zone_grid",
-           "graded_offsets", "zone_grid"]
+__all__ = [
+    "FineZonePolicy",
+    "Grid1D",
+    "adhesive_zone_length",
+    "dual_cell_widths",
+    "front_zone_grid",
+    "graded_offsets",
+    "zone_grid",
+]
 
 
 def adhesive_zone_length(D: float, beta: float, Ea: float) -> float:
@@ -71,6 +78,19 @@ class Grid1D:
         a[1:-1] = 2.0 / (hm * (hm + hp))
         c[1:-1] = 2.0 / (hp * (hm + hp))
         return a, -(a + c), c
+
+
+def dual_cell_widths(z: np.ndarray) -> np.ndarray:
+    """Widths of the dual cells of nodes ``z``: from mid-cell to mid-cell, half at the ends.
+
+    They are the weights under which the three-point formulas are symmetric (the
+    finite-volume view of :meth:`Grid1D.second_derivative_weights`).
+    """
+    h = np.diff(z)
+    dc = np.empty(z.size)
+    dc[1:-1] = 0.5 * (h[:-1] + h[1:])
+    dc[0], dc[-1] = 0.5 * h[0], 0.5 * h[-1]
+    return dc
 
 
 def graded_offsets(h0: float, span: float, growth: float, h_max: float) -> np.ndarray:

@@ -32,18 +32,14 @@ from bondlab.masks import cavity_depth
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.fronts import front_position
-from bondlab.sim.grid import Grid1D
+from bondlab.sim.grid import Grid1D, dual_cell_widths
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["BondingProblem2D"]
 
 
 def _dual_widths(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    h = np.diff(z)
-    dc = np.empty(z.size)
-    dc[1:-1] = 0.5 * (h[:-1] + h[1:])
-    dc[0], dc[-1] = 0.5 * h[0], 0.5 * h[-1]
-    return h, dc
+    return np.diff(z), dual_cell_widths(z)
 
 
 def _rows(mask: np.ndarray, M: sp.spmatrix) -> sp.csr_matrix:

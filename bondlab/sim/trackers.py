@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from bondlab.sim.discrete import DiscreteProblem
 from bondlab.sim.grid import FineZonePolicy
 
 __all__ = [
@@ -68,7 +69,7 @@ class SimState:
 
     t: float
     y: np.ndarray
-    problem: object
+    problem: DiscreteProblem
     _front: float | None = field(default=None, repr=False)
 
     @property
