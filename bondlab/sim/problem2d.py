@@ -30,21 +30,21 @@ from scipy.sparse.linalg import splu
 from bondlab.errors import SolverError
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
+from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.fronts import front_position
-from bondlab.sim.grid import Grid1D
+from bondlab.sim.grid import Grid1D, dual_cell_widths
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["BondingProblem2D"]
 
-_EXP_CAP = 600.0
-
 
 def _dual_widths(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    h = np.diff(z)
-    dc = np.empty(z.size)
-    dc[1:-1] = 0.5 * (h[:-1] + h[1:])
-    dc[0], dc[-1] = 0.5 * h[0], 0.5 * h[-1]
-    return h, dc
+    return np.diff(z), dual_cell_widths(z)
+
+
+def _rows(mask: np.ndarray, M: sp.spmatrix) -> sp.csr_matrix:
+    """M with the rows outside ``mask`` zeroed."""
+    return sp.diags(mask.astype(float)) @ M
 
 
 def _second_difference_1d(z: np.ndarray, mirror_first: bool) -> sp.csr_matrix:
@@ -68,7 +68,7 @@ def _second_difference_1d(z: np.ndarray, mirror_first: bool) -> sp.csr_matrix:
     return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
 
 
-class BondingProblem2D:
+class BondingProblem2D(AdhesionWell):
     """The discrete 2D bonding problem of a scene.
 
     Parameters
@@ -180,14 +180,7 @@ class BondingProblem2D:
         Txx, Tyy = self._tangential()
         eye = sp.identity(n, format="csr")
         Z = sp.csr_matrix((n, n))
-
-        def rows(mask, M):
-            return sp.diags(mask.astype(float)) @ M
-
-        def shifted_difference(M, shift):
-            """(M u)_k − (M u)_{k−shift} as a matrix."""
-            S = sp.eye(n, k=-shift, format="csr")
-            return M - S @ M
+        rows = _rows
 
         # curvature rows (slot 1)
         interior_def = ~(self.u_fixed | self.far_free | self.side_free)
@@ -214,17 +207,7 @@ class BondingProblem2D:
         # plate rows (slot 2)
         plate = ~self.u_fixed
         Pw = D * rows(plate, L0)
-        shear = sp.csr_matrix((n, n))
-        if self.far_free.any():
-            g = sp.diags(np.where(self.far_free, 1.0 / (self.hx[-1] * self.dxc[-1]), 0.0))
-            shear = shear - (1 - nu) * (g @ shifted_difference(Tyy, 1))
-        if self.top_free.any():
-            g = sp.diags(np.where(self.top_free, 1.0 / (self.hy[-1] * self.dyc[-1]), 0.0))
-            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, self.nx))
-        if self.bottom_free.any():
-            g = sp.diags(np.where(self.bottom_free, 1.0 / (self.hy[0] * self.dyc[0]), 0.0))
-            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, -self.nx))
-        Pu = D * rows(plate, shear) + rows(self.u_fixed, eye)
+        Pu = D * rows(plate, self._free_edge_shear(Txx, Tyy)) + rows(self.u_fixed, eye)
         Pv = -rows(plate, eye)
         lift = np.where(self.far_node & (self.far == "blade"), self.tb, 0.0)
         b_p = np.where(plate, -self.G, -(self.s + self.z0 + lift))
@@ -239,9 +222,28 @@ class BondingProblem2D:
         self._reynolds_rows = ~self.v_fixed
         self._plate_rows = plate
 
-    # -- model pieces ------------------------------------------------------------------
-    attraction = BondingProblem1D.attraction
+    def _free_edge_shear(self, Txx, Tyy) -> sp.csr_matrix:
+        """The free edges' boundary flux of the plate equation, −(1 − ν) ∂n u_tt / cell."""
+        n, nu = self.n, self.nu
 
+        def shifted_difference(M, shift):
+            """(M u)_k − (M u)_{k−shift} as a matrix."""
+            S = sp.eye(n, k=-shift, format="csr")
+            return M - S @ M
+
+        shear = sp.csr_matrix((n, n))
+        if self.far_free.any():
+            g = sp.diags(np.where(self.far_free, 1.0 / (self.hx[-1] * self.dxc[-1]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Tyy, 1))
+        if self.top_free.any():
+            g = sp.diags(np.where(self.top_free, 1.0 / (self.hy[-1] * self.dyc[-1]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, self.nx))
+        if self.bottom_free.any():
+            g = sp.diags(np.where(self.bottom_free, 1.0 / (self.hy[0] * self.dyc[0]), 0.0))
+            shear = shear - (1 - nu) * (g @ shifted_difference(Txx, -self.nx))
+        return shear
+
+    # -- model pieces (the well, Matt, is :class:`AdhesionWell`'s) ----------------------
     def _reynolds(self, u, v):
         """Face mobilities, fluxes and the rows they feed."""
         ga = u - self.s + self.depth
