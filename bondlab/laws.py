@@ -3,6 +3,14 @@
 All functions are vectorised over numpy arrays and take SI units. Equation numbers are the
 thesis's (D. Radisson, *Direct bonding of patterned surfaces*, Grenoble, 2014).
 
+Every closed form carries where it holds: :data:`VALIDITY` maps each law to a
+:class:`Validity`, one range per quantity it depends on (the ones in its formula and the
+model parameters it ignores, such as β, tb and the plate's weight), with the tolerance that
+holds inside and where the range comes from. The velocity and static-length laws were
+measured here one parameter at a time, a decade either side of the thesis value, against
+the converged 1D models (``bench/law_validity.py``; the tables are in BENCHMARKS.md);
+:func:`outside_validity` says which ranges a scene leaves.
+
 Examples
 --------
 >>> from bondlab.params import Scene
@@ -15,6 +23,9 @@ Examples
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from bondlab.params import Scene
@@ -22,10 +33,15 @@ from bondlab.params import Scene
 __all__ = [
     "A1D",
     "BOLTZMANN",
+    "VALIDITY",
+    "Validity",
     "adhesion_from_static_length",
     "apparent_energy",
     "bow_elastic_energy",
     "kelvin_radius",
+    "law_for_scene",
+    "law_parameters",
+    "outside_validity",
     "particle_defect_radius",
     "reduction_distance",
     "scene_laws",
@@ -195,7 +211,9 @@ def scene_laws(scene: Scene) -> dict:
         ``v0`` term alone when width = inf), ``v0_m_s``, ``d_m`` (IV.9), ``w_over_d``,
         ``static_L_m`` (II.12 for the scene's blade), ``El_bow_J_m2`` (IV.16 for the scene's
         bow), ``Ea_effective_J_m2`` (Ea − El), ``v2D_bow_m_s`` (2D law with Ea − El), and the
-        derived plate quantities ``D_J``, ``Ee_Pa``, ``G_Pa``.
+        derived plate quantities ``D_J``, ``Ee_Pa``, ``G_Pa``; ``law`` names the closed form
+        that answers the scene (:func:`law_for_scene`) and ``outside_validated_range``
+        lists the validated ranges (:data:`VALIDITY`) the scene leaves (empty: inside).
     """
     p, a, f = scene.plate, scene.adhesion, scene.fluid
     D = p.D
@@ -221,6 +239,8 @@ def scene_laws(scene: Scene) -> dict:
         "static_L_m": float(static_unbonded_length(scene.blade.thickness, D, a.Ea)),
         "El_bow_J_m2": El,
         "Ea_effective_J_m2": Ea_eff,
+        "law": law_for_scene(scene),
+        "outside_validated_range": outside_validity(scene),
     }
     if Ea_eff > 0:
         out["v2D_bow_m_s"] = float(velocity_2d(Ea_eff, a.z0, f.eta, D, p.width))
@@ -230,3 +250,162 @@ def scene_laws(scene: Scene) -> dict:
         out["v_inf_bow_m_s"] = 0.0
         out["note"] = "bow elastic energy exceeds Ea: the front is expected to stop"
     return out
+
+
+# -- validated ranges ----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Validity:
+    """Where a closed form holds.
+
+    Attributes
+    ----------
+    law : str
+        The equation (thesis numbering).
+    ranges : dict
+        Quantity (a key of :func:`law_parameters`, or a name of the law's own arguments)
+        → (lo, hi), inclusive. Every quantity the law depends on has one, including the
+        model parameters it ignores.
+    tolerance_rel : float
+        Largest relative error against the reference inside the ranges.
+    source : str
+        Where the ranges come from (thesis, or our measurement and how).
+    """
+
+    law: str
+    ranges: dict = field(default_factory=dict)
+    tolerance_rel: float = 0.0
+    source: str = ""
+
+    def outside(self, values: dict) -> list[str]:
+        """One line per quantity of ``values`` outside its range (empty: inside).
+
+        Quantities of ``ranges`` missing from ``values`` are not checked.
+        """
+        out = []
+        for key, (lo, hi) in self.ranges.items():
+            if key not in values:
+                continue
+            v = values[key]
+            if not (isinstance(v, (int, float)) and not math.isnan(v) and lo <= v <= hi):
+                out.append(f"{key} = {v:.3g} outside [{lo:g}, {hi:g}] ({self.law} validated "
+                           "range)")
+        return out
+
+
+_MEASURED_1D = ("measured: bench/law_validity.py sweeps each parameter of thesis_beam_1d "
+                "from a decade below to a decade above its thesis value, the others held, "
+                "against the 1D travelling wave (Richardson-extrapolated; tb against the 1D "
+                "time stepper, 3 s at 3 cells per zone); the range is where the law is "
+                "within the tolerance")
+#: Ranges of the moving-front laws at w = inf (IV.1, IV.2, IV.6's v0), measured against the
+#: 1D travelling wave (BENCHMARKS.md, "Where the laws hold"). Outside: z0 = 2.5 nm is 15 %
+#: off (β/z0 = 4: the well, not the cut-off, sets the gap at the front; 2.4 mm/s against
+#: the law's 0.51 at z0 = 0.1 nm), E = 24 GPa (D = 0.83 J) 34 % (the soft plate sags on
+#: the substrate ahead of the front), g = 98.1 m/s² 6 %.
+_FRONT_RANGES = {
+    "Ea_J_m2": (0.004, 0.4),
+    "z0_m": (5e-9, 5e-7),
+    "beta_m": (1e-9, 1e-7),
+    "beta_over_z0": (0.0, 2.0),
+    "eta_Pa_s": (1.85e-6, 1.85e-4),
+    "D_J": (1.1, 55.5),
+    "tb_m": (1.5e-5, 1.5e-3),
+    "weight_Pa": (0.0, 49.8),
+}
+_FRONT = Validity("IV.2", _FRONT_RANGES, 0.05, _MEASURED_1D)
+
+#: Every closed form of this module and where it holds.
+VALIDITY: dict[str, Validity] = {
+    "velocity_1d": Validity(
+        "IV.1", _FRONT_RANGES, 0.05,
+        "Rieutord's 1D law; our model's infinitely wide plate runs at √2 v1D (IV.2): the "
+        "ranges of velocity_infinite, " + _MEASURED_1D),
+    "velocity_infinite": _FRONT,
+    "velocity_2d_v0": Validity("IV.6 (v0)", _FRONT_RANGES, 0.05,
+                               "v0 = 0.08 … is IV.2 within 0.7 %: " + _MEASURED_1D),
+    "velocity_2d": Validity(
+        "IV.6", {**_FRONT_RANGES, "w_over_d": (1.0, math.inf)}, 0.05,
+        "w/d ≥ 1: the thesis's 2D simulations the law was fitted to (Fig. IV.9/IV.10, "
+        "w/d from 1 up); the other ranges are those of IV.2 (" + _MEASURED_1D + ")"),
+    "reduction_distance": Validity(
+        "IV.9", {**_FRONT_RANGES, "w_over_d": (1.0, math.inf)}, 0.05,
+        "a length of the 2D law IV.6: its ranges"),
+    "velocity_2d_dimensionless": Validity(
+        "IV.10", {**_FRONT_RANGES, "w_over_d": (1.0, math.inf)}, 0.05,
+        "IV.6 in w/d: its ranges"),
+    "static_unbonded_length": Validity(
+        "II.12", {"Ea_J_m2": (0.004, 0.4), "z0_m": (5e-8, 5e-7), "beta_m": (1e-9, 3e-8),
+                  "D_J": (0.55, 55.5), "tb_m": (1.5e-5, 4.5e-4), "weight_Pa": (0.0, 166.0)},
+        0.05,
+        "measured: bench/law_validity.py --blade sweeps each parameter of thesis_blade "
+        "a decade either side of the thesis value against the 1D blade equilibrium (L of "
+        "the fitted cantilever); outside: tb = 1.5 mm is 7 % off (large opening), the 1D "
+        "equilibrium does not converge for z0 ≤ 15 nm or β = 100 nm (not validated)"),
+    "adhesion_from_static_length": Validity(
+        "II.11", {"Ea_J_m2": (0.004, 0.4), "D_J": (0.55, 55.5), "tb_m": (1.5e-5, 4.5e-4)},
+        0.05, "the inverse of II.12: its ranges"),
+    "bow_elastic_energy": Validity(
+        "IV.16", {"b_over_R": (0.0, 4e-3)}, 1e-12,
+        "exact for the constant-curvature profile II.17 of a Kirchhoff plate (El = D/2 "
+        "u''²), any D; small deflection: b/R up to the thesis's 400 µm on R = 0.1 m"),
+    "spacer_profile": Validity(
+        "IV.14", {"b_over_Rb": (0.0, 6.7e-3)}, 1e-12,
+        "the clamped beam's exact small-deflection shape; b/Rb up to the thesis's "
+        "600 µm spacer on Rb = 9 cm (Tab. IV.4)"),
+    "spacer_elastic_energy": Validity(
+        "IV.15", {"b_over_Rb": (0.0, 6.7e-3)}, 1e-12,
+        "exact for the profile IV.14 (El = D/2 u''²); b/Rb as IV.14"),
+    "apparent_energy": Validity(
+        "§2 (Eac = Ea wc/w)", {"wc_over_w": (0.1, 1.0)}, 0.10,
+        "thesis Ch. V (triangles S13, S14): within the 10 % measurement error for a "
+        "bonded fraction wc/w from 1 down to 0.1"),
+    "particle_defect_radius": Validity(
+        "I.2", {"Rd_over_tw": (2.0, math.inf)}, 0.0,
+        "thesis: valid for Rd > 2 tw (tolerance not stated)"),
+    "kelvin_radius": Validity(
+        "V.1", {"rh_percent": (0.0, 100.0)}, 0.0,
+        "definition (Kelvin equation), defined for 0 < RH < 100 %"),
+}
+
+
+def law_parameters(scene: Scene) -> dict:
+    """The quantities the validated ranges of :data:`VALIDITY` are stated in, for a scene.
+
+    Returns
+    -------
+    dict
+        ``Ea_J_m2``, ``z0_m``, ``beta_m``, ``beta_over_z0``, ``eta_Pa_s``, ``D_J``,
+        ``tb_m`` (blade), ``weight_Pa`` (ρ g tw, the plate's weight per area, −G of
+        II.4) and ``w_over_d`` (``inf`` for an infinitely wide plate).
+    """
+    a, p = scene.adhesion, scene.plate
+    if p.is_1d:
+        w_over_d = math.inf
+    else:
+        w_over_d = p.width / float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 \
+            else 0.0
+    return {"Ea_J_m2": a.Ea, "z0_m": a.z0, "beta_m": a.beta, "beta_over_z0": a.beta / a.z0,
+            "eta_Pa_s": scene.fluid.eta, "D_J": p.D, "tb_m": scene.blade.thickness,
+            "weight_Pa": -scene.G, "w_over_d": w_over_d}
+
+
+def law_for_scene(scene: Scene) -> str:
+    """The closed form that answers a scene: II.12 on a blade, IV.2 at w = inf, else IV.6."""
+    if scene.scenario == "blade":
+        return "static_unbonded_length"
+    return "velocity_infinite" if scene.plate.is_1d else "velocity_2d"
+
+
+def outside_validity(scene: Scene, law: str | None = None) -> list[str]:
+    """The validated ranges of ``law`` (default :func:`law_for_scene`) the scene leaves.
+
+    Examples
+    --------
+    >>> outside_validity(Scene())
+    []
+    >>> outside_validity(Scene().with_overrides(["adhesion.z0=1e-10"]))[0]
+    'z0_m = 1e-10 outside [5e-09, 5e-07] (IV.6 validated range)'
+    """
+    return VALIDITY[law or law_for_scene(scene)].outside(law_parameters(scene))

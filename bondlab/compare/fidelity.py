@@ -16,7 +16,10 @@ Scene features (:func:`scene_features`):
   propagation, uniform along x, so a steady travelling wave exists); ``pattern`` (anything
   else, masks included);
 * ``w_over_d`` — beam width over the reduction distance d (eq. IV.9), ``inf`` for a 1D
-  plate; ``Ea_J_m2`` — adhesion energy;
+  plate; ``Ea_J_m2`` — adhesion energy; and the other quantities the closed forms' validated
+  ranges are stated in (:func:`bondlab.laws.law_parameters`: z0, β, β/z0, η, D, tb, the
+  plate's weight): the ``law`` rule is adequate only inside every range of the law that
+  answers the scene (:data:`bondlab.laws.VALIDITY`);
 * ``question`` — ``steady`` (the steady velocity or equilibrium) or ``transient``
   (initiation, stalls, x(t) itself).
 
@@ -27,6 +30,11 @@ in 2D on the 2 cm beam at 0.3 %, within 1 % of 2D time stepping) and ``2d``
 (~46 s for 5 s simulated on the 2 cm thesis beam with its Richardson companion, 0.62 %
 error, 14.03 mm/s against the law's 13.85 mm/s); time-stepping costs scale with
 ``run.t_end``.
+
+When the chosen model fails on the scene (a :class:`~bondlab.errors.SolverError`, e.g. a
+travelling wave that does not converge, or an answer that is not physical),
+:func:`predict_scene` falls back to the next adequate available model and says so (the
+Prediction's ``fallback``).
 
 Examples
 --------
@@ -45,10 +53,10 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
-from bondlab.errors import InputError
-from bondlab.laws import reduction_distance
+from bondlab.errors import InputError, SolverError
+from bondlab.laws import VALIDITY, law_for_scene, law_parameters, reduction_distance
 from bondlab.params import Scene
 from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
 
@@ -99,6 +107,10 @@ class FidelityRule:
         Cost and error measured (True) or an order-of-magnitude estimate (False).
     why : str
         The reason given when the rule is chosen.
+    closed_form : bool
+        The model is a closed form: adequate only inside every validated range
+        (:data:`bondlab.laws.VALIDITY`) of the law that answers the scene
+        (``features["law"]``).
     """
 
     model: str
@@ -113,6 +125,7 @@ class FidelityRule:
     error_rel: float
     measured: bool
     why: str
+    closed_form: bool = False
 
     def misfits(self, features: dict) -> list[str]:
         """The features this rule does not cover (empty: the model is adequate)."""
@@ -127,12 +140,16 @@ class FidelityRule:
         lo, hi = self.Ea_J_m2
         if not lo <= features["Ea_J_m2"] <= hi:
             out.append(f"Ea = {features['Ea_J_m2']:.3g} J/m² outside [{lo:g}, {hi:g}]")
+        if self.closed_form and "law" in features:
+            out += [m for m in VALIDITY[features["law"]].outside(features)
+                    if not m.startswith(("w_over_d ", "Ea_J_m2 "))]
         return out
 
     def penalty(self, features: dict) -> int:
-        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`): how much the model leaves out."""
-        return sum(MISFIT_WEIGHTS[m.split(" ", 1)[0].replace("w/d", "w_over_d")
-                                  .replace("Ea", "Ea_J_m2")] for m in self.misfits(features))
+        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`, 1 for a validated range of a
+        closed form): how much the model leaves out."""
+        keys = (m.split(" ", 1)[0].replace("w/d", "w_over_d") for m in self.misfits(features))
+        return sum(MISFIT_WEIGHTS.get("Ea_J_m2" if k == "Ea" else k, 1) for k in keys)
 
     def predicted_cost_s(self, scene: Scene) -> float:
         """Predicted wall time for this scene."""
@@ -145,10 +162,12 @@ class FidelityRule:
 FIDELITY_RULES: tuple[FidelityRule, ...] = (
     FidelityRule(
         "law", ("wave", "blade"), ("flat",), ("none",), ("steady",),
-        (1.0, math.inf), (0.005, 0.5), 1e-4, False, 0.05, True,
-        "flat uniform beam inside the validated range of the closed forms (2D law IV.6, "
-        "v∞ IV.2 at w = inf, II.12 on a blade); error = the law's fit to the 2D "
-        "simulations, not a discretisation error"),
+        VALIDITY["velocity_2d"].ranges["w_over_d"], VALIDITY["velocity_2d"].ranges["Ea_J_m2"],
+        1e-4, False, VALIDITY["velocity_2d"].tolerance_rel, True,
+        "flat uniform beam inside every validated range of the closed form (2D law IV.6, "
+        "v∞ IV.2 at w = inf, II.12 on a blade: Ea, z0, β, β/z0, η, D, tb, weight, w/d; "
+        "bondlab.laws.VALIDITY); error = the law's tolerance there against the converged "
+        "simulators, not a discretisation error", closed_form=True),
     FidelityRule(
         "1d", ("wave", "blade"), _ALL_SUBSTRATES, ("none", "trench"), ("steady", "transient"),
         (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
@@ -225,20 +244,24 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
     -------
     dict
         ``scenario``, ``substrate``, ``cavities``, ``question``, ``w_over_d``, ``d_m``,
-        ``Ea_J_m2``.
+        ``Ea_J_m2``, ``law`` (the closed form that answers the scene,
+        :func:`bondlab.laws.law_for_scene`) and the other quantities of
+        :func:`bondlab.laws.law_parameters`.
     """
     if question not in ("steady", "transient"):
         raise InputError("--question", "question", "'steady' or 'transient'", question)
     a, p = scene.adhesion, scene.plate
+    values = law_parameters(scene)
     d = float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 else math.inf
     return {
         "scenario": scene.scenario,
         "substrate": scene.substrate.shape,
         "cavities": _cavity_kind(scene),
         "question": question,
-        "w_over_d": math.inf if p.is_1d else p.width / d,
+        **values,
+        "w_over_d": math.inf if p.is_1d else values["w_over_d"],
         "d_m": d,
-        "Ea_J_m2": a.Ea,
+        "law": law_for_scene(scene),
     }
 
 
@@ -253,7 +276,8 @@ class FidelityChoice:
     adequate_model : str
         The cheapest adequate model (may not be available in this version).
     fallback : bool
-        True when ``model`` is not adequate: the adequate one is not available.
+        True when ``model`` is not adequate: the adequate one is not available, or the
+        models before it failed on the scene (``failed``).
     forced : bool
         True when the model was given by the user (``--model``).
     reason : str
@@ -266,6 +290,9 @@ class FidelityChoice:
         Whether those figures are measured or estimates.
     features : dict
         From :func:`scene_features`.
+    failed : tuple of str
+        Models that failed on the scene before this one (:func:`predict_scene`'s fallback;
+        ``fallback`` is then True).
     """
 
     model: str
@@ -278,11 +305,13 @@ class FidelityChoice:
     predicted_error_rel: float
     cost_measured: bool
     features: dict = field(default_factory=dict)
+    failed: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         """JSON-ready dict with unit-suffixed keys."""
         out = asdict(self)
         out["left_out"] = list(self.left_out)
+        out["failed"] = list(self.failed)
         return out
 
 
@@ -355,8 +384,15 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
 
 
 def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady",
+                  available: tuple[str, ...] = AVAILABLE_MODELS,
                   **options) -> tuple[FidelityChoice, Prediction]:
     """Choose a model (:func:`choose_model`) and run it (:func:`bondlab.sim.models.predict`).
+
+    With ``model="auto"``, a model that fails on the scene (a
+    :class:`~bondlab.errors.SolverError`: no convergence, an answer that is not physical)
+    hands over to the next one :func:`choose_model` picks without it, until one answers;
+    the returned choice and the Prediction then say so (``fallback``: the models that
+    failed and why). A forced model's failure is raised as is.
 
     Parameters
     ----------
@@ -364,12 +400,21 @@ def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady"
     model : str
         ``"auto"`` or a model to force.
     question : {"steady", "transient"}
+    available : tuple of str
+        Models that may run (default :data:`~bondlab.sim.models.AVAILABLE_MODELS`).
     **options
-        Passed to :func:`~bondlab.sim.models.predict` for simulators (ignored by ``law``).
+        Passed to :func:`~bondlab.sim.models.predict` for simulators (ignored by ``law``);
+        each model takes the options it knows (the wave takes ``resolution``'s cells when
+        ``h_fine`` is not given).
 
     Returns
     -------
     (FidelityChoice, Prediction)
+
+    Raises
+    ------
+    SolverError
+        Every model tried failed (the message lists each one's error).
 
     Examples
     --------
@@ -378,6 +423,28 @@ def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady"
     >>> choice.model, round(pred.velocity_m_s * 1e3, 2)
     ('law', 13.85)
     """
-    choice = choose_model(scene, model, question=question)
-    opts = {} if choice.model == "law" else options
-    return choice, predict(scene, choice.model, **opts)
+    choice = choose_model(scene, model, question=question, available=available)
+    first, failed = choice, []
+    while True:
+        opts = {} if choice.model == "law" else options
+        try:
+            pred = predict(scene, choice.model, **opts)
+            break
+        except SolverError as exc:
+            if model != "auto":
+                raise
+            failed.append({"model": choice.model, "error": str(exc)})
+        left = tuple(m for m in available if m not in {f["model"] for f in failed})
+        if not left:
+            raise SolverError("no model answers this scene: " + "; ".join(
+                f"{f['model']}: {f['error']}" for f in failed), {"failed": failed})
+        choice = choose_model(scene, question=question, available=left)
+    if failed:
+        tried = "; ".join(f"{f['model']} failed ({f['error']})" for f in failed)
+        reason = f"{tried}; fallback: {choice.model} ({choice.reason})"
+        choice = replace(choice, reason=reason, fallback=True,
+                         adequate_model=first.adequate_model,
+                         failed=tuple(f["model"] for f in failed))
+        pred.fallback = {"failed": failed, "model": choice.model, "reason": reason}
+        pred.details["fallback"] = pred.fallback
+    return choice, pred

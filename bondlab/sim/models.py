@@ -13,17 +13,22 @@ Models, cheapest first:
   free long edges, cavities, bow, trenches.
 
 Each :class:`Prediction` carries the answer, its cost (``wall_s``) and its error estimate,
-so the comparison layer can report them side by side.
+so the comparison layer can report them side by side. A model never returns an answer that
+is not physical (a non-finite or non-positive velocity for a moving front, a front that
+goes backwards, a non-finite or non-positive unbonded length): that is a
+:class:`~bondlab.errors.SolverError` (exit 3), a limit of the model on that scene.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
 import pandas as pd
 
-from bondlab.errors import InputError
+from bondlab.errors import InputError, SolverError
 from bondlab.laws import scene_laws
 from bondlab.params import Scene
 
@@ -57,6 +62,10 @@ class Prediction:
         The model's full output (JSON-ready).
     raw : object
         The model's own result object (SimulationResult, BladeResult, WaveResult, ...).
+    fallback : dict or None
+        Set by :func:`bondlab.compare.fidelity.predict_scene` when the automatic choice's
+        first model failed on the scene: ``failed`` (one ``{"model", "error"}`` per model
+        tried), ``model`` (the one that answered) and ``reason``. Also in ``details``.
     """
 
     model: str
@@ -68,11 +77,51 @@ class Prediction:
     front: pd.DataFrame | None = None
     details: dict = field(default_factory=dict)
     raw: object = field(default=None, repr=False)
+    fallback: dict | None = None
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "status": self.status, "velocity_m_s": self.velocity_m_s,
-                "L_m": self.L_m, "wall_s": self.wall_s,
-                "error_estimate_rel": self.error_estimate_rel, "details": self.details}
+        out = {"model": self.model, "status": self.status, "velocity_m_s": self.velocity_m_s,
+               "L_m": self.L_m, "wall_s": self.wall_s,
+               "error_estimate_rel": self.error_estimate_rel, "details": self.details}
+        if self.fallback is not None:
+            out["fallback"] = self.fallback
+        return out
+
+
+#: Statuses of a front that moves: their velocity must be finite and positive.
+_MOVING = ("steady", "reached_end", "unsteady")
+#: A front that ends further back than this behind its furthest position goes backwards, m.
+_RECESSION_M = 1e-4
+
+
+def _check_physical(pred: Prediction) -> Prediction:
+    """The prediction itself, or a SolverError when its answer is not physical.
+
+    A moving front (status steady, reached_end or unsteady) needs a finite, positive
+    velocity and must not end behind its furthest position over the second half of the
+    record; an equilibrium needs a finite, positive unbonded length. Anything else is a
+    model's failure on the scene (exit 3), never an answer.
+    """
+    where = f"model {pred.model} ({pred.status})"
+    if pred.status in _MOVING:
+        v = pred.velocity_m_s
+        if v is None or not math.isfinite(v) or v <= 0:
+            raise SolverError(f"{where} gave a velocity that is not physical ({v} m/s): the "
+                              "model cannot answer this scene",
+                              {"model": pred.model, "status": pred.status, "velocity_m_s": v})
+        if pred.front is not None and len(pred.front) > 2:
+            x = pred.front["x_front_m"].to_numpy(dtype=float)
+            late = x[len(x) // 2:]
+            if not np.all(np.isfinite(late)) or late.max() - late[-1] > _RECESSION_M:
+                raise SolverError(f"{where}: the front goes backwards (from "
+                                  f"{late.max():.4g} m to {late[-1]:.4g} m): the model "
+                                  "cannot answer this scene", {"model": pred.model})
+    if pred.status == "equilibrium":
+        L = pred.L_m
+        if L is None or not math.isfinite(L) or L <= 0:
+            raise SolverError(f"{where} gave an unbonded length that is not physical ({L} m)",
+                              {"model": pred.model, "L_m": L})
+    return pred
 
 
 def _law(scene: Scene) -> Prediction:
@@ -106,6 +155,12 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
     -------
     Prediction
 
+    Raises
+    ------
+    SolverError
+        The model failed on the scene, or its answer is not physical
+        (:func:`_check_physical`).
+
     Examples
     --------
     >>> from bondlab.params import load_scene
@@ -113,6 +168,15 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
     >>> round(p.velocity_m_s * 1e3, 2)
     13.85
     """
+    return _check_physical(_predict(scene, model, **options))
+
+
+#: Options that only the travelling-wave model takes (dropped for the time steppers).
+_WAVE_OPTIONS = ("front_m", "h_fine", "error_estimate", "ahead_m", "cushion",
+                 "far_curvature")
+
+
+def _predict(scene: Scene, model: str, **options) -> Prediction:
     if model == "law":
         return _law(scene)
     if model not in AVAILABLE_MODELS:
@@ -123,12 +187,14 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
         if scene.scenario != "wave":
             raise InputError(scene.source, "scenario", '"wave" for the travelling-wave model',
                              scene.scenario)
-        opts = {k: v for k, v in options.items()
-                if k in ("front_m", "h_fine", "error_estimate", "ahead_m", "cushion",
-                         "far_curvature")}
+        opts = {k: v for k, v in options.items() if k in _WAVE_OPTIONS}
+        if "h_fine" not in opts and options.get("resolution") is not None:
+            opts["h_fine"] = options["resolution"].h_fine  # the time steppers' cells
         w = travelling_wave(scene, **opts)
         return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
                           details=w.to_dict(), raw=w)
+    options = {k: v for k, v in options.items()
+               if k not in _WAVE_OPTIONS or k == "error_estimate"}
     if model == "2d":
         from bondlab.sim.run2d import blade_equilibrium_2d, simulate_2d
 

@@ -189,6 +189,12 @@ _TOUCHDOWN_GAPS = 4.0
 _TOUCHDOWN_AHEAD_M = 6e-3
 
 
+#: Front speed at which the pseudo-time steps of :func:`_relax` are those given in seconds
+#: (the base scene's); for another start speed c they scale by this / c, so that a scene
+#: that differs by a time scale only (η, eq. II.7) takes the same path.
+_PSEUDO_SPEED_M_S = 11.4e-3
+
+
 def _relax(system: _WaveSystem, y: np.ndarray, c: float):
     """Pseudo-transient continuation to the steady moving-frame solution.
 
@@ -201,7 +207,8 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
     -------
     y, c, diagnostics
     """
-    iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3, 0, math.inf, c
+    unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
+    iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
     while True:
         system.dtau = dtau
         u_old = y.reshape(-1, 3)[:, 0].copy()
@@ -210,14 +217,17 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
                                  25)
         iters += it
         pseudo_steps += 1
-        if out is None or c_new < 0.05 * c_start:  # a front that stalls: no wave here
-            if dtau < 1e-6 or pseudo_steps > 200 or c_new < 0.05 * c_start:
-                stall = " (the front stalls)" if c_new < 0.05 * c_start else ""
+        # a converged speed that falls below 5 % of the start: the front stalls, no wave
+        # (a failed Newton solve's last iterate says nothing: retry with a shorter step)
+        stalls = out is not None and c_new < 0.05 * c_start
+        if out is None or stalls:
+            if dtau < 1e-6 * unit or pseudo_steps > 200 or stalls:
+                stall = " (the front stalls)" if stalls else ""
                 raise SolverError(
                     "travelling-wave solve did not converge" + stall,
                     {"iterations": iters, "pseudo_dt_s": dtau, "velocity_m_s": c_new,
                      "pseudo_steps": pseudo_steps, "unknowns": y.size + 1})
-            dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0)
+            dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0 * unit)
             continue
         u_new = out.reshape(-1, 3)[:, 0]
         if system.ahead is not None and np.min((u_new - system.p.s)[system.ahead]) < \
@@ -233,7 +243,7 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
         y, c = out, c_new
         if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
             break
-        dtau = math.inf if dtau > 50.0 else dtau * (4.0 if it <= 4 else 1.5)
+        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 else 1.5)
     system.dtau = math.inf
     R, J = system.residual(y, c), system.jacobian(y, c)
     row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
@@ -274,7 +284,9 @@ def _guess(scene: Scene, x_front: float, x_lab: np.ndarray):
     return np.maximum(gap, 0.5 * a.z0), pres, c
 
 
-def _solve(scene: Scene, h_fine: float, x_front: float, far_curvature: float):
+def _solve(scene: Scene, h_fine: float, x_front: float, far_curvature: float, start=None):
+    """1D moving-frame solve; ``start`` (c, x_lab, y of a wave pinned at the same front,
+    :func:`_start_1d`) replaces the time-run guess."""
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
     behind = max(40 * ell, 10e-3)
@@ -294,13 +306,203 @@ def _solve(scene: Scene, h_fine: float, x_front: float, far_curvature: float):
     reynolds = np.zeros(x.size, bool)
     reynolds[1:-1] = True  # interior Reynolds rows
     system = _WaveSystem(prob, _x_derivative(x), reynolds, pin)
+    system.ahead = x > behind + _TOUCHDOWN_AHEAD_M  # a second contact: no wave
     x_pin = float(x[pin])
-    gap0, v0, c = _guess(scene, x_front, x + x0 - (x_pin + x0 - x_front))
+    guess = _guess if start is None else _start_1d(start)
+    gap0, v0, c = guess(scene, x_front, x + x0 - (x_pin + x0 - x_front))
     y = np.zeros((x.size, 3))
     y[:, 0] = prob.s[: x.size] + gap0
     y[:, 2] = v0
     y, c, diag = _relax(system, y.ravel(), c)
     return c, x_pin + x0, diag, y, x + x0
+
+
+def _start_1d(start):
+    """A guess like :func:`_guess`'s from another scene's converged 1D wave (c, x_lab, y,
+    its front x_pin and z0), its front moved onto the new one: the opening u − z0 carried
+    over, the new z0 under it."""
+    c, x_old, y_old, pin_old, z0_old = start
+    y_old = y_old.reshape(-1, 3)
+
+    def guess(scene, x_front, x_lab):
+        z0 = scene.adhesion.z0
+        x_old_here = x_old - pin_old + x_front
+        opening = np.interp(x_lab, x_old_here, y_old[:, 0] - z0_old)
+        pres = np.interp(x_lab, x_old_here, y_old[:, 2], left=0.0, right=0.0)
+        return np.maximum(opening, -0.5 * z0) + z0, pres, c
+    return guess
+
+
+#: Adhesion parameters the continuation of :func:`_adhesion_path` walks, from the
+#: thesis's values (table II.2) to the scene's, at most this factor per step in each.
+_CONTINUED = ("Ea", "z0", "beta")
+_CONTINUATION_FACTOR = 1.6
+
+
+def _adhesion_path(scene: Scene) -> list[Scene]:
+    """Scenes from the thesis's adhesion (Ea, z0, β of table II.2) to the scene's, in
+    geometric steps of at most :data:`_CONTINUATION_FACTOR` in each (the last is the scene
+    itself); empty when the scene has the thesis's adhesion."""
+    from bondlab.params import Adhesion
+
+    base, a = Adhesion(), scene.adhesion
+    logs = {k: math.log(getattr(a, k) / getattr(base, k)) for k in _CONTINUED}
+    n = math.ceil(max(abs(v) for v in logs.values()) / math.log(_CONTINUATION_FACTOR) - 1e-9)
+    return [replace(scene, adhesion=replace(a, **{k: getattr(base, k) * math.exp(v * i / n)
+                                                  for k, v in logs.items()}),
+                    source=scene.source) for i in range(n + 1)] if n else []
+
+
+def _solve_robust(scene: Scene, h_fine: float, x_front: float, far_curvature: float):
+    """:func:`_solve`; when it fails, the same solve reached by continuation in the
+    adhesion (:func:`_solve_continued`)."""
+    try:
+        return _solve(scene, h_fine, x_front, far_curvature)
+    except SolverError as exc:
+        if not _adhesion_path(scene):
+            raise
+        return _solve_continued(scene, h_fine, x_front, far_curvature, first=exc)
+
+
+def _continuation_failed(first, step: Scene, exc: SolverError, steps: int) -> SolverError:
+    a = step.adhesion
+    return SolverError(f"{first}; continuation in the adhesion from the thesis's values "
+                       f"failed at Ea = {a.Ea:.3g} J/m², z0 = {a.z0:.3g} m, β = "
+                       f"{a.beta:.3g} m: {exc}",
+                       {**exc.diagnostics, "continuation_steps": steps})
+
+
+def _step_cells(scene: Scene, step: Scene, h_fine: float) -> float:
+    """``h_fine`` on ``scene`` as the same cells per adhesive zone ℓ on ``step``."""
+    p, a, b = scene.plate, scene.adhesion, step.adhesion
+    return h_fine * (adhesive_zone_length(p.D, b.beta, b.Ea)
+                     / adhesive_zone_length(p.D, a.beta, a.Ea))
+
+
+def _solve_continued(scene: Scene, h_fine: float, x_front: float, far_curvature: float,
+                     first=None):
+    """The 1D wave of ``scene`` by continuation in the adhesion (:func:`_adhesion_path`):
+    the first step from the thesis's adhesion (whose time-run guess the wave finds), each
+    next one from the wave before, all with the same cells per adhesive zone ℓ."""
+    path, start = _adhesion_path(scene) or [scene], None
+    for step in path:
+        try:
+            out = _solve(step, _step_cells(scene, step, h_fine), x_front, far_curvature,
+                         start)
+        except SolverError as exc:
+            raise _continuation_failed(first or "travelling-wave solve", step, exc,
+                                       len(path)) from None
+        c, x_pin, _, y, x_lab = out
+        start = (c, x_lab, y, x_pin, step.adhesion.z0)
+    out[2]["continuation_adhesion_steps"] = len(path)
+    return out
+
+
+def _solve_2d_continued(scene: Scene, h_fine: float, x_front: float, ahead,
+                        far_curvature: float, y_edge_cells: float, cushion: str, first=None):
+    """The 2D wave of ``scene`` by continuation in the adhesion, as
+    :func:`_solve_continued`: the thesis's adhesion by :func:`_solve_2d_path`, then each
+    step of :func:`_adhesion_path` from the 2D wave before (in the window ahead of the
+    front that ``scene`` itself has: ``ahead``, or the default cut of its 1D wave)."""
+    p = scene.plate
+    one = replace(scene, plate=replace(p, width=math.inf), source=scene.source)
+    c1, _, _, y1, x1 = _solve_robust(one, h_fine, x_front, 0.0)
+    guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
+    if ahead is None:
+        ahead = _window_ahead(scene, x1, guess[2] - substrate_profile(scene, x1)[0],
+                              x_front)
+    path = _adhesion_path(scene) or [scene]
+    try:
+        out = _solve_2d_path(path[0], _step_cells(scene, path[0], h_fine), x_front, ahead,
+                             far_curvature, y_edge_cells, cushion)
+    except SolverError as exc:
+        raise _continuation_failed(first or "travelling-wave solve", path[0], exc,
+                                   len(path)) from None
+    widths = out[2].get("continuation_widths_m")
+    for step in path[1:]:
+        h_step = _step_cells(scene, step, h_fine)
+        try:
+            out = _solve_2d(step, h_step, x_front, ahead,
+                            far_curvature, y_edge_cells, guess, cushion,
+                            start=_front_aligned(out, step, h_step))
+        except SolverError as exc:
+            raise _continuation_failed(first or "travelling-wave solve", step, exc,
+                                       len(path)) from None
+    out[2].update(continuation_adhesion_steps=len(path), continuation_widths_m=widths)
+    return out
+
+
+def _front_aligned(out, step: Scene, h_fine: float):
+    """A 2D wave (:func:`_solve_2d`'s result) as the start of the solve of ``step`` on
+    cells ``h_fine``: its window's x moved so that its pinned node lands on the node where
+    :func:`_solve_2d` pins ``step``'s front (the windows reach 40 ℓ behind the front, ℓ
+    the adhesive zone, which changes along the continuation): the pin holds at the start.
+    """
+    from types import SimpleNamespace
+
+    c, (y, prob) = out[0], out[-1]
+    a, D = step.adhesion, step.plate.D
+    ell = adhesive_zone_length(D, a.beta, a.Ea)
+    behind = max(40 * ell, 10e-3)
+    lo = out[2]["window_m"][0]
+    length = behind + out[2]["ahead_m"]  # the same window ahead of the front
+    x_new = zone_grid(length, h_fine, behind - 10 * ell - 2e-3,
+                      min(behind + 12e-3, length)).x  # as _solve_2d's
+    pin_new = x_new[int(np.argmin(np.abs(x_new - behind)))]
+    x_old = prob.grid.x - (out[1] - lo) + pin_new  # the old pinned node onto the new one
+    moved = SimpleNamespace(nx=prob.nx, ny=prob.ny, y=prob.y, symmetric=prob.symmetric,
+                            scene=prob.scene, grid=SimpleNamespace(x=x_old))
+    return c, y, moved
+
+
+def _solve_2d_robust(scene: Scene, h_fine: float, x_front: float, ahead,
+                     far_curvature: float, y_edge_cells: float, cushion: str, guess=None):
+    """:func:`_solve_2d_path`; when it fails, the same solve reached by continuation in
+    the adhesion (:func:`_solve_2d_continued`)."""
+    try:
+        return _solve_2d_path(scene, h_fine, x_front, ahead, far_curvature, y_edge_cells,
+                              cushion, guess)
+    except SolverError as exc:
+        if not _adhesion_path(scene):
+            raise
+        return _solve_2d_continued(scene, h_fine, x_front, ahead, far_curvature,
+                                   y_edge_cells, cushion, first=exc)
+
+
+#: Furthest the default front may sit from the start edge, as a fraction of the plate
+#: length (the plate ahead of it is the outer geometry the wave translates).
+_FRONT_MAX_FRACTION = 0.6
+
+
+def _front_position(scene: Scene, front_m: float | None) -> float:
+    """Where the wave is pinned: ``front_m``, or a quarter of the plate, moved further
+    when the window behind the front (40 ℓ, ℓ the adhesive zone) needs it.
+
+    Raises
+    ------
+    InputError
+        ``front_m`` given and closer to the start edge than the window behind it.
+    SolverError
+        The default front cannot fit that window on the plate: a long adhesive zone
+        (weak adhesion or a wide well) is out of this model's reach.
+    """
+    p, a = scene.plate, scene.adhesion
+    ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+    behind = max(40 * ell, 10e-3)
+    if front_m is not None:
+        if front_m < behind:
+            raise InputError("front_m", "front_m", f"a front at least {behind:.3g} m "
+                             f"(40 adhesive zones ℓ = {ell:.3g} m) from the start edge",
+                             front_m)
+        return float(front_m)
+    x_f = max(0.25 * p.length, 1.05 * behind)
+    if x_f > _FRONT_MAX_FRACTION * p.length:
+        raise SolverError(
+            f"the travelling-wave window (40 adhesive zones ℓ = {ell:.3g} m behind the front) "
+            f"does not fit on the {p.length:.3g} m plate: this scene is out of the wave "
+            "model's reach (use the time-stepping models)",
+            {"adhesive_zone_m": ell, "window_behind_m": behind, "length_m": p.length})
+    return x_f
 
 
 #: With gravity, the 2D window ends where a free overhang of the plate, loaded by its own
@@ -428,7 +630,7 @@ def _solve_2d_path(scene: Scene, h_fine: float, x_front: float, ahead, far_curva
         widths = list(np.geomspace(w_start, p.width, steps + 1))
     if guess is None:  # the infinitely wide plate's wave, on the same cells
         one = replace(scene, plate=replace(p, width=math.inf), source=scene.source)
-        c1, _, _, y1, x1 = _solve(one, h_fine, x_front, 0.0)
+        c1, _, _, y1, x1 = _solve_robust(one, h_fine, x_front, 0.0)
         guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
     given = ahead is not None
     if not given:
@@ -481,7 +683,8 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     front_m : float, optional
         Where the front is (lab frame), m: sets the length of plate still to bond, the
         outer geometry (1D; in 2D only through the default cut). Default: a quarter of
-        the beam length.
+        the beam length, or further when the window behind the front (40 adhesive zones)
+        needs it (:func:`_front_position`).
     far_curvature : float
         Curvature imposed at the far edge or cut (0 = moment free), m⁻¹.
     h_fine : float, optional
@@ -500,6 +703,19 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     WaveResult
         In 2D, ``diagnostics`` also holds the front shape (``front_shape_m``), the window
         and the cut; ``front_edge_m`` is the front on the free edge.
+
+    Raises
+    ------
+    SolverError
+        No travelling wave found (the front stalls, the plate touches down ahead of it,
+        no convergence even by continuation in the adhesion from the thesis's values, or
+        the window does not fit on the plate).
+
+    Notes
+    -----
+    A solve that fails from the time-run guess is retried by continuation in the adhesion
+    (Ea, z0, β) from the thesis's values (:func:`_adhesion_path`), each converged wave
+    the start of the next; the diagnostics then count the steps.
     """
     if scene.substrate.shape != "flat" or scene.cavities:
         raise InputError(scene.source, "substrate/cavity", "a flat beam without cavities "
@@ -508,14 +724,15 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
         raise InputError(scene.source, "cushion", '"open" or "closed"', cushion)
     a, p = scene.adhesion, scene.plate
     h = h_fine or adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
-    x_f = 0.25 * p.length if front_m is None else float(front_m)
+    x_f = _front_position(scene, front_m)
     t0 = time.perf_counter()
     if p.is_1d:
-        c, x_pin, diag, _, _ = _solve(scene, h, x_f, far_curvature)
+        c, x_pin, diag, _, _ = _solve_robust(scene, h, x_f, far_curvature)
         extra = {}
     else:
-        c, x_pin, diag, shape, guess, _ = _solve_2d_path(scene, h, x_f, ahead_m,
-                                                         far_curvature, y_edge_cells, cushion)
+        c, x_pin, diag, shape, guess, _ = _solve_2d_robust(scene, h, x_f, ahead_m,
+                                                           far_curvature, y_edge_cells,
+                                                           cushion)
         # every line of a travelling wave moves at c; the free edge leads the centre line
         extra = {"front_edge_m": shape["x_front_m"][-1], "velocity_edge_m_s": c}
         diag["front_shape_m"] = shape
@@ -525,10 +742,10 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
                      extra=extra)
     if error_estimate:
         if p.is_1d:
-            c2 = _solve(scene, 2 * h, x_f, far_curvature)[0]
+            c2 = _solve_robust(scene, 2 * h, x_f, far_curvature)[0]
         else:
-            c2 = _solve_2d_path(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
-                                y_edge_cells, cushion, guess)[0]
+            c2 = _solve_2d_robust(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
+                                  y_edge_cells, cushion, guess)[0]
         res.error_estimate_rel = float(abs(c - c2) / 3.0 / c)
         res.velocity_extrapolated_m_s = float(c + (c - c2) / 3.0)
         res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}

@@ -184,3 +184,64 @@ def test_1d_refuses_stripes_it_cannot_represent():
         scene = Scene.from_dict({"plate": {"width": np.inf}, "cavity": [cav]})
         with pytest.raises(InputError, match=r"cavity\[0\]"):
             simulate_1d(scene)
+
+
+# -- the travelling wave (moving frame) on the 1D hard cases ---------------------------------
+
+#: The 1D time stepper at 1.5 cells per adhesive zone, default time tolerance: the local
+#: velocity of the front as it passes 50 mm (± 3 mm), in mm/s (measured for issue 15; the
+#: wave is pinned there at the same cells). The wave does not see the blade or the start
+#: edge's fluid condition (its window starts bonded, watertight): those are the base wave.
+TIME_STEPPED_1D_AT_50MM = {
+    "": 11.607,
+    "adhesion.z0=5e-9": 4.0362,
+    "adhesion.beta=2e-9": 11.4223,
+    "adhesion.beta=5e-9": 11.5186,
+    "adhesion.Ea=0.2": 87.2074,
+    "blade.thickness=1e-3": 11.6324,
+    'edges.start_fluid="watertight"': 11.6022,
+}
+
+
+@pytest.mark.parametrize("override", list(TIME_STEPPED_1D_AT_50MM))
+def test_travelling_wave_on_the_hard_cases(override):
+    from bondlab.sim.wave import travelling_wave
+
+    scene = BASE.with_overrides([override] if override else [])
+    h = Resolution.for_scene(scene, 1.5).h_fine
+    w = travelling_wave(scene, front_m=0.05, h_fine=h, error_estimate=False)
+    # 1.5 cells: the time stepper's own error (steps and cells) is ~1 %
+    assert w.velocity_m_s == pytest.approx(TIME_STEPPED_1D_AT_50MM[override] * 1e-3, rel=0.02)
+    assert w.diagnostics["steady_residual"] < 1e-6
+
+
+def test_travelling_wave_continuation_in_the_adhesion_reaches_the_same_wave():
+    # the continuation (used when the direct solve fails) from the thesis's adhesion to
+    # beta = 5 nm, z0 = 25 nm, Ea = 0.08 finds the wave the direct solve finds
+    from bondlab.sim.wave import _adhesion_path, _solve, _solve_continued
+
+    scene = BASE.with_overrides(["adhesion.beta=5e-9", "adhesion.z0=25e-9",
+                                 "adhesion.Ea=0.08"])
+    path = _adhesion_path(scene)
+    assert len(path) == 3 and path[-1].adhesion == scene.adhesion
+    assert path[0].adhesion.beta == pytest.approx(10e-9)
+    h = Resolution.for_scene(scene, 1.5).h_fine
+    direct = _solve(scene, h, 0.05, 0.0)
+    cont = _solve_continued(scene, h, 0.05, 0.0)
+    assert cont[2]["continuation_adhesion_steps"] == 3
+    assert cont[0] == pytest.approx(direct[0], rel=1e-6)
+
+
+def test_travelling_wave_stalling_and_too_long_windows_are_model_limits():
+    from bondlab.errors import InputError
+    from bondlab.sim.wave import travelling_wave
+
+    # Ea = 10 uJ/m2: the time steppers stop; the adhesive zone needs 9 cm behind the front
+    with pytest.raises(SolverError):
+        travelling_wave(BASE.with_overrides(["adhesion.Ea=1e-5"]), error_estimate=False)
+    # a window that cannot fit on the plate at all: a limit of the model, not bad input
+    with pytest.raises(SolverError, match="does not fit"):
+        travelling_wave(BASE.with_overrides(["adhesion.Ea=1e-7"]), error_estimate=False)
+    # a front the user put too close to the start edge is bad input, named as such
+    with pytest.raises(InputError, match="front_m"):
+        travelling_wave(BASE, front_m=0.005, error_estimate=False)
