@@ -255,6 +255,11 @@ def scene_laws(scene: Scene) -> dict:
 # -- validated ranges ----------------------------------------------------------------------
 
 
+#: Relative slack on the ends of a validated range (a bound written as 5e-9 and the same
+#: value reached as 1e-8 / 2 are the same point).
+_SLACK = 1e-9
+
+
 @dataclass(frozen=True)
 class Validity:
     """Where a closed form holds.
@@ -288,7 +293,8 @@ class Validity:
             if key not in values:
                 continue
             v = values[key]
-            if not (isinstance(v, (int, float)) and not math.isnan(v) and lo <= v <= hi):
+            inside = lo - _SLACK * abs(lo) <= v <= hi + _SLACK * abs(hi)
+            if not (isinstance(v, (int, float)) and not math.isnan(v) and inside):
                 out.append(f"{key} = {v:.3g} outside [{lo:g}, {hi:g}] ({self.law} validated "
                            "range)")
         return out
@@ -296,21 +302,22 @@ class Validity:
 
 _MEASURED_1D = ("measured: bench/law_validity.py sweeps each parameter of thesis_beam_1d "
                 "from a decade below to a decade above its thesis value, the others held, "
-                "against the 1D travelling wave (Richardson-extrapolated; tb against the 1D "
-                "time stepper, 3 s at 3 cells per zone); the range is where the law is "
-                "within the tolerance")
+                "against the 1D travelling wave (Richardson-extrapolated; tb, and D where "
+                "there is no travelling wave, against the 1D time stepper); the range is where "
+                "the law is within the tolerance")
 #: Ranges of the moving-front laws at w = inf (IV.1, IV.2, IV.6's v0), measured against the
-#: 1D travelling wave (BENCHMARKS.md, "Where the laws hold"). Outside: z0 = 2.5 nm is 15 %
-#: off (β/z0 = 4: the well, not the cut-off, sets the gap at the front; 2.4 mm/s against
-#: the law's 0.51 at z0 = 0.1 nm), E = 24 GPa (D = 0.83 J) 34 % (the soft plate sags on
-#: the substrate ahead of the front), g = 98.1 m/s² 6 %.
+#: 1D travelling wave (BENCHMARKS.md, "Where the laws hold"; for D < 1.1 J, where the soft
+#: plate's far edge sags onto the substrate and there is no travelling wave, against the 1D
+#: time stepper). Outside: z0 = 2.5 nm is 15 % off (β/z0 = 4: the well, not the cut-off,
+#: sets the gap at the front; 2.33 mm/s against the law's 0.51 at z0 = 0.1 nm),
+#: g = 98.1 m/s² 6 %.
 _FRONT_RANGES = {
     "Ea_J_m2": (0.004, 0.4),
     "z0_m": (5e-9, 5e-7),
     "beta_m": (1e-9, 1e-7),
     "beta_over_z0": (0.0, 2.0),
     "eta_Pa_s": (1.85e-6, 1.85e-4),
-    "D_J": (1.1, 55.5),
+    "D_J": (0.27, 55.5),
     "tb_m": (1.5e-5, 1.5e-3),
     "weight_Pa": (0.0, 49.8),
 }

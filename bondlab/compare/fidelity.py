@@ -53,6 +53,7 @@ Examples
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import asdict, dataclass, field, replace
 
 from bondlab.errors import InputError, SolverError
@@ -61,6 +62,7 @@ from bondlab.params import Scene
 from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
 
 __all__ = [
+    "CLOSED_FORM_RANGE_WEIGHT",
     "FIDELITY_RULES",
     "MISFIT_WEIGHTS",
     "MODELS",
@@ -82,6 +84,10 @@ _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 #: width or a bow (which the law and the 1D model both approximate).
 MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "substrate": 1,
                   "w_over_d": 1, "Ea_J_m2": 1}
+#: Weight of each validated range of a closed form the scene leaves (w/d, Ea, z0, ...).
+CLOSED_FORM_RANGE_WEIGHT = 5
+#: Largest finite w/d: the 2D time stepper needs a beam of finite width.
+_FINITE = sys.float_info.max
 
 
 @dataclass(frozen=True)
@@ -135,7 +141,9 @@ class FidelityRule:
             if features[key] not in allowed:
                 out.append(f"{key} = {features[key]}")
         lo, hi = self.w_over_d
-        if not lo <= features["w_over_d"] <= hi:
+        if hi == _FINITE and math.isinf(features["w_over_d"]):
+            out.append("w/d = inf (this model needs a beam of finite width)")
+        elif not lo <= features["w_over_d"] <= hi:
             out.append(f"w/d = {features['w_over_d']:.3g} outside [{lo:g}, {hi:g}]")
         lo, hi = self.Ea_J_m2
         if not lo <= features["Ea_J_m2"] <= hi:
@@ -146,10 +154,23 @@ class FidelityRule:
         return out
 
     def penalty(self, features: dict) -> int:
-        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`, 1 for a validated range of a
-        closed form): how much the model leaves out."""
-        keys = (m.split(" ", 1)[0].replace("w/d", "w_over_d") for m in self.misfits(features))
-        return sum(MISFIT_WEIGHTS.get("Ea_J_m2" if k == "Ea" else k, 1) for k in keys)
+        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`): how much the model leaves out.
+
+        A closed form outside one of its validated ranges counts
+        :data:`CLOSED_FORM_RANGE_WEIGHT` (a law there is simply wrong, while a simulator
+        outside the range it was checked on still solves the model).
+        """
+        total = 0
+        for m in self.misfits(features):
+            key = m.split(" ", 1)[0].replace("w/d", "w_over_d")
+            key = "Ea_J_m2" if key == "Ea" else key
+            if key in MISFIT_WEIGHTS and key not in ("w_over_d", "Ea_J_m2"):
+                total += MISFIT_WEIGHTS[key]
+            elif self.closed_form:
+                total += CLOSED_FORM_RANGE_WEIGHT
+            else:
+                total += MISFIT_WEIGHTS.get(key, 1)
+        return total
 
     def predicted_cost_s(self, scene: Scene) -> float:
         """Predicted wall time for this scene."""
@@ -181,7 +202,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "stepping, 0.3 % Richardson error)"),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
-        (0.0, math.inf), (1e-4, 10.0), 46.0, True, 0.006, True,
+        (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "
         "stepping"),
 )
@@ -207,7 +228,8 @@ def rules_table():
         row = asdict(rule)
         for key in ("scenarios", "substrates", "cavities", "questions"):
             row[key] = ", ".join(row[key])
-        row["w_over_d"] = f"{rule.w_over_d[0]:g} … {rule.w_over_d[1]:g}"
+        hi = "finite" if rule.w_over_d[1] == _FINITE else f"{rule.w_over_d[1]:g}"
+        row["w_over_d"] = f"{rule.w_over_d[0]:g} … {hi}"
         row["Ea_J_m2"] = f"{rule.Ea_J_m2[0]:g} … {rule.Ea_J_m2[1]:g}"
         row["available"] = rule.model in AVAILABLE_MODELS
         rows.append(row)
@@ -376,8 +398,13 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
         raise InputError("available", "models", "at least one known model", available)
     best = min(candidates, key=lambda r: (r.penalty(features), FIDELITY_RULES.index(r)))
     left = tuple(best.misfits(features))
-    reason = (f"the adequate model ({cheapest.model}: {cheapest.why}) is not available in "
-              f"this version; fallback: {best.model}, which leaves out {', '.join(left)}")
+    if adequate:
+        reason = (f"the adequate model ({cheapest.model}: {cheapest.why}) is not available "
+                  f"in this version; fallback: {best.model}, which leaves out "
+                  f"{', '.join(left)}")
+    else:
+        reason = (f"no model is adequate for this scene; fallback: {best.model}, which "
+                  f"leaves out the least ({', '.join(left)})")
     return FidelityChoice(best.model, cheapest.model, True, False, reason, left,
                           best.predicted_cost_s(scene), best.error_rel, best.measured,
                           features)

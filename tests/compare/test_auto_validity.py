@@ -5,7 +5,8 @@ value (table II.2); auto's answer (:func:`predict_scene`) must agree with the 1D
 wave (Richardson-extrapolated, default cells) within the error auto states plus the
 reference's own: the law's validity tolerance (:data:`bondlab.laws.VALIDITY`) or the
 simulator's Richardson estimate. The blade thickness only shapes the start, which the wave
-does not see: its reference is the 1D time stepper.
+does not see, and a soft plate (E = 16 GPa) has no travelling wave (its far edge sags onto
+the substrate): their reference is the 1D time stepper.
 """
 
 import pytest
@@ -26,7 +27,7 @@ CASES = [
     ("adhesion.z0=5e-9", "law"), ("adhesion.z0=5e-7", "law"),
     ("adhesion.beta=1e-9", "law"), ("adhesion.beta=1e-7", "law"),
     ("fluid.eta=1.85e-6", "law"), ("fluid.eta=1.85e-4", "law"),
-    ("plate.E=1.6e10", "1d"),  # D = 0.55 J: the soft plate leaves the law (34 % off)
+    ("plate.E=1.6e10", "law"),  # D = 0.55 J: no travelling wave (the far edge sags down)
     ("plate.E=1.6e12", "law"),
     ("blade.thickness=1.5e-5", "law"), ("blade.thickness=1.5e-3", "law"),
     ("adhesion.z0=1e-10", "1d"),  # the issue's case: law 0.51 mm/s, models 2.4 mm/s
@@ -34,7 +35,7 @@ CASES = [
 
 
 def _reference(scene, override):
-    if override.startswith("blade."):  # the start: only a time run sees it
+    if override.startswith(("blade.", "plate.E=1.6e10")):  # the start; or no wave
         s = scene.with_overrides(["run.t_end=3.0"])
         p = predict(s, "1d", resolution=Resolution.for_scene(s, 3.0), error_estimate=True)
         return p.velocity_m_s, p.error_estimate_rel

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from bondlab.compare.fidelity import (
@@ -133,3 +134,92 @@ def test_predict_scene_runs_the_choice():
     choice, pred = predict_scene(load_scene("thesis_beam"))
     assert pred.velocity_m_s == pytest.approx(13.85e-3, rel=1e-3)
     assert math.isfinite(choice.predicted_error_rel)
+
+
+# -- fallback when a model fails, and answers that are not physical (issue 15) -------------
+
+def test_auto_falls_back_to_the_next_model_when_one_fails(monkeypatch):
+    import bondlab.compare.fidelity as fidelity
+    from bondlab.errors import SolverError
+
+    real = fidelity.predict
+
+    def failing_law(scene, model, **opts):
+        if model == "law":
+            raise SolverError("synthetic failure of the law")
+        return real(scene, model, **opts)
+
+    monkeypatch.setattr(fidelity, "predict", failing_law)
+    scene = load_scene("thesis_beam_1d", ["run.t_end=1.0"])
+    res = Resolution.for_scene(scene, 2.0)
+    choice, pred = predict_scene(scene, resolution=res, error_estimate=False)
+    assert (choice.model, pred.model, choice.fallback, choice.failed) == ("1d", "1d", True,
+                                                                          ("law",))
+    assert choice.adequate_model == "law" and "law failed (synthetic" in choice.reason
+    assert pred.fallback["failed"] == [{"model": "law", "error": "synthetic failure of the law"}]
+    assert pred.details["fallback"] is pred.fallback
+    assert pred.to_dict()["fallback"]["model"] == "1d"
+    assert pred.velocity_m_s == pytest.approx(0.0128, rel=0.05)
+    # a forced model's failure is the failure; when every model fails, all are named
+    with pytest.raises(SolverError, match="synthetic"):
+        predict_scene(scene, "law")
+    with pytest.raises(SolverError, match="no model answers this scene: law: synthetic"):
+        predict_scene(scene, available=("law",))
+
+
+def test_weak_adhesion_on_a_beam_is_a_model_limit_then_the_2d_answer():
+    # issue 15 item 7: Ea = 10 uJ/m2 on the 2 cm beam. Nothing is adequate (Ea below every
+    # checked range); the wave leaves out the least but finds no travelling wave (the front
+    # stops): auto says so and hands over to 2D time stepping, which answers "stopped".
+    scene = load_scene("thesis_beam", ["adhesion.Ea=1e-5", "run.t_end=1.0"])
+    c = choose_model(scene)
+    assert (c.model, c.fallback) == ("wave", True) and "no model is adequate" in c.reason
+    choice, pred = predict_scene(scene, resolution=Resolution.for_scene(scene, 1.5),
+                                 error_estimate=False)
+    assert (choice.model, choice.failed, pred.status) == ("2d", ("wave",), "stopped")
+    assert pred.velocity_m_s is None and "wave failed" in pred.fallback["reason"]
+
+
+def test_a_law_outside_its_range_is_the_last_resort():
+    # thesis_beam_1d with Ea = 10 uJ/m2: every model is outside its Ea range; the law, a
+    # closed form out of its validated range, weighs more than the 1D simulator
+    scene = load_scene("thesis_beam_1d", ["adhesion.Ea=1e-5"])
+    rules = {r.model: r for r in FIDELITY_RULES}
+    feats = scene_features(scene)
+    assert rules["law"].penalty(feats) > rules["1d"].penalty(feats)
+    assert choose_model(scene).model == "1d"
+    # the 2D time stepper needs a finite width: never auto's answer on w = inf
+    assert any("finite width" in m for m in rules["2d"].misfits(feats))
+
+
+@pytest.mark.parametrize(("status", "v", "L", "front_x"), [
+    ("reached_end", -2e-3, None, None),      # Ea = 0 used to return this with exit 0
+    ("steady", float("nan"), None, None),
+    ("steady", 0.0, None, None),
+    ("unsteady", None, None, None),
+    ("steady", 1e-2, None, [0.01, 0.02, 0.03, 0.04, 0.035, 0.030]),  # goes backwards
+    ("equilibrium", None, float("inf"), None),
+    ("equilibrium", None, -0.01, None),
+])
+def test_answers_that_are_not_physical_are_solver_errors(status, v, L, front_x):
+    import pandas as pd
+
+    from bondlab.errors import SolverError
+    from bondlab.sim.models import Prediction, _check_physical
+
+    front = None if front_x is None else pd.DataFrame(
+        {"t_s": np.arange(len(front_x)) * 0.1, "x_front_m": front_x})
+    with pytest.raises(SolverError, match="not physical|goes backwards"):
+        _check_physical(Prediction("1d", status, v, 0.1, L_m=L, front=front))
+
+
+def test_physical_answers_pass_the_guard():
+    import pandas as pd
+
+    from bondlab.sim.models import Prediction, _check_physical
+
+    front = pd.DataFrame({"t_s": [0.0, 0.1, 0.2, 0.3], "x_front_m": [0.01, 0.02, 0.02, 0.03]})
+    for p in (Prediction("1d", "steady", 1e-2, 0.1, front=front),
+              Prediction("1d", "stopped", None, 0.1),
+              Prediction("1d", "equilibrium", None, 0.1, L_m=0.05)):
+        assert _check_physical(p) is p

@@ -122,3 +122,39 @@ def test_outer_sensitivity_and_a_plate_bent_down_has_no_wave():
         travelling_wave(BEAM, h_fine=h, error_estimate=False, far_curvature=-0.02)
     with pytest.raises(InputError, match="cushion"):
         travelling_wave(BEAM, cushion="sealed")
+
+
+#: 2D time stepping of the 2 cm thesis beam at 1.5 cells per adhesive zone (default time
+#: tolerance): the centre front's local velocity as it passes 50 mm (± 3 mm), mm/s
+#: (measured for issue 15; ``bondlab simulate thesis_beam --model 2d`` fits 14.23 mm/s for
+#: beta = 5 nm). The wave is pinned at 50 mm on the same cells.
+TIME_STEPPED_2D_AT_50MM = {
+    "adhesion.beta=5e-9": 14.2216,  # the issue's case: the wave used to stall
+    "adhesion.Ea=0.2": 100.0597,
+    "adhesion.beta=2e-9": 14.1507,
+}
+
+
+@pytest.mark.parametrize("override", [
+    "adhesion.beta=5e-9", "adhesion.Ea=0.2",
+    pytest.param("adhesion.beta=2e-9", marks=pytest.mark.slow),  # 5x finer cells: ~60 s
+])
+def test_hard_cases_against_2d_time_stepping(override):
+    scene = BEAM.with_overrides([override])
+    h = Resolution.for_scene(scene, 1.5).h_fine
+    w = travelling_wave(scene, front_m=0.05, h_fine=h, error_estimate=False)
+    assert w.velocity_m_s == pytest.approx(TIME_STEPPED_2D_AT_50MM[override] * 1e-3, rel=0.01)
+    assert w.diagnostics["steady_residual"] < 1e-6
+
+
+def test_continuation_in_the_adhesion_reaches_the_direct_2d_wave():
+    # the 2D continuation (the fallback when the direct solve fails) from the thesis's
+    # adhesion to beta = 5 nm: the same wave as the direct solve (14.199 mm/s)
+    from bondlab.sim.wave import _solve_2d_continued
+
+    scene = BEAM.with_overrides(["adhesion.beta=5e-9"])
+    h = Resolution.for_scene(scene, 1.5).h_fine
+    direct = travelling_wave(scene, front_m=0.05, h_fine=h, error_estimate=False)
+    out = _solve_2d_continued(scene, h, 0.05, None, 0.0, 2.0, "open")
+    assert out[2]["continuation_adhesion_steps"] == 3
+    assert out[0] == pytest.approx(direct.velocity_m_s, rel=1e-4)
