@@ -310,9 +310,9 @@ _MEASURED_1D = ("measured: bench/law_validity.py sweeps each parameter of thesis
 #: plate's far edge sags onto the substrate and there is no travelling wave, against the 1D
 #: time stepper). Outside: z0 = 2.5 nm is 15 % off (β/z0 = 4: the well, not the cut-off,
 #: sets the gap at the front; 2.33 mm/s against the law's 0.51 at z0 = 0.1 nm),
-#: g = 98.1 m/s² 6 %.
+#: Ea = 2 mJ/m² 6 %, g = 98.1 m/s² 6 %; at β = 200 nm the 1D time stepper's front stops.
 _FRONT_RANGES = {
-    "Ea_J_m2": (0.004, 0.4),
+    "Ea_J_m2": (0.004, 1.0),
     "z0_m": (5e-9, 5e-7),
     "beta_m": (1e-9, 1e-7),
     "beta_over_z0": (0.0, 2.0),
@@ -344,12 +344,15 @@ VALIDITY: dict[str, Validity] = {
         "IV.6 in w/d: its ranges"),
     "static_unbonded_length": Validity(
         "II.12", {"Ea_J_m2": (0.004, 0.4), "z0_m": (5e-8, 5e-7), "beta_m": (1e-9, 3e-8),
-                  "D_J": (0.55, 55.5), "tb_m": (1.5e-5, 4.5e-4), "weight_Pa": (0.0, 166.0)},
+                  "D_J": (0.55, 55.5), "tb_m": (1.5e-5, 4.5e-4), "weight_Pa": (0.0, 166.0),
+                  "w_over_d": (1.0, math.inf)},
         0.05,
         "measured: bench/law_validity.py --blade sweeps each parameter of thesis_blade "
         "a decade either side of the thesis value against the 1D blade equilibrium (L of "
         "the fitted cantilever); outside: tb = 1.5 mm is 7 % off (large opening), the 1D "
-        "equilibrium does not converge for z0 ≤ 15 nm or β = 100 nm (not validated)"),
+        "equilibrium does not converge for z0 ≤ 15 nm or β = 100 nm (not validated); w/d: "
+        "the 2D equilibrium's centre line is within 1.5 % of the 1D one at w/d = 5.2, "
+        "narrower beams as the 2D law"),
     "adhesion_from_static_length": Validity(
         "II.11", {"Ea_J_m2": (0.004, 0.4), "D_J": (0.55, 55.5), "tb_m": (1.5e-5, 4.5e-4)},
         0.05, "the inverse of II.12: its ranges"),

@@ -100,7 +100,8 @@ class FidelityRule:
     scenarios, substrates, cavities, questions : tuple of str
         Feature values the model represents faithfully.
     w_over_d : (float, float)
-        Validated range of w/d (eq. IV.9), inclusive.
+        Validated range of w/d (eq. IV.9), inclusive (a closed form's own ranges replace
+        it and ``Ea_J_m2``: ``closed_form``).
     Ea_J_m2 : (float, float)
         Validated range of the adhesion energy.
     cost_s : float
@@ -140,6 +141,8 @@ class FidelityRule:
                              ("cavities", self.cavities), ("question", self.questions)):
             if features[key] not in allowed:
                 out.append(f"{key} = {features[key]}")
+        if self.closed_form and "law" in features:  # every range of the law, w/d and Ea too
+            return out + VALIDITY[features["law"]].outside(features)
         lo, hi = self.w_over_d
         if hi == _FINITE and math.isinf(features["w_over_d"]):
             out.append("w/d = inf (this model needs a beam of finite width)")
@@ -148,9 +151,6 @@ class FidelityRule:
         lo, hi = self.Ea_J_m2
         if not lo <= features["Ea_J_m2"] <= hi:
             out.append(f"Ea = {features['Ea_J_m2']:.3g} J/m² outside [{lo:g}, {hi:g}]")
-        if self.closed_form and "law" in features:
-            out += [m for m in VALIDITY[features["law"]].outside(features)
-                    if not m.startswith(("w_over_d ", "Ea_J_m2 "))]
         return out
 
     def penalty(self, features: dict) -> int:
@@ -389,6 +389,11 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
             if skipped:
                 reason += (f" (cheaper adequate model {', '.join(skipped)} not available in "
                            "this version)")
+            inadequate = [r for r in FIDELITY_RULES[:FIDELITY_RULES.index(rule)]
+                          if r not in adequate and r.model in available]
+            if inadequate:
+                reason += "; cheaper models left out: " + "; ".join(
+                    f"{r.model} ({', '.join(r.misfits(features))})" for r in inadequate)
             return FidelityChoice(rule.model, cheapest.model, False, False, reason, (),
                                   rule.predicted_cost_s(scene), rule.error_rel,
                                   rule.measured, features)

@@ -135,10 +135,7 @@ TIME_STEPPED_2D_AT_50MM = {
 }
 
 
-@pytest.mark.parametrize("override", [
-    "adhesion.beta=5e-9", "adhesion.Ea=0.2",
-    pytest.param("adhesion.beta=2e-9", marks=pytest.mark.slow),  # 5x finer cells: ~60 s
-])
+@pytest.mark.parametrize("override", list(TIME_STEPPED_2D_AT_50MM))
 def test_hard_cases_against_2d_time_stepping(override):
     scene = BEAM.with_overrides([override])
     h = Resolution.for_scene(scene, 1.5).h_fine
