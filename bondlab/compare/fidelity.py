@@ -118,6 +118,8 @@ class FidelityRule:
         The model is a closed form: adequate only inside every validated range
         (:data:`bondlab.laws.VALIDITY`) of the law that answers the scene
         (``features["law"]``).
+    ranges : tuple of (str, float, float)
+        Further ranges (feature, lo, hi) the model was checked on, for a simulator.
     """
 
     model: str
@@ -133,6 +135,7 @@ class FidelityRule:
     measured: bool
     why: str
     closed_form: bool = False
+    ranges: tuple[tuple[str, float, float], ...] = ()
 
     def misfits(self, features: dict) -> list[str]:
         """The features this rule does not cover (empty: the model is adequate)."""
@@ -151,6 +154,10 @@ class FidelityRule:
         lo, hi = self.Ea_J_m2
         if not lo <= features["Ea_J_m2"] <= hi:
             out.append(f"Ea = {features['Ea_J_m2']:.3g} J/m² outside [{lo:g}, {hi:g}]")
+        for key, lo, hi in self.ranges:
+            if key in features and not lo <= features[key] <= hi:
+                out.append(f"{key} = {features[key]:.3g} outside [{lo:g}, {hi:g}] (checked "
+                           f"range of the {self.model} model)")
         return out
 
     def penalty(self, features: dict) -> int:
@@ -199,7 +206,11 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         (0.0, math.inf), (1e-4, 10.0), 7.0, False, 0.01, True,
         "steady front on a flat uniform beam: one travelling-wave solve in the co-moving "
         "frame (1D for w = inf, 2D on half the beam otherwise; within 1 % of 2D time "
-        "stepping, 0.3 % Richardson error)"),
+        "stepping, 0.3 % Richardson error)",
+        # 2D wave against 2D time stepping (2 cm beam, 1.5 cells): within 0.8 % for z0 =
+        # 25-100 nm, beta = 2-10 nm, Ea = 0.04-0.2 J/m²; at z0 = 5 nm 26 % off (gravity)
+        # or no convergence (no gravity)
+        ranges=(("z0_m", 2.5e-8, 1e-7),)),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
         (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,

@@ -223,3 +223,13 @@ def test_physical_answers_pass_the_guard():
               Prediction("1d", "stopped", None, 0.1),
               Prediction("1d", "equilibrium", None, 0.1, L_m=0.05)):
         assert _check_physical(p) is p
+
+
+def test_the_wave_is_not_chosen_outside_the_z0_it_was_checked_on():
+    # 2D wave against 2D time stepping: within 0.8 % for z0 = 25-100 nm, 26 % off at 5 nm
+    wave = {r.model: r for r in FIDELITY_RULES}["wave"]
+    low = scene_features(load_scene("thesis_beam", ["adhesion.z0=5e-9", "adhesion.Ea=2e-3"]))
+    assert any(m.startswith("z0_m") for m in wave.misfits(low))
+    assert not wave.misfits(scene_features(load_scene("thesis_beam", ["adhesion.Ea=2e-3"])))
+    c = choose_model(load_scene("thesis_beam", ["adhesion.z0=5e-9", "adhesion.Ea=2e-3"]))
+    assert c.model == "2d" and "z0_m" in c.reason

@@ -132,6 +132,10 @@ TIME_STEPPED_2D_AT_50MM = {
     "adhesion.beta=5e-9": 14.2216,  # the case: the wave used to stall
     "adhesion.Ea=0.2": 100.0597,
     "adhesion.beta=2e-9": 14.1507,
+    "adhesion.z0=2.5e-8": 9.5534,
+    "adhesion.z0=1e-7": 21.9897,
+    # not here: z0 = 5 nm, where the wave (5.45 mm/s) is 26 % above time stepping
+    # (4.34 mm/s): outside the wave's checked z0 range in bondlab.compare.fidelity
 }
 
 
