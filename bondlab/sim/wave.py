@@ -207,6 +207,9 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
     -------
     y, c, diagnostics
     """
+    if not (math.isfinite(c) and c > 0):  # the start run's front did not advance
+        raise SolverError("travelling-wave solve: the starting front does not advance "
+                          "(the front stops)", {"velocity_m_s": c})
     unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
     iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
     while True:
@@ -346,6 +349,8 @@ def _adhesion_path(scene: Scene) -> list[Scene]:
     from bondlab.params import Adhesion
 
     base, a = Adhesion(), scene.adhesion
+    if not all(math.isfinite(getattr(a, k)) and getattr(a, k) > 0 for k in _CONTINUED):
+        return []
     logs = {k: math.log(getattr(a, k) / getattr(base, k)) for k in _CONTINUED}
     n = math.ceil(max(abs(v) for v in logs.values()) / math.log(_CONTINUATION_FACTOR) - 1e-9)
     return [replace(scene, adhesion=replace(a, **{k: getattr(base, k) * math.exp(v * i / n)
