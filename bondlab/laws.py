@@ -319,7 +319,7 @@ _FRONT_RANGES = {
     "eta_Pa_s": (1.85e-6, 1.85e-4),
     "D_J": (0.27, 55.5),
     "tb_m": (1.5e-5, 1.5e-3),
-    "weight_Pa": (0.0, 49.8),
+    "weight_Pa": (0.0, 82.9),  # g up to 49 m/s² on the base plate
 }
 _FRONT = Validity("IV.2", _FRONT_RANGES, 0.05, _MEASURED_1D)
 
