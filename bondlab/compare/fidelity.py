@@ -16,7 +16,10 @@ Scene features (:func:`scene_features`):
   propagation, uniform along x, so a steady travelling wave exists); ``pattern`` (anything
   else, masks included);
 * ``w_over_d`` — beam width over the reduction distance d (eq. IV.9), ``inf`` for a 1D
-  plate; ``Ea_J_m2`` — adhesion energy;
+  plate; ``Ea_J_m2`` — adhesion energy; and the other quantities the closed forms' validated
+  ranges are stated in (:func:`bondlab.laws.law_parameters`: z0, β, β/z0, η, D, tb, the
+  plate's weight): the ``law`` rule is adequate only inside every range of the law that
+  answers the scene (:data:`bondlab.laws.VALIDITY`);
 * ``question`` — ``steady`` (the steady velocity or equilibrium) or ``transient``
   (initiation, stalls, x(t) itself).
 
@@ -27,6 +30,11 @@ in 2D on the 2 cm beam at 0.3 %, within 1 % of 2D time stepping) and ``2d``
 (~46 s for 5 s simulated on the 2 cm thesis beam with its Richardson companion, 0.62 %
 error, 14.03 mm/s against the law's 13.85 mm/s); time-stepping costs scale with
 ``run.t_end``.
+
+When the chosen model fails on the scene (a :class:`~bondlab.errors.SolverError`, e.g. a
+travelling wave that does not converge, or an answer that is not physical),
+:func:`predict_scene` falls back to the next adequate available model and says so (the
+Prediction's ``fallback``).
 
 Examples
 --------
@@ -45,14 +53,16 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+import sys
+from dataclasses import asdict, dataclass, field, replace
 
-from bondlab.errors import InputError
-from bondlab.laws import reduction_distance
+from bondlab.errors import InputError, SolverError
+from bondlab.laws import VALIDITY, law_for_scene, law_parameters, reduction_distance
 from bondlab.params import Scene
 from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
 
 __all__ = [
+    "CLOSED_FORM_RANGE_WEIGHT",
     "FIDELITY_RULES",
     "MISFIT_WEIGHTS",
     "MODELS",
@@ -74,6 +84,10 @@ _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 #: width or a bow (which the law and the 1D model both approximate).
 MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "substrate": 1,
                   "w_over_d": 1, "Ea_J_m2": 1}
+#: Weight of each validated range of a closed form the scene leaves (w/d, Ea, z0, ...).
+CLOSED_FORM_RANGE_WEIGHT = 5
+#: Largest finite w/d: the 2D time stepper needs a beam of finite width.
+_FINITE = sys.float_info.max
 
 
 @dataclass(frozen=True)
@@ -86,7 +100,8 @@ class FidelityRule:
     scenarios, substrates, cavities, questions : tuple of str
         Feature values the model represents faithfully.
     w_over_d : (float, float)
-        Validated range of w/d (eq. IV.9), inclusive.
+        Validated range of w/d (eq. IV.9), inclusive (a closed form's own ranges replace
+        it and ``Ea_J_m2``: ``closed_form``).
     Ea_J_m2 : (float, float)
         Validated range of the adhesion energy.
     cost_s : float
@@ -99,6 +114,12 @@ class FidelityRule:
         Cost and error measured (True) or an order-of-magnitude estimate (False).
     why : str
         The reason given when the rule is chosen.
+    closed_form : bool
+        The model is a closed form: adequate only inside every validated range
+        (:data:`bondlab.laws.VALIDITY`) of the law that answers the scene
+        (``features["law"]``).
+    ranges : tuple of (str, float, float)
+        Further ranges (feature, lo, hi) the model was checked on, for a simulator.
     """
 
     model: str
@@ -113,6 +134,8 @@ class FidelityRule:
     error_rel: float
     measured: bool
     why: str
+    closed_form: bool = False
+    ranges: tuple[tuple[str, float, float], ...] = ()
 
     def misfits(self, features: dict) -> list[str]:
         """The features this rule does not cover (empty: the model is adequate)."""
@@ -121,18 +144,40 @@ class FidelityRule:
                              ("cavities", self.cavities), ("question", self.questions)):
             if features[key] not in allowed:
                 out.append(f"{key} = {features[key]}")
+        if self.closed_form and "law" in features:  # every range of the law, w/d and Ea too
+            return out + VALIDITY[features["law"]].outside(features)
         lo, hi = self.w_over_d
-        if not lo <= features["w_over_d"] <= hi:
+        if hi == _FINITE and math.isinf(features["w_over_d"]):
+            out.append("w/d = inf (this model needs a beam of finite width)")
+        elif not lo <= features["w_over_d"] <= hi:
             out.append(f"w/d = {features['w_over_d']:.3g} outside [{lo:g}, {hi:g}]")
         lo, hi = self.Ea_J_m2
         if not lo <= features["Ea_J_m2"] <= hi:
             out.append(f"Ea = {features['Ea_J_m2']:.3g} J/m² outside [{lo:g}, {hi:g}]")
+        for key, lo, hi in self.ranges:
+            if key in features and not lo <= features[key] <= hi:
+                out.append(f"{key} = {features[key]:.3g} outside [{lo:g}, {hi:g}] (checked "
+                           f"range of the {self.model} model)")
         return out
 
     def penalty(self, features: dict) -> int:
-        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`): how much the model leaves out."""
-        return sum(MISFIT_WEIGHTS[m.split(" ", 1)[0].replace("w/d", "w_over_d")
-                                  .replace("Ea", "Ea_J_m2")] for m in self.misfits(features))
+        """Weighted count of misfits (:data:`MISFIT_WEIGHTS`): how much the model leaves out.
+
+        A closed form outside one of its validated ranges counts
+        :data:`CLOSED_FORM_RANGE_WEIGHT` (a law there is simply wrong, while a simulator
+        outside the range it was checked on still solves the model).
+        """
+        total = 0
+        for m in self.misfits(features):
+            key = m.split(" ", 1)[0].replace("w/d", "w_over_d")
+            key = "Ea_J_m2" if key == "Ea" else key
+            if key in MISFIT_WEIGHTS and key not in ("w_over_d", "Ea_J_m2"):
+                total += MISFIT_WEIGHTS[key]
+            elif self.closed_form:
+                total += CLOSED_FORM_RANGE_WEIGHT
+            else:
+                total += MISFIT_WEIGHTS.get(key, 1)
+        return total
 
     def predicted_cost_s(self, scene: Scene) -> float:
         """Predicted wall time for this scene."""
@@ -145,10 +190,12 @@ class FidelityRule:
 FIDELITY_RULES: tuple[FidelityRule, ...] = (
     FidelityRule(
         "law", ("wave", "blade"), ("flat",), ("none",), ("steady",),
-        (1.0, math.inf), (0.005, 0.5), 1e-4, False, 0.05, True,
-        "flat uniform beam inside the validated range of the closed forms (2D law IV.6, "
-        "v∞ IV.2 at w = inf, II.12 on a blade); error = the law's fit to the 2D "
-        "simulations, not a discretisation error"),
+        VALIDITY["velocity_2d"].ranges["w_over_d"], VALIDITY["velocity_2d"].ranges["Ea_J_m2"],
+        1e-4, False, VALIDITY["velocity_2d"].tolerance_rel, True,
+        "flat uniform beam inside every validated range of the closed form (2D law IV.6, "
+        "v∞ IV.2 at w = inf, II.12 on a blade: Ea, z0, β, β/z0, η, D, tb, weight, w/d; "
+        "bondlab.laws.VALIDITY); error = the law's tolerance there against the converged "
+        "simulators, not a discretisation error", closed_form=True),
     FidelityRule(
         "1d", ("wave", "blade"), _ALL_SUBSTRATES, ("none", "trench"), ("steady", "transient"),
         (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
@@ -159,10 +206,14 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         (0.0, math.inf), (1e-4, 10.0), 7.0, False, 0.01, True,
         "steady front on a flat uniform beam: one travelling-wave solve in the co-moving "
         "frame (1D for w = inf, 2D on half the beam otherwise; within 1 % of 2D time "
-        "stepping, 0.3 % Richardson error)"),
+        "stepping, 0.3 % Richardson error)",
+        # 2D wave against 2D time stepping (2 cm beam, 1.5 cells): within 0.8 % for z0 =
+        # 25-100 nm, beta = 2-10 nm, Ea = 0.04-0.2 J/m²; at z0 = 5 nm 26 % off (gravity)
+        # or no convergence (no gravity)
+        ranges=(("z0_m", 2.5e-8, 1e-7),)),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
-        (0.0, math.inf), (1e-4, 10.0), 46.0, True, 0.006, True,
+        (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "
         "stepping"),
 )
@@ -188,7 +239,8 @@ def rules_table():
         row = asdict(rule)
         for key in ("scenarios", "substrates", "cavities", "questions"):
             row[key] = ", ".join(row[key])
-        row["w_over_d"] = f"{rule.w_over_d[0]:g} … {rule.w_over_d[1]:g}"
+        hi = "finite" if rule.w_over_d[1] == _FINITE else f"{rule.w_over_d[1]:g}"
+        row["w_over_d"] = f"{rule.w_over_d[0]:g} … {hi}"
         row["Ea_J_m2"] = f"{rule.Ea_J_m2[0]:g} … {rule.Ea_J_m2[1]:g}"
         row["available"] = rule.model in AVAILABLE_MODELS
         rows.append(row)
@@ -225,20 +277,24 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
     -------
     dict
         ``scenario``, ``substrate``, ``cavities``, ``question``, ``w_over_d``, ``d_m``,
-        ``Ea_J_m2``.
+        ``Ea_J_m2``, ``law`` (the closed form that answers the scene,
+        :func:`bondlab.laws.law_for_scene`) and the other quantities of
+        :func:`bondlab.laws.law_parameters`.
     """
     if question not in ("steady", "transient"):
         raise InputError("--question", "question", "'steady' or 'transient'", question)
     a, p = scene.adhesion, scene.plate
+    values = law_parameters(scene)
     d = float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 else math.inf
     return {
         "scenario": scene.scenario,
         "substrate": scene.substrate.shape,
         "cavities": _cavity_kind(scene),
         "question": question,
-        "w_over_d": math.inf if p.is_1d else p.width / d,
+        **values,
+        "w_over_d": math.inf if p.is_1d else values["w_over_d"],
         "d_m": d,
-        "Ea_J_m2": a.Ea,
+        "law": law_for_scene(scene),
     }
 
 
@@ -253,7 +309,8 @@ class FidelityChoice:
     adequate_model : str
         The cheapest adequate model (may not be available in this version).
     fallback : bool
-        True when ``model`` is not adequate: the adequate one is not available.
+        True when ``model`` is not adequate: the adequate one is not available, or the
+        models before it failed on the scene (``failed``).
     forced : bool
         True when the model was given by the user (``--model``).
     reason : str
@@ -266,6 +323,9 @@ class FidelityChoice:
         Whether those figures are measured or estimates.
     features : dict
         From :func:`scene_features`.
+    failed : tuple of str
+        Models that failed on the scene before this one (:func:`predict_scene`'s fallback;
+        ``fallback`` is then True).
     """
 
     model: str
@@ -278,11 +338,13 @@ class FidelityChoice:
     predicted_error_rel: float
     cost_measured: bool
     features: dict = field(default_factory=dict)
+    failed: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         """JSON-ready dict with unit-suffixed keys."""
         out = asdict(self)
         out["left_out"] = list(self.left_out)
+        out["failed"] = list(self.failed)
         return out
 
 
@@ -338,6 +400,11 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
             if skipped:
                 reason += (f" (cheaper adequate model {', '.join(skipped)} not available in "
                            "this version)")
+            inadequate = [r for r in FIDELITY_RULES[:FIDELITY_RULES.index(rule)]
+                          if r not in adequate and r.model in available]
+            if inadequate:
+                reason += "; cheaper models left out: " + "; ".join(
+                    f"{r.model} ({', '.join(r.misfits(features))})" for r in inadequate)
             return FidelityChoice(rule.model, cheapest.model, False, False, reason, (),
                                   rule.predicted_cost_s(scene), rule.error_rel,
                                   rule.measured, features)
@@ -347,16 +414,28 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
         raise InputError("available", "models", "at least one known model", available)
     best = min(candidates, key=lambda r: (r.penalty(features), FIDELITY_RULES.index(r)))
     left = tuple(best.misfits(features))
-    reason = (f"the adequate model ({cheapest.model}: {cheapest.why}) is not available in "
-              f"this version; fallback: {best.model}, which leaves out {', '.join(left)}")
+    if adequate:
+        reason = (f"the adequate model ({cheapest.model}: {cheapest.why}) is not available "
+                  f"in this version; fallback: {best.model}, which leaves out "
+                  f"{', '.join(left)}")
+    else:
+        reason = (f"no model is adequate for this scene; fallback: {best.model}, which "
+                  f"leaves out the least ({', '.join(left)})")
     return FidelityChoice(best.model, cheapest.model, True, False, reason, left,
                           best.predicted_cost_s(scene), best.error_rel, best.measured,
                           features)
 
 
 def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady",
+                  available: tuple[str, ...] = AVAILABLE_MODELS,
                   **options) -> tuple[FidelityChoice, Prediction]:
     """Choose a model (:func:`choose_model`) and run it (:func:`bondlab.sim.models.predict`).
+
+    With ``model="auto"``, a model that fails on the scene (a
+    :class:`~bondlab.errors.SolverError`: no convergence, an answer that is not physical)
+    hands over to the next one :func:`choose_model` picks without it, until one answers;
+    the returned choice and the Prediction then say so (``fallback``: the models that
+    failed and why). A forced model's failure is raised as is.
 
     Parameters
     ----------
@@ -364,12 +443,21 @@ def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady"
     model : str
         ``"auto"`` or a model to force.
     question : {"steady", "transient"}
+    available : tuple of str
+        Models that may run (default :data:`~bondlab.sim.models.AVAILABLE_MODELS`).
     **options
-        Passed to :func:`~bondlab.sim.models.predict` for simulators (ignored by ``law``).
+        Passed to :func:`~bondlab.sim.models.predict` for simulators (ignored by ``law``);
+        each model takes the options it knows (the wave takes ``resolution``'s cells when
+        ``h_fine`` is not given).
 
     Returns
     -------
     (FidelityChoice, Prediction)
+
+    Raises
+    ------
+    SolverError
+        Every model tried failed (the message lists each one's error).
 
     Examples
     --------
@@ -378,6 +466,28 @@ def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady"
     >>> choice.model, round(pred.velocity_m_s * 1e3, 2)
     ('law', 13.85)
     """
-    choice = choose_model(scene, model, question=question)
-    opts = {} if choice.model == "law" else options
-    return choice, predict(scene, choice.model, **opts)
+    choice = choose_model(scene, model, question=question, available=available)
+    first, failed = choice, []
+    while True:
+        opts = {} if choice.model == "law" else options
+        try:
+            pred = predict(scene, choice.model, **opts)
+            break
+        except SolverError as exc:
+            if model != "auto":
+                raise
+            failed.append({"model": choice.model, "error": str(exc)})
+        left = tuple(m for m in available if m not in {f["model"] for f in failed})
+        if not left:
+            raise SolverError("no model answers this scene: " + "; ".join(
+                f"{f['model']}: {f['error']}" for f in failed), {"failed": failed})
+        choice = choose_model(scene, question=question, available=left)
+    if failed:
+        tried = "; ".join(f"{f['model']} failed ({f['error']})" for f in failed)
+        reason = f"{tried}; fallback: {choice.model} ({choice.reason})"
+        choice = replace(choice, reason=reason, fallback=True,
+                         adequate_model=first.adequate_model,
+                         failed=tuple(f["model"] for f in failed))
+        pred.fallback = {"failed": failed, "model": choice.model, "reason": reason}
+        pred.details["fallback"] = pred.fallback
+    return choice, pred
