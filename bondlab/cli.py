@@ -181,11 +181,9 @@ def simulate(
     if model not in ("auto", *AVAILABLE_MODELS):
         raise InputError("--model", "model", "auto, " + ", ".join(AVAILABLE_MODELS), model)
     notes = []
+    auto = model == "auto" and not convergence
     if model == "auto" and convergence:
         model = "1d"  # the convergence study is the 1D simulator's
-    elif model == "auto":
-        model, why = _auto_model(sc)
-        notes.append(why)
     res = Resolution.for_scene(sc, cells_per_zone)
     out_dir = None
     if out is not None:
@@ -212,7 +210,19 @@ def simulate(
              as_json)
         return
     options = {}
-    if model in ("1d", "2d"):
+    if auto:  # the library chooses, runs, and falls back when a model fails
+        from bondlab.compare.fidelity import predict_scene
+
+        options = {"resolution": res, "error_estimate": error_estimate}
+        if sc.scenario == "wave":
+            options.update(window=_parse_window(window), progress=not as_json,
+                           snapshot_interval=sc.run.t_end / 10 if out_dir else None)
+        if front_mm is not None:
+            options["front_m"] = front_mm * 1e-3
+        choice, pred = predict_scene(sc, **options)
+        model = pred.model
+        notes.append(choice.reason)
+    elif model in ("1d", "2d"):
         options = {"resolution": res}
         if not (model == "2d" and sc.scenario == "blade"):
             options["error_estimate"] = error_estimate
@@ -223,25 +233,14 @@ def simulate(
         options = {"h_fine": res.h_fine, "error_estimate": error_estimate}
         if front_mm is not None:
             options["front_m"] = front_mm * 1e-3
-    pred = predict(sc, model, **options)
+    if not auto:
+        pred = predict(sc, model, **options)
     result = pred.details if model != "law" else {"scene": sc.name, **pred.to_dict()}
     if out_dir is not None:
         _write_prediction(pred, out_dir)
     if notes:
         result["notes"] = notes
     emit(result, as_json)
-
-
-def _auto_model(sc):
-    """The cheapest adequate model and why (the comparison layer's table, for one scene)."""
-    try:
-        from bondlab.compare.fidelity import choose_model
-    except ImportError:  # pragma: no cover - the comparison layer ships with bondlab
-        choose_model = None
-    if choose_model is not None:
-        choice = choose_model(sc)
-        return choice.model, choice.reason
-    return ("1d", "no fidelity table")  # pragma: no cover
 
 
 def _write_prediction(pred, out_dir):
