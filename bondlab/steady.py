@@ -22,7 +22,8 @@ import numpy as np
 
 from bondlab.errors import InputError
 
-__all__ = ["THESIS_WINDOW_S", "SteadyFit", "fit_steady_velocity", "local_velocity"]
+__all__ = ["THESIS_WINDOW_S", "SteadyFit", "correlated_slope_u", "fit_steady_velocity",
+           "local_velocity", "residual_autocorrelation"]
 
 #: The thesis's fit window for simulated fronts (PHYSICS.md §3).
 THESIS_WINDOW_S = (2.0, 4.5)
@@ -44,7 +45,18 @@ class SteadyFit:
         RMS of the fit residuals (position noise + jitter + unsteadiness).
     drift_rel : float
         Relative change of the local velocity across the window (0 for a perfectly
-        steady front).
+        steady front): ``|v_b − v_a| / |v|`` for the slopes of the window's two halves.
+    drift_z : float
+        That change in units of its own standard uncertainty (0 when the halves are too
+        short to be compared).
+    drifting : bool
+        The drift test was asked for (``drift_z`` argument) and the change is significant
+        even on the shortest window allowed: the front is not steady within ``u``. The
+        velocity is then the mean speed over the window (``u`` is its uncertainty); the
+        steady speed the front tends to lies beyond it, by about ``drift_rel`` or more.
+    autocorrelation : float
+        Lag-1 autocorrelation of the residuals used to widen ``velocity_u_m_s`` (0 when
+        not asked for, or not positive).
     """
 
     velocity_m_s: float
@@ -54,6 +66,9 @@ class SteadyFit:
     n_points: int
     residual_rms_m: float
     drift_rel: float
+    drift_z: float = 0.0
+    drifting: bool = False
+    autocorrelation: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -68,6 +83,59 @@ def _linear_fit(t, x):
     dof = max(t.size - 2, 1)
     s2 = float(np.dot(r, r)) / dof
     return v, float(np.sqrt(s2 / sxx)), float(np.sqrt(np.mean(r * r)))
+
+
+def _residuals(t, x):
+    dt = t - t.mean()
+    v = float(np.dot(dt, x - x.mean()) / np.dot(dt, dt))
+    return x - (x.mean() + v * dt)
+
+
+def residual_autocorrelation(t, r) -> float:
+    """Lag-1 autocorrelation of straight-line fit residuals, corrected for the fit.
+
+    The residuals of a fitted line are correlated even for white position noise: with
+    ``M`` the residual maker of the line fit and ``A`` the lag-1 matrix, white noise gives
+    ``E[Σ r_i r_{i+1}] / E[Σ r_i²] = tr(M A) / (n − 2) = ρ₀ < 0``. The estimate returned is
+    ``ρ̂ − ρ₀`` (so white noise gives 0 on average), clipped to ``[0, 0.8]``: only a
+    positive correlation widens the uncertainty.
+
+    Parameters
+    ----------
+    t, r : ndarray
+        Times (s) and residuals (m) of a straight-line fit, in time order.
+
+    Returns
+    -------
+    float
+    """
+    n = r.size
+    rr = float(np.dot(r, r))
+    if n < 6 or rr <= 0:
+        return 0.0
+    rho_hat = float(np.dot(r[:-1], r[1:])) / rr
+    # tr(M A) for M = I − X (XᵀX)⁻¹ Xᵀ, X = [1, t]: −Σ_i (H_{i,i+1} + H_{i+1,i}) / 2 · 2
+    X = np.column_stack([np.ones(n), t - t.mean()])
+    H = X @ np.linalg.solve(X.T @ X, X.T)
+    rho0 = -float(np.sum(np.diagonal(H, 1))) / (n - 2)
+    return float(np.clip(rho_hat - rho0, 0.0, 0.8))
+
+
+def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
+    """Slope of a straight-line fit and its standard uncertainty for AR(1) residuals.
+
+    For errors with lag-1 autocorrelation ρ the variance of the least-squares slope of a
+    smooth regressor (time) is the white-noise one times the long-run variance ratio
+    ``(1 + ρ) / (1 − ρ)`` (effective number of points ``n (1 − ρ)/(1 + ρ)``); ρ from
+    :func:`residual_autocorrelation`.
+
+    Returns
+    -------
+    (v, u, rms, rho)
+    """
+    v, u, rms = _linear_fit(t, x)
+    rho = residual_autocorrelation(t, _residuals(t, x))
+    return v, u * float(np.sqrt((1.0 + rho) / (1.0 - rho))), rms, rho
 
 
 def local_velocity(t: np.ndarray, x: np.ndarray, span: int = 7) -> np.ndarray:
@@ -86,7 +154,8 @@ def local_velocity(t: np.ndarray, x: np.ndarray, span: int = 7) -> np.ndarray:
 
 
 def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
-                        min_points: int = 5, source: str = "front") -> SteadyFit:
+                        min_points: int = 5, source: str = "front",
+                        correlated: bool = False, drift_z: float | None = None) -> SteadyFit:
     """Velocity of a front over its steady window.
 
     Parameters
@@ -103,6 +172,16 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         Fewer points than this in the window is an error.
     source : str
         Named in error messages.
+    correlated : bool
+        Widen the slope uncertainty for positively autocorrelated residuals
+        (:func:`correlated_slope_u`); otherwise the white-noise fit standard error.
+    drift_z : float, optional
+        Test the window for drift: the slopes ``v_a``, ``v_b`` of its two halves (each
+        with its standard uncertainty from the residuals of the two half-window fits) must
+        agree within ``drift_z`` combined standard uncertainties. With ``"auto"``, a
+        window that fails is shortened from its start (by a quarter each time, down to
+        ``max(2 min_points, 8)`` points) until it passes; one that still fails is
+        ``drifting``. None (default): no test.
 
     Returns
     -------
@@ -120,7 +199,8 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         raise InputError(source, "points", f"at least {min_points} front positions", t.size)
     if isinstance(window, str) and window == "thesis":
         window = THESIS_WINDOW_S
-    if isinstance(window, str):
+    auto = isinstance(window, str)
+    if auto:
         if window != "auto":
             raise InputError(source, "window", '"auto", "thesis" or (t0, t1)', window)
         t0 = _transient_end(t, x, tol_rel)
@@ -132,15 +212,47 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         raise InputError(source, "window", f"at least {min_points} points in "
                          f"[{t0:.4g}, {t1:.4g}] s", int(sel.sum()))
     ts, xs = t[sel], x[sel]
-    v, u, rms = _linear_fit(ts, xs)
-    half = ts.size // 2
-    if half >= 3:
-        v_a = _linear_fit(ts[:half], xs[:half])[0]
-        v_b = _linear_fit(ts[half:], xs[half:])[0]
-        drift = abs(v_b - v_a) / max(abs(v), 1e-300)
+    if drift_z is not None and auto:
+        shortest = max(2 * min_points, 8)
+        while ts.size > shortest and _half_drift(ts, xs)[1] > drift_z:
+            keep = max(shortest, ts.size - max(1, ts.size // 4))
+            ts, xs = ts[-keep:], xs[-keep:]
+    if correlated:
+        v, u, rms, rho = correlated_slope_u(ts, xs)
     else:
-        drift = 0.0
-    return SteadyFit(v, u, float(ts[0]), float(ts[-1]), int(ts.size), rms, float(drift))
+        (v, u, rms), rho = _linear_fit(ts, xs), 0.0
+    dv, z = _half_drift(ts, xs)
+    drifting = drift_z is not None and z > drift_z
+    drift = dv / max(abs(v), 1e-300)
+    return SteadyFit(v, u, float(ts[0]), float(ts[-1]), int(ts.size), rms, float(drift),
+                     float(z), bool(drifting), float(rho))
+
+
+def _half_drift(ts, xs) -> tuple[float, float]:
+    """``|v_b − v_a|`` of the window's two halves and its ratio to its uncertainty.
+
+    The halves' slope uncertainties share one residual variance, that of the two
+    half-window line fits together (n − 4 degrees of freedom). It is not widened for
+    autocorrelation: a drift (curvature of x(t)) is what correlates the residuals of a
+    single line, and the widening would hide the very drift the test looks for.
+    """
+    half = ts.size // 2
+    if half < 3:
+        return 0.0, 0.0
+    parts = [(ts[:half], xs[:half]), (ts[half:], xs[half:])]
+    slopes, sxx, resid = [], [], []
+    for tt, xx in parts:
+        dt = tt - tt.mean()
+        sxx.append(float(np.dot(dt, dt)))
+        slopes.append(float(np.dot(dt, xx - xx.mean())) / sxx[-1])
+        resid.append(xx - (xx.mean() + slopes[-1] * dt))
+    dv = abs(slopes[1] - slopes[0])
+    if ts.size < 7:  # fewer than 3 degrees of freedom: no test
+        return dv, 0.0
+    r = np.concatenate(resid)
+    s2 = float(np.dot(r, r)) / (ts.size - 4)
+    u_dv = float(np.sqrt(s2 * (1.0 / sxx[0] + 1.0 / sxx[1])))
+    return dv, (dv / u_dv if u_dv > 0 else (np.inf if dv > 0 else 0.0))
 
 
 def _transient_end(t, x, tol_rel):

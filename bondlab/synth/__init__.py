@@ -15,9 +15,15 @@ from bondlab.synth.scene import (
     render_wave_frame,
     truth_lines_px,
 )
-from bondlab.synth.sequence import choose_dropped_frames, render_sequence
+from bondlab.synth.sequence import (
+    MemorySequence,
+    choose_dropped_frames,
+    render_frames,
+    render_sequence,
+)
 
 __all__ = [
+    "MemorySequence",
     "WaveSpec",
     "choose_dropped_frames",
     "finesse_coefficient",
@@ -26,6 +32,7 @@ __all__ = [
     "gap_profile",
     "quantize",
     "render_disk",
+    "render_frames",
     "render_gap_image",
     "render_sequence",
     "render_wave_frame",

@@ -11,8 +11,11 @@ y = row / (px_mm_y · 1e3). The front runs along +x; bonded (gap 0) is behind it
   interpolated, constant beyond its last point).
 
 The contact line at row y and time t is
-``x_f(y, t) = min(x0 + v t, x_stop) + tan(tilt) · (y − y_c) − bow · ((y − y_c) / h)²``
-(y_c, h: beam centre and half width; ``bow > 0`` makes the beam edges lag: a curved front).
+``x_f(y, t) = min(x_c(t), x_stop) + tan(tilt) · (y − y_c) − bow · ((y − y_c) / h)²``
+(y_c, h: beam centre and half width; ``bow > 0`` makes the beam edges lag: a curved front),
+with ``x_c(t) = x0 + v t + v δ τ (1 − exp(−t/τ))``: a front still relaxing from its
+initiation transient, whose local speed ``v (1 + δ exp(−t/τ))`` tends to the steady ``v``
+(δ = ``relax_rel``, τ = ``relax_tau_s``; δ = 0, the default: steady from t = 0).
 
 Cavity stripes parallel to the propagation never bond: inside them the gap is
 g + depth (their depth shows behind the front). Particle bubbles are unbonded bumps
@@ -60,7 +63,10 @@ class WaveSpec:
     fps : float
         True frame rate.
     velocity_m_s : float
-        Front velocity along +x.
+        Steady front velocity along +x.
+    relax_rel, relax_tau_s : float
+        Initiation transient still relaxing: the local speed is
+        ``velocity_m_s (1 + relax_rel exp(−t / relax_tau_s))`` (see module docstring).
     x0_m : float
         Contact line (beam centre line) at t = 0, from column 0.
     stop_x_m : float or None
@@ -111,6 +117,8 @@ class WaveSpec:
     fps: float = 12.0
     velocity_m_s: float = 0.02
     x0_m: float = 2e-3
+    relax_rel: float = 0.0
+    relax_tau_s: float = 1.0
     stop_x_m: float | None = None
     px_mm_x: float = 10.0
     px_mm_y: float | None = None
@@ -177,6 +185,7 @@ class WaveSpec:
              "8 for bmp/jpg frames"),
             (self.jitter_s >= 0, "jitter_s", ">= 0"),
             (self.supersample >= 1, "supersample", ">= 1"),
+            (self.relax_tau_s > 0, "relax_tau_s", "> 0"),
         ]
         for ok, field_name, expected in checks:
             if not ok:
@@ -233,6 +242,9 @@ def front_positions_m(spec: WaveSpec, t_s: float, rows) -> np.ndarray:
     y_c = 0.5 * (top + bottom - 1) / spec.px_per_m_y
     half = max(0.5 * (bottom - top) / spec.px_per_m_y, 1e-12)
     x_c = spec.x0_m + spec.velocity_m_s * t_s
+    if spec.relax_rel:
+        tau = spec.relax_tau_s
+        x_c += spec.velocity_m_s * spec.relax_rel * tau * -math.expm1(-t_s / tau)
     if spec.stop_x_m is not None:
         x_c = min(x_c, spec.stop_x_m)
     return x_c + math.tan(spec.tilt_rad) * (y - y_c) - spec.bow_m * ((y - y_c) / half) ** 2

@@ -17,20 +17,38 @@ Two stages, like trackpy's locate → link → analyse, each a plain function:
   leaves the field or stops), outliers removed against a running median, an uncertainty,
   and a status:
 
-  ``steady``    a velocity was measured;
-  ``stopped``   the front came to rest (``stop_x_m``, ``stop_t_s``); the velocity of the
-                moving part is given when it was seen on enough frames;
-  ``too_fast``  the front was seen on fewer than 3 frames: only a lower bound
-                (``velocity_lower_bound_m_s``) is given, no velocity;
-  ``no_front``  no front was seen.
+  ``steady``          a velocity was measured, and the front was steady within its ``u``
+                      over the window (the slopes of the window's two halves agree within
+                      3 standard uncertainties);
+  ``drifting``        a velocity was measured, but its local value still changes
+                      significantly across the shortest window allowed (a front still
+                      relaxing from the initiation transient when it leaves the field or
+                      the recording ends): the velocity is the mean speed over the window,
+                      ``u`` its uncertainty, ``drift_rel`` the relative change of speed
+                      between the window's halves (the steady speed lies beyond);
+  ``stopped``         the front came to rest (``stop_x_m``, ``stop_t_s``); the velocity of
+                      the moving part is given when it was seen on enough frames;
+  ``too_fast``        the front crossed the field in fewer than 3 frames (it was gone on a
+                      later frame, or the bonded length jumped by half the field in one
+                      interval): only a lower bound (``velocity_lower_bound_m_s``) is
+                      given, no velocity;
+  ``too_few_frames``  the front was seen on too few frames to fit a velocity (fewer than 3,
+                      and not because it was too fast: a single-frame sequence, or a front
+                      that entered just before the recording ended);
+  ``no_front``        no front was seen.
 
 Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
 ``u_stat = max(u_fit, |v| σ_t / sqrt(Σ (t − t̄)²))`` — the fit standard error (position
-noise and timestamp jitter both show in the residuals) floored by the slope error that the
+noise and timestamp jitter both show in the residuals), widened by ``(1 + ρ)/(1 − ρ)`` in
+variance for a lag-1 autocorrelation ρ of the residuals (detection errors that persist
+over consecutive frames: pixel locking at low noise, fringes, shading), see
+:func:`bondlab.steady.correlated_slope_u`, and floored by the slope error that the
 timestamp jitter σ_t alone would cause (σ_t: robust scatter of the intervals between
-consecutive frames / √2) — and ``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The
-overall velocity is the mean over lines, ``u² = Σ u_stat,i² / n² + s² / n + u_cal²`` (s:
-scatter between lines; the calibration term is common to all lines).
+consecutive frames / √2); ``u_drift = |v_b − v_a|`` for a ``drifting`` window (0 otherwise);
+``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The overall velocity is the mean over
+lines, ``u² = max(Σ u_stat,i² / n², s² / n) + u_cal²`` (s: scatter between lines: errors
+common to the lines, such as the same bubble row or shading, show there and not in each
+line's residuals; the calibration term is common to all lines and not averaged down).
 """
 
 from __future__ import annotations
@@ -55,11 +73,15 @@ __all__ = [
     "bonded_strips",
     "front_velocity",
     "measuring_lines",
+    "shading_profile",
     "track_fronts",
 ]
 
 #: Status of a velocity measurement.
-STATUSES = ("steady", "stopped", "too_fast", "no_front")
+STATUSES = ("steady", "drifting", "stopped", "too_fast", "too_few_frames", "no_front")
+#: Drift test of the steady window: the slopes of its two halves must agree within this
+#: many combined standard uncertainties (:func:`bondlab.steady.fit_steady_velocity`).
+DRIFT_Z = 3.0
 _FRONT_COLUMNS = ["frame", "t_s", "line", "y_m", "x_m", "quality"]
 
 
@@ -321,6 +343,72 @@ class _LineFollower:
         self.x.append(x_px)
 
 
+def shading_profile(last_profile, bonded_level: float, *, min_fraction: float = 0.2,
+                    clip: float = 3.0) -> np.ndarray:
+    """Relative illumination along a measuring line, from the bonded part of the last frame.
+
+    Behind the front the wafers are bonded (transmission 1), so the last frame's profile
+    there is the illumination (lamp, vignetting) times a constant. A shading gradient
+    ``I'(x)`` shifts an edge located by its gradient by about ``σ² I'/I`` (σ: the edge's
+    width), a bias that changes with x and so biases the velocity (a few 1e-4 for 20 %
+    corner vignetting on 10-px-wide edges). The tracked fronts never go past the last
+    frame's, so dividing every profile by this illumination removes the bias where the
+    front is seen.
+
+    A parabola is fitted to the columns brighter than ``bonded_level`` (iteratively
+    clipping darker outliers: bubbles, dust), normalised to 1 at their mean, and
+    continued linearly beyond the fitted span; ones when fewer than ``min_fraction`` of
+    the columns are bonded.
+
+    Parameters
+    ----------
+    last_profile : ndarray
+        Band-averaged profile of the last frame.
+    bonded_level : float
+        Threshold above which a column is bonded.
+    min_fraction : float, optional
+        Fewest bonded columns (fraction of the line) for a correction.
+    clip : float, optional
+        The correction stays within ``[1/clip, clip]``.
+
+    Returns
+    -------
+    ndarray
+        Divide the line's profiles by it.
+
+    Examples
+    --------
+    >>> x = np.arange(200.0)
+    >>> lamp = 1.0 - 0.2 * ((x - 100) / 100) ** 2
+    >>> p = 1000.0 * lamp * np.where(x < 120, 1.0, 0.3)
+    >>> s = shading_profile(p, 700.0)
+    >>> bool(np.allclose(s[:120] / s[0], lamp[:120] / lamp[0], rtol=1e-9))
+    True
+    """
+    p = np.asarray(last_profile, dtype=np.float64)
+    n = p.size
+    x = np.arange(n, dtype=np.float64)
+    keep = p > bonded_level
+    if keep.sum() < max(8, min_fraction * n):
+        return np.ones(n)
+    for _ in range(4):
+        c = np.polyfit(x[keep], p[keep], 2)
+        r = p - np.polyval(c, x)
+        sigma = 1.4826 * float(np.median(np.abs(r[keep])))
+        new = keep & (r > -4.0 * sigma - 1e-12)
+        if new.sum() == keep.sum() or new.sum() < 8:
+            break
+        keep = new
+    lo, hi = float(x[keep][0]), float(x[keep][-1])
+    fit = np.polyval(c, np.clip(x, lo, hi))
+    slope = np.polyval(np.polyder(c), np.clip(x, lo, hi))
+    fit = fit + slope * (x - np.clip(x, lo, hi))  # linear continuation outside the span
+    mean = float(np.mean(np.polyval(c, x[keep])))
+    if not mean > 0:
+        return np.ones(n)
+    return np.clip(fit / mean, 1.0 / clip, clip)
+
+
 def _consensus_fix(points, profiles, rows, followers, locate) -> None:
     """Re-locate a line whose front lags far behind the other lines' (a particle bubble
     on the front took its place), expecting it where the others see the front.
@@ -427,6 +515,8 @@ def track_fronts(
     geometry["y_m"] = geometry["row"] / px_y
     n_cols = first.shape[1]
     followers = [_LineFollower(n_cols, sigma_px) for _ in range(len(geometry))]
+    shading = [shading_profile(line_profile(last, line.row, line.width_px), bonded_ref)
+               for line in geometry.itertuples(index=False)]
     times = np.asarray(sequence.times_s, dtype=np.float64)
     numbers = np.asarray(sequence.frame_numbers, dtype=np.int64)
     rows_out = []
@@ -443,15 +533,17 @@ def track_fronts(
                   "rel_strength": rel_strength, "min_contrast": min_contrast}
         profiles, points = [], []
         fractions = []
-        for line, follower in zip(geometry.itertuples(index=False), followers, strict=True):
+        for line, follower, shade in zip(geometry.itertuples(index=False), followers,
+                                         shading, strict=True):
             window, expect, tol = follower.window(t)
-            profile = line_profile(frame, line.row, line.width_px)
+            raw = line_profile(frame, line.row, line.width_px)
+            profile = raw / shade
             point = None
             if not follower.exited:
                 point = front_position(profile, search_px=window, expect_px=expect,
                                        expect_tol_px=tol, **locate)
             profiles.append((profile, window))
-            fractions.append(float(np.mean(profile > bonded_ref)))
+            fractions.append(float(np.mean(raw > bonded_ref)))
             points.append(point)
         bonded_fraction.append(fractions)
         _consensus_fix(points, profiles, geometry["row"].to_numpy(float), followers, locate)
@@ -550,6 +642,9 @@ class LineVelocity:
         ``too_fast`` only: the front moved at least this fast.
     stop_x_m, stop_t_s : float or None
         ``stopped`` only: where and from when the front rested.
+    drift_rel : float or None
+        Relative change of the local speed between the two halves of the window
+        (``drifting`` when significant).
     """
 
     line: int
@@ -567,6 +662,7 @@ class LineVelocity:
     stop_x_m: float | None = None
     stop_t_s: float | None = None
     outlier_frames: tuple = ()
+    drift_rel: float | None = None
     frames_fitted: tuple = field(default=(), repr=False)
 
     def to_dict(self) -> dict:
@@ -587,8 +683,11 @@ class VelocityResult:
     velocity_m_s, velocity_u_m_s : float or None
         Mean over the lines with a velocity, and its standard uncertainty.
     status : str
-        ``no_front`` if no line saw a front; ``too_fast`` if any line saw it on fewer
-        than 3 frames; ``stopped`` if every line with a front saw it stop; else ``steady``.
+        ``no_front`` if no line saw a front; else ``too_fast`` if any line was
+        ``too_fast``; else ``too_few_frames`` if every line that saw a front was; else
+        ``stopped`` if every other line saw it stop; else ``drifting`` if any line's window drifted;
+        else ``steady`` (see the module docstring). No velocity with ``too_fast`` and
+        ``too_few_frames``.
     lines : list of LineVelocity
     frames_used : int
         Frames whose positions entered a velocity fit.
@@ -706,9 +805,15 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
                                                                       growth))
         return LineVelocity(line, y_m, "no_front")
     if n_seen < 3:
-        return LineVelocity(line, y_m, "too_fast", frames_seen=n_seen,
-                            velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
-                                                                  growth))
+        # too fast only if it was gone on a later frame (it crossed the rest of the field
+        # in one interval) or swept half the field in one; otherwise the recording simply
+        # holds too few frames of it (a single frame, a front entering at the very end)
+        gone_later = bool(np.any(t_all > t[-1]))
+        if gone_later or growth:
+            return LineVelocity(line, y_m, "too_fast", frames_seen=n_seen,
+                                velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
+                                                                      growth))
+        return LineVelocity(line, y_m, "too_few_frames", frames_seen=n_seen)
     bad = _outliers(t, x, 3.0 * m_per_px)
     outlier_frames = tuple(int(f) for f in frames[bad])
     t, x, frames = t[~bad], x[~bad], frames[~bad]
@@ -735,17 +840,20 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     if stopped:
         stop_x, stop_t = x_final, float(t[k_stop])
         t, x, frames = t[:k_stop], x[:k_stop], frames[:k_stop]
-    status = "stopped" if stopped else "steady"
     if t.size < 3:
-        return LineVelocity(line, y_m, status, frames_seen=n_seen, outliers=n_out,
-                            stop_x_m=stop_x, stop_t_s=stop_t, outlier_frames=outlier_frames)
+        return LineVelocity(line, y_m, "stopped" if stopped else "too_few_frames",
+                            frames_seen=n_seen, outliers=n_out, stop_x_m=stop_x,
+                            stop_t_s=stop_t, outlier_frames=outlier_frames)
     if t.size >= 8:
         fit = fit_steady_velocity(t, x, window, tol_rel=tol_rel, min_points=5,
-                                  source=f"line {line}")
+                                  source=f"line {line}", correlated=True,
+                                  drift_z=DRIFT_Z)
     else:
         win = (float(t[0]), float(t[-1])) if isinstance(window, str) else window
         fit = fit_steady_velocity(t, x, win, tol_rel=tol_rel, min_points=3,
-                                  source=f"line {line}")
+                                  source=f"line {line}", correlated=True,
+                                  drift_z=DRIFT_Z)
+    status = "stopped" if stopped else ("drifting" if fit.drifting else "steady")
     v = fit.velocity_m_s
     sel = (t >= fit.t_start_s) & (t <= fit.t_end_s)
     ts = t[sel]
@@ -756,8 +864,24 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
         t_end_s=fit.t_end_s, n_points=fit.n_points, frames_seen=n_seen, outliers=n_out,
         residual_rms_m=fit.residual_rms_m, stop_x_m=stop_x, stop_t_s=stop_t,
-        outlier_frames=outlier_frames, frames_fitted=tuple(int(f) for f in frames[sel]),
+        outlier_frames=outlier_frames, drift_rel=fit.drift_rel,
+        frames_fitted=tuple(int(f) for f in frames[sel]),
     )
+
+
+def _overall_status(lines: list[LineVelocity]) -> str:
+    """Status of a sequence from its lines' (see :attr:`VelocityResult.status`)."""
+    seen = [ln.status for ln in lines if ln.status != "no_front"]
+    if not seen:
+        return "no_front"
+    if "too_fast" in seen:
+        return "too_fast"
+    measured = [ln.status for ln in lines if ln.status not in ("no_front", "too_few_frames")]
+    if not measured:
+        return "too_few_frames"
+    if all(s == "stopped" for s in measured):
+        return "stopped"
+    return "drifting" if "drifting" in seen else "steady"
 
 
 def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -> VelocityResult:
@@ -813,21 +937,13 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
         u_stat = np.sqrt(np.maximum(us**2 - u_cal**2, 0.0))
         v = float(vs.mean())
         scatter2 = float(np.var(vs, ddof=1)) / vs.size if vs.size > 1 else 0.0
-        u = math.sqrt(float(np.sum(u_stat**2)) / vs.size**2 + scatter2
+        u = math.sqrt(max(float(np.sum(u_stat**2)) / vs.size**2, scatter2)
                       + (abs(v) * track.scale_u_rel) ** 2)
-    statuses = [ln.status for ln in per_line if ln.status != "no_front"]
-    if not statuses:
-        status = "no_front"
-    elif "too_fast" in statuses:
-        status = "too_fast"
-    elif all(s == "stopped" for s in statuses):
-        status = "stopped"
-    else:
-        status = "steady"
+    status = _overall_status(per_line)
     bounds = [ln.velocity_lower_bound_m_s for ln in per_line
               if ln.velocity_lower_bound_m_s is not None]
     stops = [ln for ln in per_line if ln.status == "stopped"]
-    if status == "too_fast":
+    if status in ("too_fast", "too_few_frames"):
         v = u = None
     frames_used = len({f for ln in per_line for f in ln.frames_fitted})
     metadata = dict(track.metadata)

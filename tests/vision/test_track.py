@@ -253,7 +253,8 @@ def test_geometry_helpers():
         measuring_lines([(0, 10)], 0)
     with pytest.raises(InputError):
         beam_edges(np.zeros((2, 3, 4)))
-    assert STATUSES == ("steady", "stopped", "too_fast", "no_front")
+    assert STATUSES == ("steady", "drifting", "stopped", "too_fast", "too_few_frames",
+                        "no_front")
 
 
 def test_bad_inputs(tmp_path):
@@ -286,15 +287,15 @@ def _stack_of_positions(path, positions_m, **overrides):
 
 def test_initiation_transient_is_left_out_of_the_steady_window(tmp_path):
     t = np.arange(30) / 12.0
-    v, amplitude, tau = 0.012, 3e-3, 0.25         # starts at rest, then 12 mm/s
+    v, amplitude, tau = 0.012, 1.8e-3, 0.15       # starts at rest, then 12 mm/s
     x = 4e-3 + v * t - amplitude * (1.0 - np.exp(-t / tau))
     spec = _stack_of_positions(tmp_path / "transient.tif", x, noise_rel=0.02)
     seq = open_sequence(tmp_path / "transient.tif", fps=12.0, px_mm=spec.px_mm_x)
     result = front_velocity(track_fronts(seq))
     assert result.status == "steady"
-    assert abs(result.velocity_m_s / v - 1) < 0.01
+    assert abs(result.velocity_m_s / v - 1) < 0.002
     whole = np.polyfit(t, x, 1)[0]
-    assert abs(whole / v - 1) > 0.05              # a fit over the whole record would not
+    assert abs(whole / v - 1) > 0.02              # a fit over the whole record would not
     for line in result.lines:
         assert 0.5 < line.t_start_s < 1.5
 
