@@ -5,14 +5,14 @@ The blade enters from one end of the beam (the right-hand side by default). Its 
 front (the bevel). The front has stopped at the contact point ``x_c = x_load − L``. Between
 the contact point and the load point the gap is the DCB opening profile (eq. II.9, symmetric
 pair) ``g(s) = (tb/2)(3 (s/L)² − (s/L)³)``; left of the contact point the wafers are bonded
-(g = 0). The picture is rendered by :func:`bondlab.synth.render.render_gap_image`, the blade
-being its ``opaque_mask``.
+(g = 0). The transmission of every pixel is that of ``supersample²`` sub-pixels averaged
+(:func:`bondlab.synth.render.pixel_transmission`: the camera pixel integrates the fringes
+instead of aliasing them); the opaque blade covers the exact fraction of each pixel beyond
+its edge (a sub-pixel edge, not one snapped to a sampling grid); the picture is then
+exposed (blur, noise, quantisation) by :func:`bondlab.synth.render.expose`.
 
 Coordinates: column ``j`` has its centre at ``x = j · px`` (metres), row ``i`` at
-``y = i · px``; rows = y, columns = x, as in the renderer. With ``supersample > 1`` every
-pixel is rendered as ``supersample²`` noiseless sub-pixels, averaged (the camera pixel
-integrates the sub-pixel fringes instead of aliasing them), and then quantised with noise by
-:func:`bondlab.synth.render.quantize`.
+``y = i · px``; rows = y, columns = x, as in the renderer.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 
 from bondlab.energy.dcb import fringe_offset, opening_profile
 from bondlab.errors import InputError
-from bondlab.synth.render import BONDED_FRACTION, quantize, render_gap_image
+from bondlab.synth.render import OPAQUE_LEVEL, REFLECTANCE_SI, expose, pixel_transmission
 
 __all__ = ["StoppedFront", "render_stopped_front"]
 
@@ -172,23 +172,15 @@ def render_stopped_front(
     gap = np.empty((ys.size, xs.size))
     for i, xc in enumerate(xc_s):
         gap[i] = opening_profile(xs - xc, x_load - xc, tb_m)
-    opaque = np.broadcast_to(xs >= x_blade, gap.shape)
+    transmission = pixel_transmission(gap, ss, wavelength_m, REFLECTANCE_SI, coherence_gap_m)
+    # the blade covers the fraction of each pixel [j − ½, j + ½] beyond its edge: an exact
+    # sub-pixel edge (a mask sampled on a grid would put it on the nearest cell boundary)
+    cover = np.clip(np.arange(cols) + 0.5 - x_blade / px, 0.0, 1.0)
+    intensity = transmission * (1.0 - cover) + OPAQUE_LEVEL * cover
     if blade_side == "left":
-        gap = gap[:, ::-1]
-        opaque = opaque[:, ::-1]
-
-    if ss == 1:
-        image = render_gap_image(gap, wavelength_m=wavelength_m,
-                                 coherence_gap_m=coherence_gap_m, bit_depth=bit_depth,
-                                 noise_rel=noise_rel, blur_px=blur_px,
-                                 opaque_mask=np.array(opaque), rng=rng)
-    else:
-        fine = render_gap_image(gap, wavelength_m=wavelength_m,
-                                coherence_gap_m=coherence_gap_m, bit_depth=16, noise_rel=0.0,
-                                blur_px=blur_px * ss, opaque_mask=np.array(opaque))
-        rel = fine.astype(np.float64) / (BONDED_FRACTION * 65535.0)
-        rel = rel.reshape(rows, ss, cols, ss).mean(axis=(1, 3))
-        image = quantize(rel, bit_depth=bit_depth, noise_rel=noise_rel, rng=rng)
+        intensity = intensity[:, ::-1]
+    image = expose(intensity, bit_depth=bit_depth, noise_rel=noise_rel, blur_px=blur_px,
+                   rng=rng)
 
     a_rows = np.array([fringe_offset(Lr, tb_m, wavelength_m) for Lr in L_rows])
     Lc_rows = L_rows - a_rows - b_m

@@ -183,6 +183,64 @@ def _quadratic_vertex(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     return float(v), u
 
 
+def _edge_by_area(p: np.ndarray, j: int, level_front: float, opaque: float, noise: float,
+                  n_front: int, half_width: int = 6) -> tuple[float, float]:
+    """Sub-pixel blade edge by the area of the step, and its standard uncertainty (px).
+
+    Pixel k integrates ``[k − ½, k + ½]``; a step from ``level_front`` to the blade's
+    ``opaque`` level at ``x_e`` gives, over pixels ``k0 … k1`` spanning the transition,
+    ``Σ (p_k − opaque) / (level_front − opaque) = x_e − (k0 − ½)`` exactly, whatever the
+    (mass-preserving) blur and wherever the edge falls between pixels (a 50 %-crossing
+    interpolation is biased with the sub-pixel phase). ``u² = σ² N / C² + (x_e − k0 + ½)²
+    (π/2) σ² / (n_front C²)``: the noise σ of the N summed pixels and that of the front
+    level (a median of ``n_front`` pixels), C the step.
+    """
+    n = p.size
+    k0 = max(0, j - half_width)
+    k1 = min(n - 1, j + 1 + half_width)
+    contrast = level_front - opaque
+    frac = (p[k0:k1 + 1] - opaque) / contrast
+    x_edge = (k0 - 0.5) + float(np.sum(frac))
+    width = x_edge - (k0 - 0.5)
+    u2 = noise**2 * frac.size / contrast**2
+    u2 += (width * noise / contrast) ** 2 * (math.pi / 2) / max(n_front, 1)
+    return x_edge, math.sqrt(u2)
+
+
+def _edge_variance(p: np.ndarray, j: int, half_width: int = 6) -> float:
+    """Variance (px²) of the blade edge's spread: optical blur σ² plus the pixel's 1/12.
+
+    The edge is a step convolved with the pixel box and the blur; its derivative's second
+    moment is their total variance, the same smoothing every fringe went through.
+    """
+    k0 = max(0, j - half_width)
+    k1 = min(p.size - 1, j + 1 + half_width)
+    dp = -np.diff(p[k0:k1 + 1])  # not clipped: zero-mean noise leaves the moments unbiased
+    if not dp.sum() > 0:
+        return 1.0 / 12.0
+    x = np.arange(k0, k1) + 0.5
+    m = float(np.sum(x * dp) / dp.sum())
+    return float(max(np.sum((x - m) ** 2 * dp) / dp.sum(), 1.0 / 12.0))
+
+
+def _chirp_shift(beta: np.ndarray, ufrac: np.ndarray, L_px: float) -> np.ndarray:
+    """Shift of parabola vertices on chirped fringes (px), to be added to them.
+
+    Near an extremum the profile is an even function of the fringe phase φ ∝ g(x) (the
+    gap, eq. II.9: ``g = (tb/2)(3u² − u³)``, u = s/L). With ``φ − φ_m ≈ φ′d + φ″d²/2`` the
+    profile has a cubic term ``(φ″/φ′)`` times its quadratic one, which a parabola fitted
+    on points ``d`` (symmetric about the extremum) turns into a vertex shift
+    ``−β φ″/(2φ′)``, ``β = Σd⁴/Σd²``. The smoothing of the fringes (pixel box and optical
+    blur, total variance σ², measured on the blade edge) moves the extremum itself by
+    ``−(3/2) σ² φ″/φ′`` (``p_σ ≈ p + σ² p″/2``). Here
+    ``φ″/φ′ = g″/g′ = 2(1 − u)/(L u (2 − u))``: the vertices lag towards the contact point
+    by ``(β + 3σ²)(1 − u)/(L u (2 − u))`` px — a quarter of a pixel on the first dark
+    fringe at 0.05 mm/px. ``beta`` here is ``β + 3σ²``.
+    """
+    u = np.asarray(ufrac, dtype=float)
+    return beta * (1.0 - u) / (L_px * u * (2.0 - u))
+
+
 def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
                   max_extrema: int, source: str) -> dict:
     """Measure one band-averaged profile with the blade on the right (pixel units)."""
@@ -214,8 +272,8 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     slope = float(ps[j] - ps[j + 1]) if j + 1 < n else 0.0
     if not slope > 0:
         raise InputError(source, "blade", "a sharp blade edge")
-    x_edge = j + (ps[j] - half) / slope
-    u_edge = max(noise / slope, 0.1)
+    x_edge, u_edge = _edge_by_area(p, j, level_front, opaque, noise, front.size)
+    blur2 = _edge_variance(p, j)
 
     # --- fringe extrema between the bonded area and the blade
     stop = math.floor(x_edge) - 3
@@ -248,19 +306,23 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
             break
 
     # sub-pixel positions
-    xs, us = [], []
+    xs, us, betas = [], [], []
     for i, pos in enumerate(seq):
         left = pos - seq[i - 1] if i > 0 else seq[1] - pos if len(seq) > 1 else 8
         right = seq[i + 1] - pos if i + 1 < len(seq) else left
         hw = int(np.clip(round(min(left, right) / 3.0), 1, 8))
         lo, hi = max(0, pos - hw), min(n, pos + hw + 1)
         xv, uv = _quadratic_vertex(np.arange(lo, hi, dtype=float), p[lo:hi])
+        d = np.arange(lo, hi, dtype=float) - xv
+        betas.append(float(np.sum(d**4) / np.sum(d**2)) if math.isfinite(xv) else 0.0)
         if not (math.isfinite(xv) and abs(xv - pos) <= hw):
             xv, uv = float(pos), 0.5
+            betas[-1] = 0.0
         xs.append(xv)
         us.append(max(uv, 0.05))
     xs = np.asarray(xs)
     us = np.asarray(us)
+    betas = np.asarray(betas)
     orders = np.arange(1, xs.size + 1)
     if np.any(orders * wavelength / 4.0 >= tb):
         raise InputError(source, "wavelength", "fringe gaps m·λ/4 below the blade thickness",
@@ -271,14 +333,24 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     x_load = x_edge + b_px
     w = 1.0 / us**2
     c = 1.0 - ufrac
+    raw = xs
+    for _ in range(3):  # the chirp shift depends on L = x_load − x_c: iterate
+        x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
+        xs = raw + _chirp_shift(betas + 3.0 * blur2, ufrac, max(x_load - x_c, 1.0))
     x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
+    # the smoothing term is first order in σ²φ″/φ′: half of what it moved is left as a
+    # systematic uncertainty (common to the lines: same fringes, same blur)
+    blur_shift = _chirp_shift(np.full(xs.size, 3.0 * blur2), ufrac, max(x_load - x_c, 1.0))
+    sys_contact = 0.5 * abs(float(np.sum(w * c * blur_shift) / np.sum(w * c * c)))
+    sys_fringe = 0.5 * float(blur_shift[0])
     model = x_c + (x_load - x_c) * ufrac
     resid = xs - model
     rms = float(math.sqrt(np.mean(resid**2)))
     var_c = 1.0 / float(np.sum(w * c * c))
-    if xs.size >= 3:
-        chi2 = float(np.sum(w * resid**2)) / (xs.size - 1)
-        var_c *= max(chi2, 1.0)
+    chi2 = 1.0
+    if xs.size >= 2:  # one parameter (x_c): any second extremum tests the fringe orders
+        chi2 = max(float(np.sum(w * resid**2)) / (xs.size - 1), 1.0)
+        var_c *= chi2
     dxc_dload = -float(np.sum(w * c * ufrac) / np.sum(w * c * c))
     u_c = math.sqrt(var_c + (dxc_dload * u_edge) ** 2)
     L_fit = math.nan
@@ -287,8 +359,10 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         sol = np.linalg.lstsq(A, xs * np.sqrt(w), rcond=None)[0]
         L_fit = float(sol[1])
     return {
-        "x_edge": x_edge, "u_edge": u_edge, "x_fringe": float(xs[0]), "u_fringe": float(us[0]),
+        "x_edge": x_edge, "u_edge": u_edge, "x_fringe": float(xs[0]),
+        "u_fringe": float(us[0]) * math.sqrt(chi2),  # wrong fringe orders show in χ²
         "x_contact": x_c, "u_contact": u_c, "x_load": x_load, "extrema": xs,
+        "sys_contact": sys_contact, "sys_fringe": sys_fringe, "blur_var": blur2,
         "rms": rms, "L_fit": L_fit, "n": int(xs.size),
     }
 
@@ -412,6 +486,7 @@ def measure_unbonded(
             "Lc_m": Lc_px * px, "Lc_u_m": math.hypot(m["u_edge"], m["u_fringe"]) * px,
             "a_m": a_px * px, "L_m": L_px * px,
             "L_u_m": math.hypot(m["u_edge"], m["u_contact"]) * px,
+            "Lc_sys_u_m": m["sys_fringe"] * px, "L_sys_u_m": m["sys_contact"] * px,
             "L_fit_m": m["L_fit"] * px if math.isfinite(m["L_fit"]) else None,
             "n_extrema": m["n"], "profile_rms_m": m["rms"] * px,
         })
@@ -429,6 +504,9 @@ def measure_unbonded(
 
     Lc, Lc_u = mean_u("Lc_m", "Lc_u_m")
     L_meas, L_stat = mean_u("L_m", "L_u_m")
+    # locator systematics common to the lines (not averaged down)
+    Lc_u = math.hypot(Lc_u, float(df["Lc_sys_u_m"].mean()))
+    L_stat = math.hypot(L_stat, float(df["L_sys_u_m"].mean()))
     a = float(df["a_m"].mean())
     a_u = math.hypot(L_stat, Lc_u)
     b_u = b_u_mm * 1e-3
