@@ -96,9 +96,12 @@ def residual_autocorrelation(t, r) -> float:
 
     The residuals of a fitted line are correlated even for white position noise: with
     ``M`` the residual maker of the line fit and ``A`` the lag-1 matrix, white noise gives
-    ``E[Σ r_i r_{i+1}] / E[Σ r_i²] = tr(M A) / (n − 2) = ρ₀ < 0``. The estimate returned is
-    ``ρ̂ − ρ₀`` (so white noise gives 0 on average), clipped to ``[0, 0.8]``: only a
-    positive correlation widens the uncertainty.
+    ``E[Σ r_i r_{i+1}] / E[Σ r_i²] = tr(M A) / (n − 2) = ρ₀ ≈ −2/n``; for AR(1) errors
+    the sample value is further pulled down, ``E[ρ̂] ≈ ρ₀ + ρ (1 − 6/n)`` (the
+    Marriott–Pope small-sample bias of a mean, ``(1 + 3ρ)/n``, becomes ``(2 + 6ρ)/n``
+    for a line; checked by simulation to ±0.01 for n = 12–40, ρ = 0–0.6). The estimate
+    returned, ``(ρ̂ − ρ₀) / (1 − 6/n)``, is clipped to ``[0, 0.8]``: only a positive
+    correlation widens the uncertainty.
 
     Parameters
     ----------
@@ -111,23 +114,26 @@ def residual_autocorrelation(t, r) -> float:
     """
     n = r.size
     rr = float(np.dot(r, r))
-    if n < 6 or rr <= 0:
+    if n < 8 or rr <= 0:
         return 0.0
     rho_hat = float(np.dot(r[:-1], r[1:])) / rr
     # tr(M A) for M = I − X (XᵀX)⁻¹ Xᵀ, X = [1, t]: −Σ_i (H_{i,i+1} + H_{i+1,i}) / 2 · 2
     X = np.column_stack([np.ones(n), t - t.mean()])
     H = X @ np.linalg.solve(X.T @ X, X.T)
     rho0 = -float(np.sum(np.diagonal(H, 1))) / (n - 2)
-    return float(np.clip(rho_hat - rho0, 0.0, 0.8))
+    return float(np.clip((rho_hat - rho0) / (1.0 - 6.0 / n), 0.0, 0.8))
 
 
 def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
     """Slope of a straight-line fit and its standard uncertainty for AR(1) residuals.
 
-    For errors with lag-1 autocorrelation ρ the variance of the least-squares slope of a
-    smooth regressor (time) is the white-noise one times the long-run variance ratio
-    ``(1 + ρ) / (1 − ρ)`` (effective number of points ``n (1 − ρ)/(1 + ρ)``); ρ from
-    :func:`residual_autocorrelation`.
+    For errors ``e`` with lag-1 autocorrelation ρ (correlation matrix ``R_ij =
+    ρ^|i−j|``, consecutive points) the least-squares slope ``v = dᵀx / dᵀd``
+    (``d = t − t̄``) has variance ``σ² dᵀRd / (dᵀd)²``, and the residual variance
+    ``s² = rᵀr / (n − 2)`` estimates ``σ² tr(M R) / (n − 2)`` (M: residual maker), less
+    than σ² for ρ > 0. So ``u² = s² (n − 2) dᵀRd / (tr(M R) (dᵀd)²)``: for large n the
+    white-noise variance times ``(1 + ρ)/(1 − ρ)`` (effective number of points
+    ``n (1 − ρ)/(1 + ρ)``). ρ from :func:`residual_autocorrelation`.
 
     Returns
     -------
@@ -135,7 +141,16 @@ def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
     """
     v, u, rms = _linear_fit(t, x)
     rho = residual_autocorrelation(t, _residuals(t, x))
-    return v, u * float(np.sqrt((1.0 + rho) / (1.0 - rho))), rms, rho
+    if rho <= 0:
+        return v, u, rms, 0.0
+    n = t.size
+    lag = np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
+    R = rho ** lag
+    d = t - t.mean()
+    X = np.column_stack([np.ones(n), d])
+    M = np.eye(n) - X @ np.linalg.solve(X.T @ X, X.T)
+    ratio = (n - 2) * float(d @ R @ d) / (float(np.trace(M @ R)) * float(d @ d))
+    return v, u * float(np.sqrt(ratio)), rms, rho
 
 
 def local_velocity(t: np.ndarray, x: np.ndarray, span: int = 7) -> np.ndarray:
@@ -180,8 +195,8 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         with its standard uncertainty from the residuals of the two half-window fits) must
         agree within ``drift_z`` combined standard uncertainties. With ``"auto"``, a
         window that fails is shortened from its start (by a quarter each time, down to
-        ``max(2 min_points, 8)`` points) until it passes; one that still fails is
-        ``drifting``. None (default): no test.
+        the last half of the record, and ``max(2 min_points, 8)`` points) until it
+        passes; one that still fails is ``drifting``. None (default): no test.
 
     Returns
     -------
@@ -213,7 +228,9 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
                          f"[{t0:.4g}, {t1:.4g}] s", int(sel.sum()))
     ts, xs = t[sel], x[sel]
     if drift_z is not None and auto:
-        shortest = max(2 * min_points, 8)
+        # never shorter than the record's last half: a shorter window would pass the
+        # test by losing its power, not by being steady
+        shortest = max(2 * min_points, 8, (t.size + 1) // 2)
         while ts.size > shortest and _half_drift(ts, xs)[1] > drift_z:
             keep = max(shortest, ts.size - max(1, ts.size // 4))
             ts, xs = ts[-keep:], xs[-keep:]

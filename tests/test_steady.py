@@ -1,0 +1,98 @@
+"""The steady-window fit (bondlab.steady): drift test, autocorrelated residuals."""
+
+import numpy as np
+import pytest
+
+from bondlab.steady import correlated_slope_u, fit_steady_velocity, residual_autocorrelation
+
+V0 = 0.01           # m/s
+NOISE_M = 2e-6      # 0.02 px at 10 px/mm: what the tracker achieves on clean frames
+
+
+def relaxing_front(t, delta, tau):
+    """x(t) of a front whose speed v0 (1 + δ e^{−t/τ}) relaxes to v0."""
+    return 3e-3 + V0 * t + V0 * delta * tau * -np.expm1(-t / tau)
+
+
+def window_mean_speed(t, delta, tau):
+    """Least-squares slope of the noiseless trajectory over t: what the fit estimates."""
+    return float(np.polyfit(t, relaxing_front(t, delta, tau), 1)[0])
+
+
+def test_window_whose_speed_falls_2_percent_is_drifting():
+    # 2 s at 12 fps; τ = 1 s, δ = 0.086: the local speed falls by 2.0 % over the last
+    # second, the shortest window the test may keep (the record's last half)
+    t = np.arange(24) / 12.0
+    delta, tau = 0.086, 1.0
+    fall = delta * (np.exp(-t[12] / tau) - np.exp(-t[-1] / tau))
+    assert fall == pytest.approx(0.019, abs=0.001)
+    rng = np.random.default_rng(3)
+    x = relaxing_front(t, delta, tau) + NOISE_M * rng.standard_normal(t.size)
+    plain = fit_steady_velocity(t, x)              # no drift test: the old behaviour
+    assert not plain.drifting
+    assert plain.velocity_u_m_s / plain.velocity_m_s < 1.5e-3  # u ≈ 0.1 %, "steady" ...
+    assert plain.drift_rel > 10 * plain.velocity_u_m_s / plain.velocity_m_s  # ... drift 1 %
+    fit = fit_steady_velocity(t, x, correlated=True, drift_z=3.0)
+    assert fit.drifting and fit.drift_z > 10.0
+    assert fit.t_start_s == pytest.approx(t[12])               # trimmed to the last half
+    # the halves' slopes differ by about half the fall over the window
+    assert 0.006 < fit.drift_rel < 0.014
+    # the velocity is the window's mean speed, within its uncertainty
+    sel = t >= fit.t_start_s
+    v_win = window_mean_speed(t[sel], delta, tau)
+    assert abs(fit.velocity_m_s - v_win) < 3.0 * fit.velocity_u_m_s
+    assert fit.velocity_m_s / V0 - 1 > 0.01                    # above the steady speed
+
+
+def test_initiation_transient_is_trimmed_and_the_rest_is_steady():
+    t = np.arange(48) / 12.0
+    rng = np.random.default_rng(5)
+    delta, tau = 0.3, 0.15       # 30 % faster at t = 0, < 1e-5 after 2 s
+    x = relaxing_front(t, delta, tau) + NOISE_M * rng.standard_normal(t.size)
+    fit = fit_steady_velocity(t, x, correlated=True, drift_z=3.0)
+    assert not fit.drifting
+    assert abs(fit.velocity_m_s / V0 - 1) < 3.0 * fit.velocity_u_m_s / V0
+    assert fit.velocity_u_m_s / V0 < 2e-4
+
+
+def test_steady_fronts_are_rarely_flagged():
+    t = np.arange(24) / 12.0
+    rng = np.random.default_rng(11)
+    flagged = sum(
+        fit_steady_velocity(t, 3e-3 + V0 * t + NOISE_M * rng.standard_normal(t.size),
+                            correlated=True, drift_z=3.0).drifting
+        for _ in range(200))
+    assert flagged <= 6          # z > 3 with 20 degrees of freedom: ~0.7 % expected
+
+
+def test_residual_autocorrelation_of_white_noise_is_unbiased():
+    t = np.arange(30) / 12.0
+    rng = np.random.default_rng(2)
+    rhos = []
+    for _ in range(400):
+        x = V0 * t + NOISE_M * rng.standard_normal(t.size)
+        r = x - np.polyval(np.polyfit(t, x, 1), t)
+        rhos.append(residual_autocorrelation(t, r))
+    # clipped at 0: half of them are 0, the rest small
+    assert np.median(rhos) < 0.02 and np.mean(rhos) < 0.08
+
+
+def test_slope_uncertainty_with_ar1_errors_is_calibrated():
+    # AR(1) position errors, ρ = 0.6: the white-noise standard error is too small by
+    # sqrt((1 + ρ)/(1 − ρ)) = 2; the corrected one gives pulls of standard deviation ≈ 1
+    t = np.arange(40) / 12.0
+    rho, n_runs = 0.6, 400
+    rng = np.random.default_rng(7)
+    white, corrected = [], []
+    for _ in range(n_runs):
+        e = np.empty(t.size)
+        e[0] = rng.standard_normal() / np.sqrt(1 - rho**2)
+        for i in range(1, t.size):
+            e[i] = rho * e[i - 1] + rng.standard_normal()
+        x = V0 * t + NOISE_M * e
+        v, u_c, _, _ = correlated_slope_u(t, x)
+        u_w = fit_steady_velocity(t, x, (t[0], t[-1])).velocity_u_m_s
+        white.append((v - V0) / u_w)
+        corrected.append((v - V0) / u_c)
+    assert np.std(white) > 1.5
+    assert 0.8 < np.std(corrected) < 1.25
