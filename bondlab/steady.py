@@ -52,11 +52,12 @@ class SteadyFit:
     drifting : bool
         The drift test was asked for (``drift_z`` argument) and the change is significant
         even on the shortest window allowed: the front is not steady within ``u``. The
-        velocity is then the mean speed over the window (``u`` is its uncertainty); the
-        steady speed the front tends to lies beyond it, by about ``drift_rel`` or more.
+        velocity is then the mean speed over the window, ``u`` its uncertainty (from the
+        noise about a parabola, not the curvature); the steady speed the front tends to
+        lies beyond it, by about ``drift_rel`` or more.
     autocorrelation : float
-        Lag-1 autocorrelation of the residuals used to widen ``velocity_u_m_s`` (0 when
-        not asked for, or not positive).
+        Lag-1 autocorrelation of the residuals used in ``velocity_u_m_s`` (0 when not
+        asked for).
     """
 
     velocity_m_s: float
@@ -101,7 +102,8 @@ def residual_autocorrelation(t, r) -> float:
     Marriott–Pope small-sample bias of a mean, ``(1 + 3ρ)/n``, becomes ``(2 + 6ρ)/n``
     for a line; checked by simulation to ±0.01 for n = 12–40, ρ = 0–0.6). The estimate
     returned, ``(ρ̂ − ρ₀) / (1 − 6/n)``, is clipped to ``[0, 0.8]``: only a positive
-    correlation widens the uncertainty.
+    correlation widens the uncertainty (a negative one, as the aliasing of pixel locking
+    at low noise can give, is not trusted to narrow it).
 
     Parameters
     ----------
@@ -240,9 +242,35 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         (v, u, rms), rho = _linear_fit(ts, xs), 0.0
     dv, z = _half_drift(ts, xs)
     drifting = drift_z is not None and z > drift_z
+    if drifting:
+        u, rho = _drifting_slope_u(ts, xs, correlated)
     drift = dv / max(abs(v), 1e-300)
     return SteadyFit(v, u, float(ts[0]), float(ts[-1]), int(ts.size), rms, float(drift),
                      float(z), bool(drifting), float(rho))
+
+
+def _drifting_slope_u(ts, xs, correlated: bool) -> tuple[float, float]:
+    """Uncertainty of the line slope over a drifting window: its mean speed.
+
+    The least-squares slope ``dᵀx / dᵀd`` of a curved x(t) estimates the same slope of
+    the noiseless trajectory, with an error ``dᵀe / dᵀd`` from the noise e only; the
+    curvature that fills the line's residuals is no error of that mean speed. So the
+    noise is taken from the residuals of a parabola (n − 3 degrees of freedom), widened
+    for their autocorrelation when ``correlated``.
+    """
+    d = ts - ts.mean()
+    sxx = float(np.dot(d, d))
+    r = xs - np.polyval(np.polyfit(d, xs, 2), d)
+    s2 = float(np.dot(r, r)) / max(ts.size - 3, 1)
+    u = float(np.sqrt(s2 / sxx))
+    rho = residual_autocorrelation(ts, r) if correlated else 0.0
+    if rho > 0:
+        n = ts.size
+        R = rho ** np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
+        X = np.column_stack([np.ones(n), d, d * d])
+        M = np.eye(n) - X @ np.linalg.solve(X.T @ X, X.T)
+        u *= float(np.sqrt((n - 3) * float(d @ R @ d) / (float(np.trace(M @ R)) * sxx)))
+    return u, float(rho)
 
 
 def _half_drift(ts, xs) -> tuple[float, float]:

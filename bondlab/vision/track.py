@@ -46,9 +46,10 @@ over consecutive frames: pixel locking at low noise, fringes, shading), see
 timestamp jitter σ_t alone would cause (σ_t: robust scatter of the intervals between
 consecutive frames / √2); ``u_drift = |v_b − v_a|`` for a ``drifting`` window (0 otherwise);
 ``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The overall velocity is the mean over
-lines, ``u² = max(Σ u_stat,i² / n², s² / n) + u_cal²`` (s: scatter between lines: errors
-common to the lines, such as the same bubble row or shading, show there and not in each
-line's residuals; the calibration term is common to all lines and not averaged down).
+lines, ``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
+the scatter between lines ``s² / n`` when a χ² test at 95 % says the lines scatter more
+than their ``u`` allow (errors of one line that its residuals miss); the timestamp-jitter
+and calibration terms are common to all lines and not averaged down.
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 from scipy.ndimage import gaussian_filter, median_filter
+from scipy.stats import chi2
 
 from bondlab.errors import InputError
 from bondlab.steady import fit_steady_velocity
@@ -869,6 +871,37 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     )
 
 
+def _mean_u2(u_lines: np.ndarray, scatter2: float, level: float = 0.95) -> float:
+    """Variance of the mean of the line velocities.
+
+    ``Σ u_i² / n²`` when the lines are independent and their ``u_i`` right; the scatter
+    between lines ``s² / n`` instead when it is larger than they allow: ``s² / (Σ u_i² / n)``
+    is χ²(n − 1)/(n − 1) for calibrated lines, so the scatter is used when the ratio exceeds
+    its ``level`` quantile (a line error that the line's residuals miss: a bubble row,
+    a misdetection).
+    """
+    n = u_lines.size
+    independent = float(np.sum(u_lines**2)) / n**2
+    if n < 2 or independent <= 0:
+        return max(independent, scatter2)
+    ratio = scatter2 / independent
+    return scatter2 if ratio > chi2.ppf(level, n - 1) / (n - 1) else independent
+
+
+def _jitter_slope_u(v: float, jitter_s: float, track: FrontTrack, lines) -> float:
+    """Slope uncertainty that the timestamp jitter alone causes, ``|v| σ_t / √Σ(t − t̄)²``,
+    over the frames every line fitted (the smallest such Σ, the least favourable)."""
+    if jitter_s <= 0:
+        return 0.0
+    time_of = dict(zip(track.frame_numbers.tolist(), track.times_s.tolist(), strict=True))
+    sxx = []
+    for ln in lines:
+        t = np.array([time_of[f] for f in ln.frames_fitted if f in time_of])
+        if t.size >= 2:
+            sxx.append(float(np.sum((t - t.mean()) ** 2)))
+    return v * jitter_s / math.sqrt(min(sxx)) if sxx and min(sxx) > 0 else 0.0
+
+
 def _overall_status(lines: list[LineVelocity]) -> str:
     """Status of a sequence from its lines' (see :attr:`VelocityResult.status`)."""
     seen = [ln.status for ln in lines if ln.status != "no_front"]
@@ -937,7 +970,9 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
         u_stat = np.sqrt(np.maximum(us**2 - u_cal**2, 0.0))
         v = float(vs.mean())
         scatter2 = float(np.var(vs, ddof=1)) / vs.size if vs.size > 1 else 0.0
-        u = math.sqrt(max(float(np.sum(u_stat**2)) / vs.size**2, scatter2)
+        # the timestamps are the same for every line: their jitter is not averaged down
+        u_jit = _jitter_slope_u(abs(v), jitter, track, with_v)
+        u = math.sqrt(max(_mean_u2(u_stat, scatter2), u_jit**2)
                       + (abs(v) * track.scale_u_rel) ** 2)
     status = _overall_status(per_line)
     bounds = [ln.velocity_lower_bound_m_s for ln in per_line
