@@ -411,6 +411,41 @@ def shading_profile(last_profile, bonded_level: float, *, min_fraction: float = 
     return np.clip(fit / mean, 1.0 / clip, clip)
 
 
+def _beam_edge_variance(image, edges: tuple[int, int], half_width: int = 6) -> float:
+    """Spread (px²) of the beam's long edges: optical blur σ² plus the pixel's 1/12.
+
+    Each long edge is a step between the background and the beam, smoothed by the same
+    blur and pixel integration as the front; the second moment of its derivative across
+    ``2 half_width`` rows is that variance. 0 when no edge lies inside the frame.
+    """
+    img = np.asarray(image, dtype=np.float64)
+    rows = img.mean(axis=1)
+    out = []
+    for edge, sign in ((edges[0], 1.0), (edges[1], -1.0)):
+        k0, k1 = edge - half_width, edge + half_width
+        if k0 < 0 or k1 >= rows.size or edges[1] - edges[0] < 2 * half_width + 2:
+            continue
+        d = sign * np.diff(rows[k0:k1 + 1])
+        if not d.sum() > 0:
+            continue
+        y = np.arange(k0, k1) + 0.5
+        m = float(np.sum(y * d) / d.sum())
+        out.append(float(np.sum((y - m) ** 2 * d) / d.sum()))
+    return float(np.clip(np.mean(out), 0.0, 25.0)) if out else 0.0
+
+
+def _shading_blur_fix(point, spread2: float, dln_shade: np.ndarray):
+    """Move a front found on a shading-divided profile by ``σ² (ln I)′`` (see
+    :func:`shading_profile`): ``G_σ * (I T) / I ≈ T_σ + σ² (I′/I) T_σ′``, an edge shifted
+    by ``−σ² I′/I``, which the velocity would see as a relative error ``σ² (ln I)″``."""
+    if spread2 <= 0:
+        return point
+    from dataclasses import replace
+
+    grad = float(np.interp(point.x_px, np.arange(dln_shade.size), dln_shade))
+    return replace(point, x_px=point.x_px + spread2 * grad)
+
+
 def _consensus_fix(points, profiles, rows, followers, locate) -> None:
     """Re-locate a line whose front lags far behind the other lines' (a particle bubble
     on the front took its place), expecting it where the others see the front.
@@ -519,6 +554,10 @@ def track_fronts(
     followers = [_LineFollower(n_cols, sigma_px) for _ in range(len(geometry))]
     shading = [shading_profile(line_profile(last, line.row, line.width_px), bonded_ref)
                for line in geometry.itertuples(index=False)]
+    # the blur acts on illumination × transmission: dividing by the illumination leaves
+    # an edge shift −σ² (ln I)′ (σ²: blur + pixel variance, from the beam's long edges)
+    spread2 = _beam_edge_variance(first, edges)
+    dln_shade = [np.gradient(np.log(sh)) for sh in shading]
     times = np.asarray(sequence.times_s, dtype=np.float64)
     numbers = np.asarray(sequence.frame_numbers, dtype=np.int64)
     rows_out = []
@@ -553,6 +592,7 @@ def track_fronts(
         for line, follower, point in zip(geometry.itertuples(index=False), followers, points,
                                          strict=True):
             if point is not None and point.found:
+                point = _shading_blur_fix(point, spread2, dln_shade[int(line.line)])
                 follower.add(t, point.x_px)
                 found.append(point.x_px)
                 rows_out.append((int(numbers[k]), t, int(line.line), float(line.y_m),
