@@ -21,7 +21,8 @@ Two stages, like trackpy's locate → link → analyse, each a plain function:
                       over the window (the slopes of the window's two halves agree within
                       3 standard uncertainties);
   ``drifting``        a velocity was measured, but its local value still changes
-                      significantly across the shortest window allowed (a front still
+                      significantly (the halves' slopes differ by more than 3 combined
+                      standard uncertainties) across the shortest window allowed (a front still
                       relaxing from the initiation transient when it leaves the field or
                       the recording ends): the velocity is the mean speed over the window,
                       ``u`` its uncertainty, ``drift_rel`` the relative change of speed
@@ -38,15 +39,18 @@ Two stages, like trackpy's locate → link → analyse, each a plain function:
   ``no_front``        no front was seen.
 
 Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
-``u_stat = max(u_fit, |v| σ_t / sqrt(Σ (t − t̄)²))`` — the fit standard error (position
-noise and timestamp jitter both show in the residuals), widened by ``(1 + ρ)/(1 − ρ)`` in
-variance for a lag-1 autocorrelation ρ of the residuals (detection errors that persist
-over consecutive frames: pixel locking at low noise, fringes, shading), see
-:func:`bondlab.steady.correlated_slope_u`, and floored by the slope error that the
-timestamp jitter σ_t alone would cause (σ_t: robust scatter of the intervals between
-consecutive frames / √2); ``u_drift = |v_b − v_a|`` for a ``drifting`` window (0 otherwise);
-``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The overall velocity is the mean over
-lines, ``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
+``u_stat² = max(u_fit, |v| σ_t / sqrt(Σ (t − t̄)²))² + u_lock²``. ``u_fit`` is the fit
+standard error (position noise and timestamp jitter both show in the residuals), for
+residuals with a lag-1 autocorrelation ρ > 0 (detection errors that persist over
+consecutive frames: fringes, bubbles, shading) the exact AR(1) slope variance, about
+``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for a
+``drifting`` window it comes from the residuals about a parabola (the noise, not the
+curvature). It is floored by the slope error that the timestamp jitter σ_t alone would
+cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
+is the pixel-locking term of a front that steps a near-integer number of pixels per frame
+(:func:`_pixel_locking_u`, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
+calibration. The overall velocity is the mean over lines,
+``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
 the scatter between lines ``s² / n`` when a χ² test at 95 % says the lines scatter more
 than their ``u`` allow (errors of one line that its residuals miss); the timestamp-jitter
 and calibration terms are common to all lines and not averaged down.
@@ -828,6 +832,29 @@ def _lower_bound(t, x, t_all, x_end, growth=None) -> float | None:
     return float(max(bounds)) if bounds else None
 
 
+def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, rms_m: float, t_s: np.ndarray
+                     ) -> float:
+    """Slope uncertainty from the sub-pixel locator error when it cannot average out.
+
+    A sub-pixel locator has an error ``b(φ)`` that depends on where the edge falls between
+    pixels (φ: the sub-pixel phase; pixel locking). When the front moves a near-integer
+    number of pixels per frame the phase creeps through less than one pixel over the
+    window: ``b`` then varies slowly and smoothly in time, the residuals look like a
+    gentle curve (not noise) and the error enters the slope, up to ``~(b_end − b_start)/T``.
+    The phase sweep ``S = |Σ w_i|`` (``w_i``: the frame-to-frame steps less their nearest
+    integers) tells: for ``S < 1`` the slope error ``√2 · rms / T`` is added (rms: of the
+    residuals, the scale of ``b``; T: the window); 0 otherwise.
+    """
+    if x_m.size < 3 or rms_m <= 0:
+        return 0.0
+    steps = np.diff(x_m) / m_per_px
+    sweep = abs(float(np.sum(steps - np.round(steps))))
+    span = float(t_s[-1] - t_s[0])
+    if sweep >= 1.0 or span <= 0:
+        return 0.0
+    return math.sqrt(2.0) * rms_m / span
+
+
 def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
                    jitter_s, scale_u_rel, fraction=None) -> LineVelocity:
     seen = np.isfinite(x)
@@ -901,7 +928,9 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     ts = t[sel]
     sxx = float(np.sum((ts - ts.mean()) ** 2))
     u_jitter = abs(v) * jitter_s / math.sqrt(sxx) if sxx > 0 else 0.0
-    u = math.hypot(max(fit.velocity_u_m_s, u_jitter), abs(v) * scale_u_rel)
+    u_stat = math.hypot(max(fit.velocity_u_m_s, u_jitter),
+                        _pixel_locking_u(x[sel], m_per_px, fit.residual_rms_m, ts))
+    u = math.hypot(u_stat, abs(v) * scale_u_rel)
     return LineVelocity(
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
         t_end_s=fit.t_end_s, n_points=fit.n_points, frames_seen=n_seen, outliers=n_out,
