@@ -832,8 +832,7 @@ def _lower_bound(t, x, t_all, x_end, growth=None) -> float | None:
     return float(max(bounds)) if bounds else None
 
 
-def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, rms_m: float, t_s: np.ndarray
-                     ) -> float:
+def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray) -> float:
     """Slope uncertainty from the sub-pixel locator error when it cannot average out.
 
     A sub-pixel locator has an error ``b(φ)`` that depends on where the edge falls between
@@ -843,10 +842,13 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, rms_m: float, t_s: np.nda
     gentle curve (not noise) and the error enters the slope, up to ``~(b_end − b_start)/T``.
     The phase sweep ``S = |Σ w_i|`` (``w_i``: the frame-to-frame steps less their nearest
     integers) tells: for ``S < 1`` the slope error ``√2 · rms / T`` is added (rms: of the
-    residuals, the scale of ``b``; T: the window); 0 otherwise.
+    residuals about a parabola, the scale of ``b`` without a drift's curvature; T: the
+    window); 0 otherwise.
     """
-    if x_m.size < 3 or rms_m <= 0:
+    if x_m.size < 4:
         return 0.0
+    d = t_s - t_s.mean()
+    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, 2), d)) ** 2)))
     steps = np.diff(x_m) / m_per_px
     sweep = abs(float(np.sum(steps - np.round(steps))))
     span = float(t_s[-1] - t_s[0])
@@ -929,7 +931,7 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     sxx = float(np.sum((ts - ts.mean()) ** 2))
     u_jitter = abs(v) * jitter_s / math.sqrt(sxx) if sxx > 0 else 0.0
     u_stat = math.hypot(max(fit.velocity_u_m_s, u_jitter),
-                        _pixel_locking_u(x[sel], m_per_px, fit.residual_rms_m, ts))
+                        _pixel_locking_u(x[sel], m_per_px, ts))
     u = math.hypot(u_stat, abs(v) * scale_u_rel)
     return LineVelocity(
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
