@@ -48,7 +48,7 @@ class SteadyFit:
         steady front): ``|v_b − v_a| / |v|`` for the slopes of the window's two halves.
     drift_z : float
         That change in units of its own standard uncertainty (0 when the halves are too
-        short to be compared).
+        short to be compared, or the positions noiseless).
     drifting : bool
         The drift test was asked for (``drift_z`` argument) and the change is significant
         even on the shortest window allowed: the front is not steady within ``u``. The
@@ -297,7 +297,7 @@ def _half_drift(ts, xs) -> tuple[float, float]:
     r = np.concatenate(resid)
     s2 = float(np.dot(r, r)) / (ts.size - 4)
     u_dv = float(np.sqrt(s2 * (1.0 / sxx[0] + 1.0 / sxx[1])))
-    return dv, (dv / u_dv if u_dv > 0 else (np.inf if dv > 0 else 0.0))
+    return dv, (dv / u_dv if u_dv > 0 else 0.0)  # noiseless (simulated): no test
 
 
 def _transient_end(t, x, tol_rel):
