@@ -17,20 +17,43 @@ Two stages, like trackpy's locate → link → analyse, each a plain function:
   leaves the field or stops), outliers removed against a running median, an uncertainty,
   and a status:
 
-  ``steady``    a velocity was measured;
-  ``stopped``   the front came to rest (``stop_x_m``, ``stop_t_s``); the velocity of the
-                moving part is given when it was seen on enough frames;
-  ``too_fast``  the front was seen on fewer than 3 frames: only a lower bound
-                (``velocity_lower_bound_m_s``) is given, no velocity;
-  ``no_front``  no front was seen.
+  ``steady``          a velocity was measured, and the front was steady within its ``u``
+                      over the window (the slopes of the window's two halves agree within
+                      3 standard uncertainties);
+  ``drifting``        a velocity was measured, but its local value still changes
+                      significantly (the halves' slopes differ by more than 3 combined
+                      standard uncertainties) across the shortest window allowed (a front still
+                      relaxing from the initiation transient when it leaves the field or
+                      the recording ends): the velocity is the mean speed over the window,
+                      ``u`` its uncertainty, ``drift_rel`` the relative change of speed
+                      between the window's halves (the steady speed lies beyond);
+  ``stopped``         the front came to rest (``stop_x_m``, ``stop_t_s``); the velocity of
+                      the moving part is given when it was seen on enough frames;
+  ``too_fast``        the front crossed the field in fewer than 3 frames (it was gone on a
+                      later frame, or the bonded length jumped by half the field in one
+                      interval): only a lower bound (``velocity_lower_bound_m_s``) is
+                      given, no velocity;
+  ``too_few_frames``  the front was seen on too few frames to fit a velocity (fewer than 3,
+                      and not because it was too fast: a single-frame sequence, or a front
+                      that entered just before the recording ended);
+  ``no_front``        no front was seen.
 
 Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
-``u_stat = max(u_fit, |v| σ_t / sqrt(Σ (t − t̄)²))`` — the fit standard error (position
-noise and timestamp jitter both show in the residuals) floored by the slope error that the
-timestamp jitter σ_t alone would cause (σ_t: robust scatter of the intervals between
-consecutive frames / √2) — and ``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The
-overall velocity is the mean over lines, ``u² = Σ u_stat,i² / n² + s² / n + u_cal²`` (s:
-scatter between lines; the calibration term is common to all lines).
+``u_stat² = max(u_fit, |v| σ_t / sqrt(Σ (t − t̄)²))² + u_lock²``. ``u_fit`` is the fit
+standard error (position noise and timestamp jitter both show in the residuals), for
+residuals with a lag-1 autocorrelation ρ > 0 (detection errors that persist over
+consecutive frames: fringes, bubbles, shading) the exact AR(1) slope variance, about
+``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for a
+``drifting`` window it comes from the residuals about a parabola (the noise, not the
+curvature). It is floored by the slope error that the timestamp jitter σ_t alone would
+cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
+is the pixel-locking term of a front that steps a near-integer number of pixels per frame
+(:func:`_pixel_locking_u`, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
+calibration. The overall velocity is the mean over lines,
+``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
+the scatter between lines ``s² / n`` when a χ² test at 95 % says the lines scatter more
+than their ``u`` allow (errors of one line that its residuals miss); the timestamp-jitter
+and calibration terms are common to all lines and not averaged down.
 """
 
 from __future__ import annotations
@@ -41,6 +64,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 from scipy.ndimage import gaussian_filter, median_filter
+from scipy.stats import chi2
 
 from bondlab.errors import InputError
 from bondlab.steady import fit_steady_velocity
@@ -55,11 +79,15 @@ __all__ = [
     "bonded_strips",
     "front_velocity",
     "measuring_lines",
+    "shading_profile",
     "track_fronts",
 ]
 
 #: Status of a velocity measurement.
-STATUSES = ("steady", "stopped", "too_fast", "no_front")
+STATUSES = ("steady", "drifting", "stopped", "too_fast", "too_few_frames", "no_front")
+#: Drift test of the steady window: the slopes of its two halves must agree within this
+#: many combined standard uncertainties (:func:`bondlab.steady.fit_steady_velocity`).
+DRIFT_Z = 3.0
 _FRONT_COLUMNS = ["frame", "t_s", "line", "y_m", "x_m", "quality"]
 
 
@@ -321,6 +349,107 @@ class _LineFollower:
         self.x.append(x_px)
 
 
+def shading_profile(last_profile, bonded_level: float, *, min_fraction: float = 0.2,
+                    clip: float = 3.0) -> np.ndarray:
+    """Relative illumination along a measuring line, from the bonded part of the last frame.
+
+    Behind the front the wafers are bonded (transmission 1), so the last frame's profile
+    there is the illumination (lamp, vignetting) times a constant. A shading gradient
+    ``I'(x)`` shifts an edge located by its gradient by about ``σ² I'/I`` (σ: the edge's
+    width), a bias that changes with x and so biases the velocity (a few 1e-4 for 20 %
+    corner vignetting on 10-px-wide edges). The tracked fronts never go past the last
+    frame's, so dividing every profile by this illumination removes the bias where the
+    front is seen.
+
+    A parabola is fitted to the columns brighter than ``bonded_level`` (iteratively
+    clipping darker outliers: bubbles, dust), normalised to 1 at their mean, and
+    continued linearly beyond the fitted span; ones when fewer than ``min_fraction`` of
+    the columns are bonded.
+
+    Parameters
+    ----------
+    last_profile : ndarray
+        Band-averaged profile of the last frame.
+    bonded_level : float
+        Threshold above which a column is bonded.
+    min_fraction : float, optional
+        Fewest bonded columns (fraction of the line) for a correction.
+    clip : float, optional
+        The correction stays within ``[1/clip, clip]``.
+
+    Returns
+    -------
+    ndarray
+        Divide the line's profiles by it.
+
+    Examples
+    --------
+    >>> x = np.arange(200.0)
+    >>> lamp = 1.0 - 0.2 * ((x - 100) / 100) ** 2
+    >>> p = 1000.0 * lamp * np.where(x < 120, 1.0, 0.3)
+    >>> s = shading_profile(p, 700.0)
+    >>> bool(np.allclose(s[:120] / s[0], lamp[:120] / lamp[0], rtol=1e-9))
+    True
+    """
+    p = np.asarray(last_profile, dtype=np.float64)
+    n = p.size
+    x = np.arange(n, dtype=np.float64)
+    keep = p > bonded_level
+    if keep.sum() < max(8, min_fraction * n):
+        return np.ones(n)
+    for _ in range(4):
+        c = np.polyfit(x[keep], p[keep], 2)
+        r = p - np.polyval(c, x)
+        sigma = 1.4826 * float(np.median(np.abs(r[keep])))
+        new = keep & (r > -4.0 * sigma - 1e-12)
+        if new.sum() == keep.sum() or new.sum() < 8:
+            break
+        keep = new
+    lo, hi = float(x[keep][0]), float(x[keep][-1])
+    fit = np.polyval(c, np.clip(x, lo, hi))
+    slope = np.polyval(np.polyder(c), np.clip(x, lo, hi))
+    fit = fit + slope * (x - np.clip(x, lo, hi))  # linear continuation outside the span
+    mean = float(np.mean(np.polyval(c, x[keep])))
+    if not mean > 0:
+        return np.ones(n)
+    return np.clip(fit / mean, 1.0 / clip, clip)
+
+
+def _beam_edge_variance(image, edges: tuple[int, int], half_width: int = 6) -> float:
+    """Spread (px²) of the beam's long edges: optical blur σ² plus the pixel's 1/12.
+
+    Each long edge is a step between the background and the beam, smoothed by the same
+    blur and pixel integration as the front; the second moment of its derivative across
+    ``2 half_width`` rows is that variance. 0 when no edge lies inside the frame.
+    """
+    img = np.asarray(image, dtype=np.float64)
+    rows = img.mean(axis=1)
+    out = []
+    for edge, sign in ((edges[0], 1.0), (edges[1], -1.0)):
+        k0, k1 = edge - half_width, edge + half_width
+        if k0 < 0 or k1 >= rows.size or edges[1] - edges[0] < 2 * half_width + 2:
+            continue
+        d = sign * np.diff(rows[k0:k1 + 1])
+        if not d.sum() > 0:
+            continue
+        y = np.arange(k0, k1) + 0.5
+        m = float(np.sum(y * d) / d.sum())
+        out.append(float(np.sum((y - m) ** 2 * d) / d.sum()))
+    return float(np.clip(np.mean(out), 0.0, 25.0)) if out else 0.0
+
+
+def _shading_blur_fix(point, spread2: float, dln_shade: np.ndarray):
+    """Move a front found on a shading-divided profile by ``σ² (ln I)′`` (see
+    :func:`shading_profile`): ``G_σ * (I T) / I ≈ T_σ + σ² (I′/I) T_σ′``, an edge shifted
+    by ``−σ² I′/I``, which the velocity would see as a relative error ``σ² (ln I)″``."""
+    if spread2 <= 0:
+        return point
+    from dataclasses import replace
+
+    grad = float(np.interp(point.x_px, np.arange(dln_shade.size), dln_shade))
+    return replace(point, x_px=point.x_px + spread2 * grad)
+
+
 def _consensus_fix(points, profiles, rows, followers, locate) -> None:
     """Re-locate a line whose front lags far behind the other lines' (a particle bubble
     on the front took its place), expecting it where the others see the front.
@@ -427,6 +556,12 @@ def track_fronts(
     geometry["y_m"] = geometry["row"] / px_y
     n_cols = first.shape[1]
     followers = [_LineFollower(n_cols, sigma_px) for _ in range(len(geometry))]
+    shading = [shading_profile(line_profile(last, line.row, line.width_px), bonded_ref)
+               for line in geometry.itertuples(index=False)]
+    # the blur acts on illumination × transmission: dividing by the illumination leaves
+    # an edge shift −σ² (ln I)′ (σ²: blur + pixel variance, from the beam's long edges)
+    spread2 = _beam_edge_variance(first, edges)
+    dln_shade = [np.gradient(np.log(sh)) for sh in shading]
     times = np.asarray(sequence.times_s, dtype=np.float64)
     numbers = np.asarray(sequence.frame_numbers, dtype=np.int64)
     rows_out = []
@@ -443,15 +578,17 @@ def track_fronts(
                   "rel_strength": rel_strength, "min_contrast": min_contrast}
         profiles, points = [], []
         fractions = []
-        for line, follower in zip(geometry.itertuples(index=False), followers, strict=True):
+        for line, follower, shade in zip(geometry.itertuples(index=False), followers,
+                                         shading, strict=True):
             window, expect, tol = follower.window(t)
-            profile = line_profile(frame, line.row, line.width_px)
+            raw = line_profile(frame, line.row, line.width_px)
+            profile = raw / shade
             point = None
             if not follower.exited:
                 point = front_position(profile, search_px=window, expect_px=expect,
                                        expect_tol_px=tol, **locate)
             profiles.append((profile, window))
-            fractions.append(float(np.mean(profile > bonded_ref)))
+            fractions.append(float(np.mean(raw > bonded_ref)))
             points.append(point)
         bonded_fraction.append(fractions)
         _consensus_fix(points, profiles, geometry["row"].to_numpy(float), followers, locate)
@@ -459,6 +596,7 @@ def track_fronts(
         for line, follower, point in zip(geometry.itertuples(index=False), followers, points,
                                          strict=True):
             if point is not None and point.found:
+                point = _shading_blur_fix(point, spread2, dln_shade[int(line.line)])
                 follower.add(t, point.x_px)
                 found.append(point.x_px)
                 rows_out.append((int(numbers[k]), t, int(line.line), float(line.y_m),
@@ -550,6 +688,9 @@ class LineVelocity:
         ``too_fast`` only: the front moved at least this fast.
     stop_x_m, stop_t_s : float or None
         ``stopped`` only: where and from when the front rested.
+    drift_rel : float or None
+        Relative change of the local speed between the two halves of the window
+        (``drifting`` when significant).
     """
 
     line: int
@@ -567,6 +708,7 @@ class LineVelocity:
     stop_x_m: float | None = None
     stop_t_s: float | None = None
     outlier_frames: tuple = ()
+    drift_rel: float | None = None
     frames_fitted: tuple = field(default=(), repr=False)
 
     def to_dict(self) -> dict:
@@ -587,8 +729,11 @@ class VelocityResult:
     velocity_m_s, velocity_u_m_s : float or None
         Mean over the lines with a velocity, and its standard uncertainty.
     status : str
-        ``no_front`` if no line saw a front; ``too_fast`` if any line saw it on fewer
-        than 3 frames; ``stopped`` if every line with a front saw it stop; else ``steady``.
+        ``no_front`` if no line saw a front; else ``too_fast`` if any line was
+        ``too_fast``; else ``too_few_frames`` if every line that saw a front was; else
+        ``stopped`` if every other line saw it stop; else ``drifting`` if any line's window drifted;
+        else ``steady`` (see the module docstring). No velocity with ``too_fast`` and
+        ``too_few_frames``.
     lines : list of LineVelocity
     frames_used : int
         Frames whose positions entered a velocity fit.
@@ -687,6 +832,31 @@ def _lower_bound(t, x, t_all, x_end, growth=None) -> float | None:
     return float(max(bounds)) if bounds else None
 
 
+def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray) -> float:
+    """Slope uncertainty from the sub-pixel locator error when it cannot average out.
+
+    A sub-pixel locator has an error ``b(φ)`` that depends on where the edge falls between
+    pixels (φ: the sub-pixel phase; pixel locking). When the front moves a near-integer
+    number of pixels per frame the phase creeps through less than one pixel over the
+    window: ``b`` then varies slowly and smoothly in time, the residuals look like a
+    gentle curve (not noise) and the error enters the slope, up to ``~(b_end − b_start)/T``.
+    The phase sweep ``S = |Σ w_i|`` (``w_i``: the frame-to-frame steps less their nearest
+    integers) tells: for ``S < 1`` the slope error ``√2 · rms / T`` is added (rms: of the
+    residuals about a parabola, the scale of ``b`` without a drift's curvature; T: the
+    window); 0 otherwise.
+    """
+    if x_m.size < 4:
+        return 0.0
+    d = t_s - t_s.mean()
+    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, 2), d)) ** 2)))
+    steps = np.diff(x_m) / m_per_px
+    sweep = abs(float(np.sum(steps - np.round(steps))))
+    span = float(t_s[-1] - t_s[0])
+    if sweep >= 1.0 or span <= 0:
+        return 0.0
+    return math.sqrt(2.0) * rms_m / span
+
+
 def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
                    jitter_s, scale_u_rel, fraction=None) -> LineVelocity:
     seen = np.isfinite(x)
@@ -706,9 +876,15 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
                                                                       growth))
         return LineVelocity(line, y_m, "no_front")
     if n_seen < 3:
-        return LineVelocity(line, y_m, "too_fast", frames_seen=n_seen,
-                            velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
-                                                                  growth))
+        # too fast only if it was gone on a later frame (it crossed the rest of the field
+        # in one interval) or swept half the field in one; otherwise the recording simply
+        # holds too few frames of it (a single frame, a front entering at the very end)
+        gone_later = bool(np.any(t_all > t[-1]))
+        if gone_later or growth:
+            return LineVelocity(line, y_m, "too_fast", frames_seen=n_seen,
+                                velocity_lower_bound_m_s=_lower_bound(t, x, t_all, x_end,
+                                                                      growth))
+        return LineVelocity(line, y_m, "too_few_frames", frames_seen=n_seen)
     bad = _outliers(t, x, 3.0 * m_per_px)
     outlier_frames = tuple(int(f) for f in frames[bad])
     t, x, frames = t[~bad], x[~bad], frames[~bad]
@@ -735,29 +911,81 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     if stopped:
         stop_x, stop_t = x_final, float(t[k_stop])
         t, x, frames = t[:k_stop], x[:k_stop], frames[:k_stop]
-    status = "stopped" if stopped else "steady"
     if t.size < 3:
-        return LineVelocity(line, y_m, status, frames_seen=n_seen, outliers=n_out,
-                            stop_x_m=stop_x, stop_t_s=stop_t, outlier_frames=outlier_frames)
+        return LineVelocity(line, y_m, "stopped" if stopped else "too_few_frames",
+                            frames_seen=n_seen, outliers=n_out, stop_x_m=stop_x,
+                            stop_t_s=stop_t, outlier_frames=outlier_frames)
     if t.size >= 8:
         fit = fit_steady_velocity(t, x, window, tol_rel=tol_rel, min_points=5,
-                                  source=f"line {line}")
+                                  source=f"line {line}", correlated=True,
+                                  drift_z=DRIFT_Z)
     else:
         win = (float(t[0]), float(t[-1])) if isinstance(window, str) else window
         fit = fit_steady_velocity(t, x, win, tol_rel=tol_rel, min_points=3,
-                                  source=f"line {line}")
+                                  source=f"line {line}", correlated=True,
+                                  drift_z=DRIFT_Z)
+    status = "stopped" if stopped else ("drifting" if fit.drifting else "steady")
     v = fit.velocity_m_s
     sel = (t >= fit.t_start_s) & (t <= fit.t_end_s)
     ts = t[sel]
     sxx = float(np.sum((ts - ts.mean()) ** 2))
     u_jitter = abs(v) * jitter_s / math.sqrt(sxx) if sxx > 0 else 0.0
-    u = math.hypot(max(fit.velocity_u_m_s, u_jitter), abs(v) * scale_u_rel)
+    u_stat = math.hypot(max(fit.velocity_u_m_s, u_jitter),
+                        _pixel_locking_u(x[sel], m_per_px, ts))
+    u = math.hypot(u_stat, abs(v) * scale_u_rel)
     return LineVelocity(
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
         t_end_s=fit.t_end_s, n_points=fit.n_points, frames_seen=n_seen, outliers=n_out,
         residual_rms_m=fit.residual_rms_m, stop_x_m=stop_x, stop_t_s=stop_t,
-        outlier_frames=outlier_frames, frames_fitted=tuple(int(f) for f in frames[sel]),
+        outlier_frames=outlier_frames, drift_rel=fit.drift_rel,
+        frames_fitted=tuple(int(f) for f in frames[sel]),
     )
+
+
+def _mean_u2(u_lines: np.ndarray, scatter2: float, level: float = 0.95) -> float:
+    """Variance of the mean of the line velocities.
+
+    ``Σ u_i² / n²`` when the lines are independent and their ``u_i`` right; the scatter
+    between lines ``s² / n`` instead when it is larger than they allow: ``s² / (Σ u_i² / n)``
+    is χ²(n − 1)/(n − 1) for calibrated lines, so the scatter is used when the ratio exceeds
+    its ``level`` quantile (a line error that the line's residuals miss: a bubble row,
+    a misdetection).
+    """
+    n = u_lines.size
+    independent = float(np.sum(u_lines**2)) / n**2
+    if n < 2 or independent <= 0:
+        return max(independent, scatter2)
+    ratio = scatter2 / independent
+    return scatter2 if ratio > chi2.ppf(level, n - 1) / (n - 1) else independent
+
+
+def _jitter_slope_u(v: float, jitter_s: float, track: FrontTrack, lines) -> float:
+    """Slope uncertainty that the timestamp jitter alone causes, ``|v| σ_t / √Σ(t − t̄)²``,
+    over the frames every line fitted (the smallest such Σ, the least favourable)."""
+    if jitter_s <= 0:
+        return 0.0
+    time_of = dict(zip(track.frame_numbers.tolist(), track.times_s.tolist(), strict=True))
+    sxx = []
+    for ln in lines:
+        t = np.array([time_of[f] for f in ln.frames_fitted if f in time_of])
+        if t.size >= 2:
+            sxx.append(float(np.sum((t - t.mean()) ** 2)))
+    return v * jitter_s / math.sqrt(min(sxx)) if sxx and min(sxx) > 0 else 0.0
+
+
+def _overall_status(lines: list[LineVelocity]) -> str:
+    """Status of a sequence from its lines' (see :attr:`VelocityResult.status`)."""
+    seen = [ln.status for ln in lines if ln.status != "no_front"]
+    if not seen:
+        return "no_front"
+    if "too_fast" in seen:
+        return "too_fast"
+    measured = [ln.status for ln in lines if ln.status not in ("no_front", "too_few_frames")]
+    if not measured:
+        return "too_few_frames"
+    if all(s == "stopped" for s in measured):
+        return "stopped"
+    return "drifting" if "drifting" in seen else "steady"
 
 
 def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -> VelocityResult:
@@ -813,21 +1041,15 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
         u_stat = np.sqrt(np.maximum(us**2 - u_cal**2, 0.0))
         v = float(vs.mean())
         scatter2 = float(np.var(vs, ddof=1)) / vs.size if vs.size > 1 else 0.0
-        u = math.sqrt(float(np.sum(u_stat**2)) / vs.size**2 + scatter2
+        # the timestamps are the same for every line: their jitter is not averaged down
+        u_jit = _jitter_slope_u(abs(v), jitter, track, with_v)
+        u = math.sqrt(max(_mean_u2(u_stat, scatter2), u_jit**2)
                       + (abs(v) * track.scale_u_rel) ** 2)
-    statuses = [ln.status for ln in per_line if ln.status != "no_front"]
-    if not statuses:
-        status = "no_front"
-    elif "too_fast" in statuses:
-        status = "too_fast"
-    elif all(s == "stopped" for s in statuses):
-        status = "stopped"
-    else:
-        status = "steady"
+    status = _overall_status(per_line)
     bounds = [ln.velocity_lower_bound_m_s for ln in per_line
               if ln.velocity_lower_bound_m_s is not None]
     stops = [ln for ln in per_line if ln.status == "stopped"]
-    if status == "too_fast":
+    if status in ("too_fast", "too_few_frames"):
         v = u = None
     frames_used = len({f for ln in per_line for f in ln.frames_fitted})
     metadata = dict(track.metadata)
