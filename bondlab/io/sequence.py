@@ -1,4 +1,4 @@
-"""Lazy, memory-bounded IR image sequences: lab folders, multi-page TIFF stacks and AVI.
+"""Lazy, memory-bounded IR image sequences: lab folders, multi-page TIFF stacks, videos.
 
 A :class:`Sequence` holds frame numbers, times (s, from the first kept frame), the
 timestamp report, and a reader that loads **one frame at a time** on request: a
@@ -10,8 +10,15 @@ Sources (DESIGN.md, "Sequence folder"):
   grayscale), numbered from 000001, plus ``<name>.txt`` timestamps (or a fixed ``fps``);
   files and lines are paired by number (:func:`bondlab.io.timestamps.pair_by_number`);
 * a multi-page TIFF stack, with a timestamp file (default ``<stem>.txt`` beside it) or a
-  fixed ``fps``; pages pair with lines in order;
-* an AVI (OpenCV), frames counted by reading, times from a timestamp file or ``fps``.
+  fixed ``fps``; pages pair with lines in order; the file is opened once;
+* a video: with the ``video`` extra (PyAV) an AVI, MP4, MKV or MOV, frames indexed by
+  demuxing (no decoding at open), cheap seeks (keyframe, then decode forward; a small
+  cache); times from a timestamp file, else ``fps``, else the container timestamps
+  (``--fps`` wins over the container: high-speed cameras often store a playback rate).
+  Without PyAV an AVI is read with OpenCV (frames counted by reading, a backward seek
+  re-reads from the start); OpenCV stays a core dependency, it reads PNG/BMP/JPEG frames
+  (:func:`read_image`) and writes the synthetic ones;
+* frames already in memory or in another reader (pims, imageio): :meth:`Sequence.from_frames`.
 
 Frames can be cropped to a region of interest and re-oriented so that the bonding front
 runs along +x (left to right) whatever the camera orientation.
@@ -43,10 +50,14 @@ from bondlab.io.timestamps import (
     read_timestamps,
 )
 
-__all__ = ["DIRECTIONS", "IMAGE_EXTENSIONS", "Sequence", "open_sequence", "read_image"]
+__all__ = ["DIRECTIONS", "IMAGE_EXTENSIONS", "VIDEO_EXTENSIONS", "Sequence", "open_sequence",
+           "read_image"]
 
 #: Extensions of frame files in a sequence folder (lower case).
 IMAGE_EXTENSIONS = ("tif", "tiff", "png", "bmp", "jpg", "jpeg")
+#: Extensions of videos: .avi always (PyAV, or OpenCV without the ``video`` extra); the
+#: others need PyAV (``pip install bondlab[video]``).
+VIDEO_EXTENSIONS = ("avi", "mp4", "mkv", "mov")
 #: Directions the front may run in the raw image; frames are turned so it runs along +x.
 DIRECTIONS = ("+x", "-x", "+y", "-y")
 
@@ -214,13 +225,20 @@ class _FolderReader:
 
 
 class _StackReader:
-    """Pages of a multi-page TIFF; contiguous pages are read straight from their offset."""
+    """Pages of a multi-page TIFF through one open :class:`tifffile.TiffFile`.
+
+    The file is opened once (pages indexed at open). Uncompressed contiguous pages are
+    read straight from their offset into a fresh array (``os.pread`` on the open file: no
+    reopen, no memory map that a file truncated later would turn into a bus error);
+    other pages are decoded by the open ``TiffFile``.
+    """
 
     def __init__(self, path: Path):
         self.path = path
+        self._tif = tif = None
         try:
-            with _tifffile_checked(str(path), "a complete multi-page TIFF"), \
-                    tifffile.TiffFile(path) as tif:
+            with _tifffile_checked(str(path), "a complete multi-page TIFF"):
+                tif = tifffile.TiffFile(path)
                 pages = list(tif.pages)
                 self.byteorder = tif.byteorder
                 self.layout = []
@@ -229,13 +247,18 @@ class _StackReader:
                     if page.compression == 1 and page.is_contiguous and page.dataoffsets:
                         contiguous = (int(page.dataoffsets[0]), int(sum(page.databytecounts)))
                     self.layout.append((page.shape, page.dtype, contiguous))
-        except InputError:
+        except BaseException as exc:
+            if tif is not None:
+                tif.close()
+            if isinstance(exc, Exception) and not isinstance(exc, InputError):
+                raise InputError(str(path), "file", "a readable multi-page TIFF",
+                                 got=type(exc).__name__) from None
             raise
-        except Exception as exc:
-            raise InputError(
-                str(path), "file", "a readable multi-page TIFF", got=type(exc).__name__
-            ) from None
+        self._tif = tif
+        self._pages = pages
+        self._fd = tif.filehandle.fileno() if hasattr(tif.filehandle, "fileno") else None
         if not self.layout:
+            self.close()
             raise InputError(str(path), "pages", "at least one page", got=0)
 
     def __len__(self) -> int:
@@ -244,25 +267,32 @@ class _StackReader:
     def source_of(self, i: int) -> str:
         return f"{self.path} page {i + 1}"
 
+    def _read_contiguous(self, shape, dtype, offset: int, nbytes: int) -> np.ndarray:
+        dt = np.dtype(dtype).newbyteorder(self.byteorder)
+        count = int(np.prod(shape))
+        if nbytes < count * dt.itemsize:
+            raise ValueError("short page")
+        data = np.empty(count, dtype=dt)
+        view = memoryview(data).cast("B")
+        done = 0
+        while done < view.nbytes:  # pread may return less than asked
+            got = os.preadv(self._fd, [view[done:]], offset + done)
+            if got <= 0:
+                raise ValueError("truncated page")
+            done += got
+        return data.reshape(shape).astype(np.dtype(dtype).newbyteorder("="), copy=False)
+
     def read(self, i: int) -> np.ndarray:
         shape, dtype, contiguous = self.layout[i]
         source = self.source_of(i)
+        if self._tif is None:
+            raise InputError(source, "image", "an open sequence", got="closed")
         try:
-            if contiguous:
-                offset, nbytes = contiguous
-                dt = np.dtype(dtype).newbyteorder(self.byteorder)
-                count = int(np.prod(shape))
-                if nbytes < count * dt.itemsize:
-                    raise ValueError("short page")
-                with open(self.path, "rb") as handle:
-                    handle.seek(offset)
-                    data = np.fromfile(handle, dtype=dt, count=count)
-                if data.size != count:
-                    raise ValueError("truncated page")
-                image = data.reshape(shape).astype(np.dtype(dtype).newbyteorder("="), copy=False)
+            if contiguous and self._fd is not None:
+                image = self._read_contiguous(shape, dtype, *contiguous)
             else:
                 with _tifffile_checked(source):
-                    image = tifffile.imread(self.path, key=i)
+                    image = self._pages[i].asarray()
         except InputError:
             raise
         except Exception as exc:
@@ -270,11 +300,18 @@ class _StackReader:
         return _check_gray(image, source)
 
     def close(self) -> None:
-        return None
+        if getattr(self, "_tif", None) is not None:
+            self._tif.close()
+            self._tif = None
+
+    def __del__(self) -> None:  # a Sequence not closed by its user: no ResourceWarning
+        self.close()
 
 
 class _VideoReader:
-    """Frames of an AVI through OpenCV; sequential reads are cheap, seeks re-read."""
+    """Frames of an AVI through OpenCV, without the ``video`` extra (PyAV): frames
+    counted by reading at open, sequential reads cheap, a backward seek re-reads from the
+    start."""
 
     def __init__(self, path: Path):
         self.path = path
@@ -326,6 +363,191 @@ class _VideoReader:
         if self._capture is not None:
             self._capture.release()
             self._capture = None
+
+
+def _have_pyav() -> bool:
+    try:
+        import av  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _gray_frame(frame) -> np.ndarray:
+    """A decoded PyAV frame as a 2D uint8 (8-bit formats) or uint16 (16-bit gray) array;
+    colour is converted to luma by FFmpeg's scaler."""
+    name = frame.format.name
+    if name.startswith("gray") and ("16" in name or "12" in name or "10" in name):
+        return frame.to_ndarray(format="gray16le")
+    if name == "gray":
+        return frame.to_ndarray()
+    return frame.to_ndarray(format="gray")
+
+
+class _PyAVReader:
+    """Frames of a video (AVI, MP4, MKV, MOV) through PyAV (FFmpeg).
+
+    At open the packets are indexed by demuxing, without decoding (the frame count and
+    the keyframes), and the first frame is decoded. Container timestamps (``pts`` ×
+    ``time_base``) are kept as :attr:`times_s` when every frame has one. A read continues
+    decoding forward when the frame is ahead of the decoder without a keyframe in
+    between; otherwise it seeks to the last keyframe at or before the frame and decodes
+    forward. The last few decoded frames are cached.
+    """
+
+    CACHE = 8
+
+    def __init__(self, path: Path):
+        import av
+
+        self.path = path
+        self._container = None
+        said: list[str] = []
+        try:
+            with _native_stderr(said):
+                container = av.open(str(path))
+        except (av.FFmpegError, OSError, ValueError) as exc:
+            raise InputError(str(path), "file", "a video FFmpeg can open (AVI, MP4, MKV)",
+                             got=_decoder_said(said) or _one_line(exc)) from None
+        self._container = container
+        try:
+            self._index(av)
+        except BaseException:
+            self.close()
+            raise
+
+    def _index(self, av) -> None:
+        container, path = self._container, self.path
+        if not container.streams.video:
+            raise InputError(str(path), "streams", "a video stream", got="none")
+        stream = self._stream = container.streams.video[0]
+        pts, keys = [], []
+        try:
+            for packet in container.demux(stream):
+                if packet.size == 0:
+                    continue  # the flush packet
+                pts.append(packet.pts)
+                keys.append(bool(packet.is_keyframe))
+        except (av.FFmpegError, ValueError):
+            pass  # a damaged tail: the frames before it stay readable
+        if not pts:
+            raise InputError(str(path), "frames", "at least one readable video frame", got=0)
+        self.times_s = None
+        if all(p is not None for p in pts):
+            order = np.argsort(np.asarray(pts, dtype=np.int64), kind="stable")
+            pts_sorted = np.asarray(pts, dtype=np.int64)[order]
+            self._pts = pts_sorted
+            self._is_key = np.asarray(keys, dtype=bool)[order]
+            if stream.time_base is not None and np.all(np.diff(pts_sorted) > 0):
+                self.times_s = pts_sorted * float(stream.time_base)
+        else:
+            self._pts = None  # no timestamps: frames by decode order, seeks from the start
+            self._is_key = np.zeros(len(pts), dtype=bool)
+            self._is_key[0] = True
+        self._slot = {} if self._pts is None else {int(p): k for k, p in enumerate(self._pts)}
+        self.count = len(pts)
+        self._cache: dict[int, np.ndarray] = {}
+        self._decoder = None
+        self._pos = -1  # index of the last frame the decoder gave
+        try:
+            self.read(0)
+        except InputError as exc:
+            raise InputError(str(path), "frames", "at least one readable video frame",
+                             got=exc.got) from None
+
+    def __len__(self) -> int:
+        return self.count
+
+    def source_of(self, i: int) -> str:
+        return f"{self.path} frame {i + 1}"
+
+    def _seek(self, i: int) -> None:
+        """Position the decoder before frame ``i``: at its keyframe, or at the start."""
+        keys = np.flatnonzero(self._is_key[: i + 1])
+        k = int(keys[-1]) if keys.size else 0
+        target = 0 if self._pts is None else int(self._pts[k])
+        self._container.seek(target, stream=self._stream, backward=True, any_frame=False)
+        self._decoder = self._container.decode(self._stream)
+        self._pos = k - 1
+
+    def _ahead_without_key(self, i: int) -> bool:
+        if self._decoder is None or i <= self._pos:
+            return False
+        return not self._is_key[self._pos + 1: i + 1].any()
+
+    def read(self, i: int) -> np.ndarray:
+        import av
+
+        if i in self._cache:
+            return self._cache[i]
+        if self._container is None:
+            raise InputError(self.source_of(i), "image", "an open video", got="closed")
+        try:
+            if not self._ahead_without_key(i):
+                self._seek(i)
+            for frame in self._decoder:
+                k = self._pos + 1 if self._pts is None else self._slot.get(frame.pts)
+                if k is None:
+                    continue
+                self._pos = k
+                image = _gray_frame(frame)
+                self._cache[k] = image
+                if len(self._cache) > self.CACHE:
+                    self._cache.pop(next(iter(self._cache)))
+                if k >= i:
+                    break
+        except (av.FFmpegError, ValueError) as exc:
+            self._decoder = None
+            raise InputError(self.source_of(i), "image", "a decodable video frame",
+                             got="decoder: " + _one_line(exc)[:100]) from None
+        if i not in self._cache:
+            self._decoder = None
+            raise InputError(self.source_of(i), "image", "a decodable video frame",
+                             got="no such frame in the stream")
+        return _check_gray(self._cache[i], self.source_of(i))
+
+    def close(self) -> None:
+        if getattr(self, "_container", None) is not None:
+            self._container.close()
+            self._container = None
+
+    def __del__(self) -> None:
+        self.close()
+
+
+def _one_line(exc) -> str:
+    return " ".join(str(exc).split())
+
+
+class _ArrayReader:
+    """Frames of an in-memory sequence: a list of arrays, a 3D array, a pims or imageio
+    reader (anything with ``len`` and integer indexing)."""
+
+    def __init__(self, frames, source: str):
+        self.frames = frames
+        self.source = source
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def source_of(self, i: int) -> str:
+        return f"{self.source} frame {i + 1}"
+
+    def read(self, i: int) -> np.ndarray:
+        image = np.asarray(self.frames[i])
+        if image.ndim != 2:
+            raise InputError(self.source_of(i), "image", "one 2D grayscale frame",
+                             got=f"shape {image.shape}")
+        if not (np.issubdtype(image.dtype, np.integer) or np.issubdtype(image.dtype,
+                                                                        np.floating)):
+            raise InputError(self.source_of(i), "image", "integer or float pixels",
+                             got=str(image.dtype))
+        return image
+
+    def close(self) -> None:
+        close = getattr(self.frames, "close", None)
+        if callable(close):
+            close()
 
 
 # -- the sequence ------------------------------------------------------------------------
@@ -381,7 +603,7 @@ class Sequence:
     source : str
         Folder, stack or video path.
     kind : str
-        ``"folder"``, ``"stack"`` or ``"video"``.
+        ``"folder"``, ``"stack"``, ``"video"`` or ``"frames"`` (:meth:`from_frames`).
     px_mm_x, px_mm_y : float or None
         Pixels per mm along the (oriented) x and y axes, when known.
     calibration : object or None
@@ -447,6 +669,10 @@ class Sequence:
             rows, cols = y1 - y0, x1 - x0
         return (cols, rows) if self.direction in ("+y", "-y") else (rows, cols)
 
+    def orient(self, image: np.ndarray) -> np.ndarray:
+        """Crop a raw frame to the ROI and turn it so the front runs along +x."""
+        return self._orient(np.asarray(image))
+
     def _orient(self, image: np.ndarray) -> np.ndarray:
         if self.roi is not None:
             x0, y0, x1, y1 = self.roi
@@ -458,6 +684,73 @@ class Sequence:
         if self.direction == "-y":
             return image[::-1].T
         return image
+
+    @classmethod
+    def from_frames(cls, frames, times_s, *, frame_numbers=None, source: str = "<frames>",
+                    roi=None, direction: str = "+x", px_mm=None) -> Sequence:
+        """A sequence over frames already in hand, so that they can be tracked.
+
+        Parameters
+        ----------
+        frames : sequence of 2D arrays
+            Anything with ``len`` and integer indexing that gives 2D frames: a list of
+            arrays, a 3D array (frames first), a ``pims`` sequence, an ``imageio`` v3
+            reader wrapped in a list. Frames are read one at a time, on request.
+        times_s : array_like of float
+            Time of every frame in seconds (strictly increasing); kept relative to the
+            first frame.
+        frame_numbers : array_like of int, optional
+            Camera frame numbers (strictly increasing; gaps are dropped frames); default
+            1, 2, 3 ...
+        source : str, optional
+            Name used in messages and metadata.
+        roi, direction, px_mm
+            As for :func:`open_sequence`.
+
+        Returns
+        -------
+        Sequence
+            ``kind == "frames"``.
+
+        Raises
+        ------
+        InputError
+            No frames, a count of times or numbers that differs from the frames,
+            non-finite or non-increasing times or numbers, a frame that is not 2D.
+
+        Examples
+        --------
+        >>> frames = [np.full((4, 6), k, np.uint16) for k in range(5)]
+        >>> seq = Sequence.from_frames(frames, [0.5, 0.6, 0.7, 0.8, 0.9], px_mm=10.0)
+        >>> len(seq), seq.shape, round(seq.fps, 6), seq.times_s[1].round(6)
+        (5, (4, 6), 10.0, np.float64(0.1))
+        """
+        reader = _ArrayReader(frames, str(source))
+        n = len(reader)
+        if n == 0:
+            raise InputError(str(source), "frames", "at least one frame", got=0)
+        times = np.asarray(times_s, dtype=np.float64).ravel()
+        if times.size != n:
+            raise InputError(str(source), "times_s", f"{n} times (one per frame)",
+                             got=int(times.size))
+        if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+            raise InputError(str(source), "times_s", "finite times increasing with the frame")
+        if frame_numbers is None:
+            numbers = np.arange(1, n + 1, dtype=np.int64)
+        else:
+            numbers = np.asarray(frame_numbers).ravel()
+            if numbers.size != n or not np.issubdtype(numbers.dtype, np.integer) or \
+                    np.any(np.diff(numbers) <= 0):
+                raise InputError(str(source), "frame_numbers",
+                                 f"{n} increasing integers (one per frame)")
+            numbers = numbers.astype(np.int64)
+        report = TimestampReport(source=str(source), layout="given", n_lines=n, n_files=n,
+                                 n_frames=n, dropped_frames=missing_numbers(numbers))
+        report.long_intervals = detect_long_intervals(numbers, times)[0]
+        first = reader.read(0)
+        return cls(reader, numbers, times - times[0], report, positions=np.arange(n),
+                   raw_shape=first.shape, dtype=first.dtype, source=str(source),
+                   kind="frames", roi=roi, direction=direction, px_mm=px_mm)
 
     # -- frame access --
     def __len__(self) -> int:
@@ -662,10 +955,23 @@ def _stamp_file(path: Path, timestamps) -> Path | None:
     return candidate if candidate.is_file() else None
 
 
+def _container_times(reader, path: Path):
+    """Frame numbers, times and report from a video's container timestamps."""
+    times = np.asarray(reader.times_s, dtype=np.float64)
+    numbers = np.arange(1, times.size + 1, dtype=np.int64)
+    report = TimestampReport(source=f"{path} (container timestamps)", layout="container",
+                             n_lines=0, n_files=int(times.size), n_frames=int(times.size))
+    report.long_intervals = detect_long_intervals(numbers, times)[0]
+    return numbers, times, report
+
+
 def _open_indexed(reader, path: Path, kind: str, *, fps, timestamps, **kwargs) -> Sequence:
     stamp_path = _stamp_file(path, timestamps)
     table = read_timestamps(stamp_path) if stamp_path is not None else None
-    numbers, times, report = pair_in_order(len(reader), table, fps=fps, source=str(path))
+    if table is None and fps is None and getattr(reader, "times_s", None) is not None:
+        numbers, times, report = _container_times(reader, path)
+    else:
+        numbers, times, report = pair_in_order(len(reader), table, fps=fps, source=str(path))
     first = reader.read(0)
     return Sequence(
         reader, numbers, times - times[0], report, positions=np.arange(len(reader)),
@@ -731,21 +1037,33 @@ def open_sequence(
     if not path.exists():
         raise InputError(str(path), "path", "an existing folder, TIFF stack or AVI")
     ext = path.suffix.lower().lstrip(".")
-    if ext == "avi":
-        return _open_indexed(
-            _VideoReader(path), path, "video", fps=fps, timestamps=timestamps, **kwargs
-        )
+    if ext in VIDEO_EXTENSIONS and (ext == "avi" or _have_pyav()):
+        reader = _PyAVReader(path) if _have_pyav() else _VideoReader(path)
+        try:
+            return _open_indexed(reader, path, "video", fps=fps, timestamps=timestamps,
+                                 **kwargs)
+        except BaseException:
+            reader.close()
+            raise
     if ext in ("tif", "tiff"):
         reader = _StackReader(path)
         match = _FRAME_NAME.match(path.name)
         if len(reader) == 1 and match:
+            reader.close()
             return _open_folder(
                 path.parent, fps=fps, timestamps=timestamps, name=match["name"], **kwargs
             )
-        return _open_indexed(reader, path, "stack", fps=fps, timestamps=timestamps, **kwargs)
+        try:
+            return _open_indexed(reader, path, "stack", fps=fps, timestamps=timestamps,
+                                 **kwargs)
+        except BaseException:
+            reader.close()
+            raise
     if _FRAME_NAME.match(path.name):
         return _open_folder(
             path.parent, fps=fps, timestamps=timestamps, name=_FRAME_NAME.match(path.name)["name"],
             **kwargs,
         )
-    raise InputError(str(path), "path", "a folder, a .tif/.tiff stack or an .avi", got=ext)
+    raise InputError(str(path), "path", "a folder, a .tif/.tiff stack or an .avi (or "
+                     + ", ".join(f".{e}" for e in VIDEO_EXTENSIONS[1:])
+                     + " with bondlab[video])", got=ext)
