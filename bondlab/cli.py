@@ -292,6 +292,12 @@ def track(
     window: str = typer.Option("auto", "--window", help='Steady window: auto, thesis or '
                                '"t0,t1" (s).'),
     out: Path | None = _TRACK_OUT_OPT,
+    watch: bool = typer.Option(False, "--watch", help="Follow the folder while the camera "
+                               "writes it; then write the offline results."),
+    idle: float = typer.Option(5.0, "--idle", help="--watch: stop when no frame arrived "
+                               "for this many seconds."),
+    every: int = typer.Option(25, "--every", help="--watch: refresh the velocity and the "
+                              "--out fronts table and chronograph every N frames."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
 ):
     """Track the bonding front on a sequence and measure its velocity (PHYSICS.md §1)."""
@@ -322,6 +328,10 @@ def track(
         from bondlab._files import ensure_out_dir
 
         out_dir = ensure_out_dir(out, (seq,) + ((calib,) if calib is not None else ()))
+    if watch:
+        _track_live(seq, cal, fps=fps, roi=roi_box, direction=direction, lines=lines,
+                    width_px=width_px, method=method, window=velocity_window,
+                    out_dir=out_dir, idle=idle, every=every, quiet=as_json)
     with open_sequence(seq, fps=fps, roi=roi_box, direction=direction, px_mm=cal) as sequence:
         tracked = track_fronts(sequence, lines=lines, width_px=width_px, strips=strips,
                                method=method, contour=out_dir is not None)
@@ -344,6 +354,38 @@ def track(
         files.append(plot_velocity(tracked, result, out_dir / "velocity.png"))
         summary["files"] = [str(f) for f in files]
     emit(summary, as_json)
+
+
+def _track_live(seq: Path, cal, *, fps, roi, direction, lines, width_px, method, window,
+                out_dir, idle, every, quiet) -> None:
+    """``track --watch``: follow the folder until idle or Ctrl-C (bondlab.live); the
+    command then goes on with the offline pipeline on the completed folder."""
+    from bondlab.live import LiveTracker, follow, terminal_line
+
+    if seq.exists() and not seq.is_dir():
+        raise InputError(str(seq), "SEQ", "a folder the camera writes frames into (--watch)")
+    if not (math.isfinite(idle) and idle > 0):
+        raise InputError("--idle", "idle", "a positive time in seconds", idle)
+    tracker = LiveTracker(cal, roi=roi, direction=direction, lines=lines, width_px=width_px,
+                          method=method, window=window)
+    shown = []
+
+    def show(text: str) -> None:
+        shown.append(True)
+        terminal_line(text)
+
+    try:
+        run = follow(seq, tracker, fps=fps, out_dir=out_dir, idle_s=idle, every=every,
+                     show=None if quiet else show)
+    finally:
+        if shown:  # end the live line before any other line
+            typer.echo("", err=True)
+    if not quiet:
+        for event in run.events:
+            typer.echo(f"live: {event.message}", err=True)
+        how = "Ctrl-C" if run.stopped_by == "interrupt" else f"no frame for {idle:g} s"
+        typer.echo(f"live: {run.frames} frames tracked; stopped ({how}); final results "
+                   f"from the completed folder:", err=True)
 
 
 @app.command("energy")
