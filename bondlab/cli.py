@@ -169,7 +169,8 @@ def simulate(
     cells_per_zone: float = typer.Option(3.0, help="Cells across the adhesive zone."),
     error_estimate: bool = typer.Option(True, help="Richardson error from a coarser run."),
     front_mm: float = typer.Option(None, help="wave model: front position (outer geometry)."),
-    out: Path = typer.Option(None, "--out", help="Write tables (CSV, Parquet) and figures."),
+    out: Path = typer.Option(None, "--out", help="Write tables (CSV, Parquet), figures and, "
+                             "with bondlab[xarray], the fields (simulation.nc)."),
     as_json: bool = JsonOpt,
 ):
     """Run a bonding-wave model of a scene (PHYSICS.md section 3)."""
@@ -257,6 +258,9 @@ def _write_prediction(pred, out_dir):
             write_table(raw.profiles, out_dir, "profiles")
         if raw.lines is not None:
             write_table(raw.lines, out_dir, "lines")
+        from bondlab.io.fields import write_netcdf
+
+        write_netcdf(raw, out_dir / "simulation.nc")  # with the xarray extra
         save_simulation_figure(raw, out_dir / "simulation.png")
     elif isinstance(raw, BladeResult):
         write_table(raw.profile, out_dir, "profile")

@@ -83,6 +83,15 @@ class SimulationResult:
         return {k: (None if isinstance(v, float) and math.isnan(v) else v)
                 for k, v in out.items()}
 
+    def to_xarray(self):
+        """The fields as an ``xarray.Dataset``: ``gap_m``, ``pressure_Pa`` over
+        (``t_s``, ``x_m``), ``x_front_m`` over ``t_front_s``, and in 2D
+        ``x_front_lines_m`` over (``t_lines_s``, ``y_m``); units in the attributes
+        (:func:`bondlab.io.fields.simulation_dataset`; needs ``bondlab[xarray]``)."""
+        from bondlab.io.fields import simulation_dataset
+
+        return simulation_dataset(self)
+
 
 @dataclass
 class BladeResult:
