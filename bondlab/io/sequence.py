@@ -374,13 +374,19 @@ def _have_pyav() -> bool:
 
 
 def _gray_frame(frame) -> np.ndarray:
-    """A decoded PyAV frame as a 2D uint8 (8-bit formats) or uint16 (16-bit gray) array;
-    colour is converted to luma by FFmpeg's scaler."""
+    """A decoded PyAV frame as a 2D array of the recorded intensities: a gray frame as
+    it is (uint8, or uint16 for 9- to 16-bit gray); the luma plane of a YUV frame as
+    stored (no range conversion: the camera's code values); colour (RGB) converted to
+    luma by FFmpeg's scaler."""
     name = frame.format.name
-    if name.startswith("gray") and ("16" in name or "12" in name or "10" in name):
-        return frame.to_ndarray(format="gray16le")
-    if name == "gray":
-        return frame.to_ndarray()
+    deep = any(d in name for d in ("9", "10", "12", "14", "16"))
+    if name.startswith("gray"):
+        return frame.to_ndarray(format="gray16le") if deep else frame.to_ndarray()
+    if name.startswith(("yuv", "nv")):
+        plane = frame.planes[0]
+        dtype = np.dtype("<u2") if deep else np.dtype(np.uint8)
+        rows = np.frombuffer(plane, dtype=dtype).reshape(plane.height, -1)
+        return rows[:, : plane.width].astype(dtype.newbyteorder("="), copy=True)
     return frame.to_ndarray(format="gray")
 
 
