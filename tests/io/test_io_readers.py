@@ -86,10 +86,8 @@ def test_from_frames_refuses_bad_input(frames, times, numbers, field):
         Sequence.from_frames(frames, times, frame_numbers=numbers)
 
 
-av = pytest.importorskip("av")
-
-
 def _video(path: Path, codec: str, pix_fmt: str, frames, fps: int = 250, gop: int = 5):
+    av = pytest.importorskip("av")  # the video extra; without it only .avi (OpenCV)
     with av.open(str(path), "w") as container:
         stream = container.add_stream(codec, rate=fractions.Fraction(fps, 1))
         stream.width, stream.height, stream.pix_fmt = frames[0].shape[1], frames[0].shape[0], \
@@ -141,6 +139,7 @@ def test_video_seeks_with_b_frames_equal_sequential_decoding(tmp_path):
 def test_avi_read_by_pyav_with_timestamps_file(tmp_path):
     import cv2
 
+    pytest.importorskip("av")
     path = tmp_path / "run.avi"
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (32, 24),
                              isColor=False)
