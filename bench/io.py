@@ -1,21 +1,39 @@
-"""Read throughput of :class:`bondlab.io.Sequence` against a bare ``tifffile.imread`` loop.
+"""Read throughput of every :class:`bondlab.io.Sequence` reader against the bare library
+loop that does the same work, in the same run.
 
-Full-size camera frames (2448 × 2058, uint16, uncompressed TIFF, 10 MB each) in a temporary
-lab folder with a timestamp file. Each run reads every frame once; the table gives the
-median over runs (frames in the OS page cache after the first write, so this measures
-the reader's own overhead, not the disk). Ratio = Sequence throughput / bare throughput
-(target ≥ 0.9). The bare loop binds each frame to a name until the next read, as any
-consumer of an iterator does; a second bare loop that frees each frame before the next
-read is shown too (glibc then reuses one buffer and skips page faults: a lower bound).
+* **folder**: full-size camera frames (2448 × 2058, uint16, uncompressed TIFF, 10 MB
+  each) in a lab folder with a timestamp file, against ``tifffile.imread`` per file. The
+  bare loop binds each frame to a name until the next read, as any consumer of an
+  iterator does; a second bare loop that frees each frame before the next read is shown
+  too (glibc then reuses one buffer and skips page faults: a lower bound);
+* **stack**: a multi-page uncompressed TIFF of high-speed camera frames (640 × 512,
+  uint16), against ``for page in TiffFile(path).pages: page.asarray()`` (one open file);
+* **video (PyAV)**: the same frames as a lossless FFV1 ``gray16le`` MKV (with the ``video``
+  extra), against ``for frame in container.decode(video=0): frame.to_ndarray()``;
+  and a random-access pass (frames in a shuffled order: keyframe seeks) against the
+  sequential one;
+* **video (OpenCV)**: an 8-bit MJPG AVI through the OpenCV fallback reader, against a
+  ``cv2.VideoCapture.read()`` loop;
+* **frames**: :meth:`Sequence.from_frames` over a list of arrays, against iterating the
+  list (the overhead of the Sequence: checks, orientation).
+
+Each reader is timed over every frame once per run (``open_sequence`` included), runs
+interleaved with the bare loop so drifts hit both alike; the table gives medians and the
+ratio = Sequence throughput / bare-loop throughput in the same run (target ≥ 0.9; the
+random-access row's ratio is against the sequential Sequence pass; for ``from_frames``
+the bare loop does nothing but hand over list items, so its row shows the Sequence's
+per-frame cost, in µs, more than a ratio). Files are in the OS
+page cache after the first pass: this measures the readers' own cost, not the disk.
 
 Usage::
 
-    .venv/bin/python bench/io.py [--frames 60] [--runs 5]
+    .venv/bin/python bench/io.py [--frames 60] [--fast-frames 200] [--runs 5]
 """
 
 from __future__ import annotations
 
 import argparse
+import fractions
 import platform
 import statistics
 import tempfile
@@ -25,9 +43,16 @@ from pathlib import Path
 import numpy as np
 import tifffile
 
-from bondlab.io import open_sequence
+from bondlab.io import Sequence, open_sequence
 
 SHAPE = (2058, 2448)  # rows, cols: 2448 × 2058 px camera
+FAST_SHAPE = (512, 640)  # a high-speed SWIR camera (640 × 512)
+
+
+def _timed(loop) -> float:
+    start = time.perf_counter()
+    loop()
+    return time.perf_counter() - start
 
 
 def _write(folder: Path, n_frames: int) -> list[Path]:
@@ -43,64 +68,193 @@ def _write(folder: Path, n_frames: int) -> list[Path]:
     return paths
 
 
-def _bare(paths: list[Path]) -> float:
-    """The loop a user writes: each frame stays bound until the next one is read."""
-    start = time.perf_counter()
+def _fast_frames(n: int) -> np.ndarray:
+    """An IR-like recording: a smooth vignetted field, a front moving along x, and a few
+    counts of noise (white noise alone would make a lossless codec the whole cost)."""
+    rng = np.random.default_rng(1)
+    y, x = np.mgrid[0:FAST_SHAPE[0], 0:FAST_SHAPE[1]]
+    field = 6000.0 + 3000.0 * np.exp(-(((x - 320) / 400.0) ** 2 + ((y - 256) / 300.0) ** 2))
+    out = np.empty((n, *FAST_SHAPE), np.uint16)
+    for k in range(n):
+        front = x < (k * 640.0 / max(n, 1))
+        image = field * np.where(front, 1.0, 0.6) + rng.normal(0.0, 4.0, FAST_SHAPE)
+        out[k] = np.clip(image, 0, 65535).astype(np.uint16)
+    return out
+
+
+# -- the loops ------------------------------------------------------------------------
+
+
+def _consume(frames) -> int:
+    total = 0
+    for frame in frames:
+        total += int(frame[0, 0])
+    return total
+
+
+def _bare_files(paths):
     total = 0
     for path in paths:
         frame = tifffile.imread(path)
         total += int(frame[0, 0])
-    return time.perf_counter() - start
 
 
-def _bare_dropped(paths: list[Path]) -> float:
-    """Each frame freed before the next read (allocator reuses one buffer: a lower bound)."""
-    start = time.perf_counter()
+def _bare_files_dropped(paths):
     total = 0
     for path in paths:
         total += int(tifffile.imread(path)[0, 0])
-    return time.perf_counter() - start
 
 
-def _sequence(folder: Path) -> float:
-    start = time.perf_counter()
+def _bare_stack(path):
+    with tifffile.TiffFile(path) as tif:
+        _consume(page.asarray() for page in tif.pages)
+
+
+def _bare_pyav(path):
+    import av
+
+    with av.open(str(path)) as container:
+        _consume(f.to_ndarray() for f in container.decode(video=0))
+
+
+def _bare_cv2(path):
+    import cv2
+
+    capture = cv2.VideoCapture(str(path))
     total = 0
-    for frame in open_sequence(folder):
-        total += int(frame[0, 0])
-    return time.perf_counter() - start
+    while True:
+        ok, frame = capture.read()
+        if not ok:
+            break
+        total += int(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)[0, 0])
+    capture.release()
+
+
+def _sequence(path, **kwargs):
+    with open_sequence(path, **kwargs) as seq:
+        _consume(seq)
+
+
+def _random_access(path, order, **kwargs):
+    with open_sequence(path, **kwargs) as seq:
+        _consume(seq[int(k)] for k in order)
+
+
+def _opencv_sequence(path):
+    from bondlab.io import sequence as sequence_module
+
+    have = sequence_module._have_pyav
+    sequence_module._have_pyav = lambda: False  # the fallback reader, as without PyAV
+    try:
+        _sequence(path, fps=1000.0)
+    finally:
+        sequence_module._have_pyav = have
+
+
+# -- the cases --------------------------------------------------------------------------
+
+
+def _write_mkv(path: Path, frames: np.ndarray) -> bool:
+    try:
+        import av
+    except ImportError:
+        return False
+    with av.open(str(path), "w") as container:
+        # 1000 frames/s: an MKV clock counts milliseconds, so every frame has its own pts
+        stream = container.add_stream("ffv1", rate=fractions.Fraction(1000, 1))
+        stream.width, stream.height, stream.pix_fmt = FAST_SHAPE[1], FAST_SHAPE[0], "gray16le"
+        stream.codec_context.gop_size = 25
+        for image in frames:
+            for packet in stream.encode(av.VideoFrame.from_ndarray(image, format="gray16le")):
+                container.mux(packet)
+        for packet in stream.encode():
+            container.mux(packet)
+    return True
+
+
+def _write_avi(path: Path, frames: np.ndarray) -> None:
+    import cv2
+
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 1000.0,
+                             (FAST_SHAPE[1], FAST_SHAPE[0]), isColor=False)
+    for image in frames:
+        writer.write((image >> 6).astype(np.uint8))
+    writer.release()
+
+
+def _cases(tmp: Path, args) -> list[tuple[str, str, int, float, object, object]]:
+    """(reader, bare loop, frames, MB per frame, reader loop, bare loop)."""
+    folder = tmp / "folder"
+    folder.mkdir()
+    paths = _write(folder, args.frames)
+    mb_full = SHAPE[0] * SHAPE[1] * 2 / 1e6
+    mb_fast = FAST_SHAPE[0] * FAST_SHAPE[1] * 2 / 1e6
+    n = args.fast_frames
+    frames = _fast_frames(n)
+    stack = tmp / "stack.tif"
+    tifffile.imwrite(stack, frames, photometric="minisblack")
+    cases = [
+        ("folder: Sequence (for frame in seq), incl. open",
+         "tifffile.imread loop (frame = imread(p))", args.frames, mb_full,
+         lambda: _sequence(folder), lambda: _bare_files(paths)),
+        ("folder: Sequence, incl. open", "tifffile.imread loop, frame freed at once",
+         args.frames, mb_full, lambda: _sequence(folder), lambda: _bare_files_dropped(paths)),
+        ("stack: Sequence, incl. open", "TiffFile(p).pages: page.asarray()", n, mb_fast,
+         lambda: _sequence(stack, fps=1700.0), lambda: _bare_stack(stack)),
+    ]
+    mkv = tmp / "fast.mkv"
+    if _write_mkv(mkv, frames):
+        rng = np.random.default_rng(2)
+        order = rng.permutation(n)[: max(1, n // 4)]  # a quarter of the frames, shuffled
+        k = order.size
+        cases += [
+            ("video (PyAV, FFV1 16-bit MKV, keyframe every 25): Sequence, incl. open",
+             "av container.decode(): to_ndarray()", n, mb_fast,
+             lambda: _sequence(mkv), lambda: _bare_pyav(mkv)),
+            ("video (PyAV): n/4 frames in random order (keyframe seeks)",
+             "the same n/4 frames in order", k, mb_fast,
+             lambda: _random_access(mkv, order), lambda: _random_access(mkv, np.sort(order))),
+        ]
+    avi = tmp / "fast.avi"
+    _write_avi(avi, frames)
+    cases += [
+        ("video (OpenCV fallback, MJPG AVI): Sequence, incl. open",
+         "cv2.VideoCapture.read() loop", n, mb_fast / 2, lambda: _opencv_sequence(avi),
+         lambda: _bare_cv2(avi)),
+        ("frames: Sequence.from_frames over a list", "for frame in list", n, mb_fast,
+         lambda: _consume(Sequence.from_frames(list(frames), np.arange(n) / 1700.0)),
+         lambda: _consume(list(frames))),
+    ]
+    return cases
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--frames", type=int, default=60)
+    parser.add_argument("--frames", type=int, default=60, help="full-size folder frames")
+    parser.add_argument("--fast-frames", type=int, default=200,
+                        help="640 x 512 frames of the stack and video cases")
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        paths = _write(folder, args.frames)
-        _bare(paths), _sequence(folder)  # warm the page cache and imports
-        bare, dropped, seq = [], [], []
-        for _ in range(args.runs):  # interleaved, so drifts hit all alike
-            bare.append(_bare(paths))
-            dropped.append(_bare_dropped(paths))
-            seq.append(_sequence(folder))
-    mb = args.frames * SHAPE[0] * SHAPE[1] * 2 / 1e6
-    t_bare, t_seq = statistics.median(bare), statistics.median(seq)
-    t_dropped = statistics.median(dropped)
-    print(f"machine: {platform.machine()} {platform.processor() or ''}".strip())
-    print(f"frames: {args.frames} x {SHAPE[1]}x{SHAPE[0]} uint16 ({mb:.0f} MB), "
-          f"runs: {args.runs}")
-    print("| reader | median s | frames/s | MB/s |")
-    print("|---|---|---|---|")
-    rows = (
-        ("tifffile.imread loop (frame = imread(p))", t_bare),
-        ("tifffile.imread loop, frame freed at once", t_dropped),
-        ("bondlab Sequence (for frame in seq), incl. open", t_seq),
-    )
-    for name, t in rows:
-        print(f"| {name} | {t:.3f} | {args.frames / t:.1f} | {mb / t:.0f} |")
-    print(f"ratio (Sequence / bare loop throughput): {t_bare / t_seq:.3f}")
-    print(f"ratio (Sequence / frame-freed loop throughput): {t_dropped / t_seq:.3f}")
+        for name, bare_name, n, mb, reader, bare in _cases(Path(tmp), args):
+            reader(), bare()  # warm the page cache and imports
+            t_reader, t_bare = [], []
+            for _ in range(args.runs):
+                t_bare.append(_timed(bare))
+                t_reader.append(_timed(reader))
+            rows.append((name, bare_name, n, mb, statistics.median(t_reader),
+                         statistics.median(t_bare)))
+    print(f"machine: {platform.machine()} {platform.processor() or ''}".strip()
+          + f", runs: {args.runs} (median)")
+    print("| reader | frames | median s | frames/s | MB/s | bare loop (same run) | "
+          "bare frames/s | ratio |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, bare_name, n, mb, t, tb in rows:
+        print(f"| {name} | {n} | {t:.3f} | {n / t:.0f} | {n * mb / t:.0f} | {bare_name} | "
+              f"{n / tb:.0f} | {tb / t:.3f} |")
+    name, _, n, _, t, tb = rows[-1]
+    print(f"from_frames: {(t - tb) / n * 1e6:.1f} µs per frame over the bare list")
 
 
 if __name__ == "__main__":

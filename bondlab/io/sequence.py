@@ -395,7 +395,9 @@ class _PyAVReader:
 
     At open the packets are indexed by demuxing, without decoding (the frame count and
     the keyframes), and the first frame is decoded. Container timestamps (``pts`` ×
-    ``time_base``) are kept as :attr:`times_s` when every frame has one. A read continues
+    ``time_base``) are kept as :attr:`times_s` when every frame has its own (without,
+    frames are counted in output order and a backward seek decodes from the start; the
+    times then need a timestamp file or ``fps``). A read continues
     decoding forward when the frame is ahead of the decoder without a keyframe in
     between; otherwise it seeks to the last keyframe at or before the frame and decodes
     forward. The last few decoded frames are cached.
@@ -439,15 +441,17 @@ class _PyAVReader:
         if not pts:
             raise InputError(str(path), "frames", "at least one readable video frame", got=0)
         self.times_s = None
-        if all(p is not None for p in pts):
+        pts_sorted = np.sort(np.asarray([-1 if p is None else p for p in pts], np.int64))
+        if all(p is not None for p in pts) and np.all(np.diff(pts_sorted) > 0):
             order = np.argsort(np.asarray(pts, dtype=np.int64), kind="stable")
-            pts_sorted = np.asarray(pts, dtype=np.int64)[order]
             self._pts = pts_sorted
             self._is_key = np.asarray(keys, dtype=bool)[order]
-            if stream.time_base is not None and np.all(np.diff(pts_sorted) > 0):
+            if stream.time_base is not None:
                 self.times_s = pts_sorted * float(stream.time_base)
         else:
-            self._pts = None  # no timestamps: frames by decode order, seeks from the start
+            # missing or repeated timestamps (a 1 ms container clock at 1700 frames/s):
+            # frames by output order, a backward seek decodes again from the start
+            self._pts = None
             self._is_key = np.zeros(len(pts), dtype=bool)
             self._is_key[0] = True
         self._slot = {} if self._pts is None else {int(p): k for k, p in enumerate(self._pts)}
