@@ -1,5 +1,8 @@
 """Live tracking (``bondlab track --watch``): a writer thread replays the fixtures into a
-folder the way a camera does, and the live run must end with the offline results."""
+folder the way a camera does, and the live run must end with the offline results.
+
+The idle times (1 s) are long against the writer's pauses (under 0.1 s), so a loaded
+machine does not end a live pass before the recording does."""
 
 import json
 import shutil
@@ -107,7 +110,7 @@ def test_live_equals_offline(tmp_path, fixture, fps):
     writer = CameraReplay(FIXTURES / fixture, folder, fps, seed=int(fps))
     writer.start()
     res = runner.invoke(app, ["track", str(folder), "--watch", "--px-mm", _mm_per_px(fixture),
-                              "--json", "--idle", "0.5", "--every", "4",
+                              "--json", "--idle", "1.0", "--every", "4",
                               "--out", str(tmp_path / "live")])
     writer.join(timeout=30)
     assert writer.error is None
@@ -134,7 +137,7 @@ def test_watch_returns_only_complete_frames(tmp_path, fixture):
     folder = tmp_path / "rec"
     writer = CameraReplay(FIXTURES / fixture, folder, 60.0, chunks=6, seed=3)
     writer.start()
-    watch = FolderWatch(folder, idle_s=0.5, poll_s=0.01)
+    watch = FolderWatch(folder, idle_s=1.0, poll_s=0.01)
     got = [(f.number, f.time_s, f.image.copy()) for f in watch.frames()]
     writer.join(timeout=30)
     from bondlab.io import open_sequence
@@ -157,7 +160,7 @@ def test_missing_line_is_skipped_and_late_line_awaited(tmp_path):
     for n in (1, 2, 3, 4):
         _frame(tmp_path, n)
     (tmp_path / "ir.txt").write_text("1 0.0\n2 0.1\n4 0.3\n")  # no line for frame 3
-    watch = FolderWatch(tmp_path, idle_s=0.2, poll_s=0.01)
+    watch = FolderWatch(tmp_path, idle_s=1.0, poll_s=0.01)
     gen = watch.frames()
     assert [next(gen).number for _ in range(3)] == [1, 2, 4]
     assert [(e.kind, e.frames) for e in watch.events] == [("missing_line", (3,))]
@@ -262,3 +265,22 @@ def test_watch_needs_a_folder(tmp_path):
     res = runner.invoke(app, ["track", str(tmp_path / "empty"), "--watch", "--px-mm", "0.1",
                               "--idle", "0.2"])
     assert res.exit_code == 2 and "error: " in res.stderr  # nothing arrived: no frames
+
+
+def test_half_written_jpeg_is_not_taken(tmp_path):
+    """A truncated JPEG decodes (grey below the cut): the watch waits for its end marker,
+    even when the half file stays unchanged over many polls."""
+    import cv2
+
+    y, x = np.mgrid[0:48, 0:64]
+    cv2.imwrite(str(tmp_path / "full.jpg"), ((x * 4 + y) % 256).astype(np.uint8))
+    data = (tmp_path / "full.jpg").read_bytes()
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    (folder / "ir000001.jpg").write_bytes(data[: len(data) // 2])
+    (folder / "ir.txt").write_text("1 0.0\n")
+    threading.Timer(0.3, lambda: (folder / "ir000001.jpg").write_bytes(data)).start()
+    frames = list(FolderWatch(folder, idle_s=1.0, poll_s=0.01).frames())
+    assert len(frames) == 1
+    np.testing.assert_array_equal(frames[0].image,
+                                  cv2.imread(str(tmp_path / "full.jpg"), cv2.IMREAD_UNCHANGED))

@@ -7,9 +7,11 @@ order, with its timestamp. Rules (documented in docs/formats.md, "Live tracking"
 
 * **Complete frames only.** A frame file is taken when its size and modification time
   are unchanged across two polls, or a higher-numbered frame file exists (cameras write
-  frames one after the other), *and* it decodes (:func:`bondlab.io.sequence.read_image`:
-  a truncated TIFF or PNG never does). A half-written file is never returned; one that
-  never completes is left to the offline pass at the end, which names it.
+  frames one after the other), *and* it ends the way its format ends (JPEG end-of-image
+  marker, PNG IEND chunk, BMP size from its header: a truncated JPEG still decodes) *and*
+  it decodes (:func:`bondlab.io.sequence.read_image`: a truncated TIFF or PNG never
+  does). A half-written file is never returned; one that never completes is left to the
+  offline pass at the end, which names it.
 * **Timestamps.** Only complete (newline-terminated) lines of the timestamp file are read;
   the file is parsed with :func:`bondlab.io.timestamps.parse_timestamps`, the same parser
   as offline (duplicated numbers keep their first line, 0-based indices are shifted by +1
@@ -96,6 +98,28 @@ class _FileState:
     size: int
     mtime_ns: int
     stable: int = 0  # polls seen unchanged
+
+
+def _ends_complete(path: Path) -> bool:
+    """The file ends the way its format ends: a JPEG with its end-of-image marker, a PNG
+    with its IEND chunk, a BMP at the size its header gives (a truncated JPEG decodes,
+    grey below the cut, so decoding alone cannot tell). TIFF: decoding tells."""
+    ext = path.suffix.lower()
+    try:
+        with open(path, "rb") as handle:
+            if ext in (".jpg", ".jpeg"):
+                handle.seek(-2, os.SEEK_END)
+                return handle.read(2) == b"\xff\xd9"
+            if ext == ".png":
+                handle.seek(-12, os.SEEK_END)
+                return handle.read(12)[4:8] == b"IEND"
+            if ext == ".bmp":
+                head = handle.read(6)
+                return len(head) == 6 and int.from_bytes(head[2:6], "little") <= \
+                    os.fstat(handle.fileno()).st_size
+    except OSError:
+        return False  # shorter than the marker, or gone
+    return True
 
 
 class FolderWatch:
@@ -348,6 +372,8 @@ class FolderWatch:
         return self._ordered_times[k] if k < len(self._ordered_times) else None
 
     def _decode(self, path: Path) -> np.ndarray | None:
+        if not _ends_complete(path):
+            return None
         said: list[str] = []
         try:
             if path.suffix.lower() in (".tif", ".tiff"):
