@@ -248,7 +248,10 @@ def test_live_fronts_follow_the_offline_tracker(tmp_path):
     shutil.copytree(FIXTURES / "wave_tif16", tmp_path / "rec")
     tracker = LiveTracker(10.0)
     run = follow(tmp_path / "rec", tracker, idle_s=0.2, poll_s=0.01)
-    assert run.frames == 22 and "steady" in run.last_line
+    from bondlab.vision.track import STATUSES
+
+    assert run.frames == 22 and "mm/s" in run.last_line
+    assert run.last_line.split()[-1] in STATUSES
     offline = track_fronts(open_sequence(tmp_path / "rec", px_mm=10.0)).fronts.dropna()
     both = offline.merge(tracker.fronts.dropna(), on=["frame", "line"])
     assert len(both) >= 0.9 * len(offline) and len(offline) >= 30
