@@ -15,7 +15,11 @@ loop that does the same work, in the same run.
 * **video (OpenCV)**: an 8-bit MJPG AVI through the OpenCV fallback reader, against a
   ``cv2.VideoCapture.read()`` loop;
 * **frames**: :meth:`Sequence.from_frames` over a list of arrays, against iterating the
-  list (the overhead of the Sequence: checks, orientation).
+  list (the overhead of the Sequence: checks, orientation);
+* **live**: ``bondlab track --watch``'s live pass (:func:`bondlab.live.follow`: polling,
+  completeness checks, decoding, locating the front on 3 lines, a velocity refit every 25
+  frames) over a complete folder of 640 × 512 frames, against the offline
+  ``track_fronts`` on the same folder: the rate at which the live pass keeps up.
 
 Each reader is timed over every frame once per run (``open_sequence`` included), runs
 interleaved with the bare loop so drifts hit both alike; the table gives medians and the
@@ -151,6 +155,23 @@ def _opencv_sequence(path):
         sequence_module._have_pyav = have
 
 
+IDLE_S = 0.05
+
+
+def _live(folder):
+    from bondlab.live import LiveTracker, follow
+
+    run = follow(folder, LiveTracker(10.0), idle_s=IDLE_S, poll_s=0.005)
+    assert run.frames > 0
+
+
+def _offline(folder):
+    from bondlab.vision.track import track_fronts
+
+    with open_sequence(folder, px_mm=10.0) as seq:
+        track_fronts(seq)
+
+
 # -- the cases --------------------------------------------------------------------------
 
 
@@ -193,6 +214,12 @@ def _cases(tmp: Path, args) -> list[tuple[str, str, int, float, object, object]]
     frames = _fast_frames(n)
     stack = tmp / "stack.tif"
     tifffile.imwrite(stack, frames, photometric="minisblack")
+    fast_folder = tmp / "fast"
+    fast_folder.mkdir()
+    for k, image in enumerate(frames, start=1):
+        tifffile.imwrite(fast_folder / f"ir{k:06d}.tif", image, photometric="minisblack")
+    (fast_folder / "ir.txt").write_text("".join(f"{k}\t{(k - 1) / 1700:.7f}\n"
+                                                for k in range(1, n + 1)))
     cases = [
         ("folder: Sequence (for frame in seq), incl. open",
          "tifffile.imread loop (frame = imread(p))", args.frames, mb_full,
@@ -221,6 +248,9 @@ def _cases(tmp: Path, args) -> list[tuple[str, str, int, float, object, object]]
         ("video (OpenCV fallback, MJPG AVI): Sequence, incl. open",
          "cv2.VideoCapture.read() loop", n, mb_fast / 2, lambda: _opencv_sequence(avi),
          lambda: _bare_cv2(avi)),
+        ("live: follow() over a complete 640x512 folder (idle 0.05 s excluded)",
+         "offline track_fronts on the folder", n, mb_fast,
+         lambda: _live(fast_folder), lambda: _offline(fast_folder)),
         ("frames: Sequence.from_frames over a list", "for frame in list", n, mb_fast,
          lambda: _consume(Sequence.from_frames(list(frames), np.arange(n) / 1700.0)),
          lambda: _consume(list(frames))),
@@ -240,9 +270,10 @@ def main() -> None:
         for name, bare_name, n, mb, reader, bare in _cases(Path(tmp), args):
             reader(), bare()  # warm the page cache and imports
             t_reader, t_bare = [], []
+            idle = IDLE_S if name.startswith("live") else 0.0
             for _ in range(args.runs):
                 t_bare.append(_timed(bare))
-                t_reader.append(_timed(reader))
+                t_reader.append(_timed(reader) - idle)
             rows.append((name, bare_name, n, mb, statistics.median(t_reader),
                          statistics.median(t_bare)))
     print(f"machine: {platform.machine()} {platform.processor() or ''}".strip()
@@ -253,7 +284,7 @@ def main() -> None:
     for name, bare_name, n, mb, t, tb in rows:
         print(f"| {name} | {n} | {t:.3f} | {n / t:.0f} | {n * mb / t:.0f} | {bare_name} | "
               f"{n / tb:.0f} | {tb / t:.3f} |")
-    name, _, n, _, t, tb = rows[-1]
+    _, _, n, _, t, tb = rows[-1]
     print(f"from_frames: {(t - tb) / n * 1e6:.1f} µs per frame over the bare list")
 
 
