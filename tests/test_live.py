@@ -289,3 +289,24 @@ def test_half_written_jpeg_is_not_taken(tmp_path):
     assert len(frames) == 1
     np.testing.assert_array_equal(frames[0].image,
                                   cv2.imread(str(tmp_path / "full.jpg"), cv2.IMREAD_UNCHANGED))
+
+
+def test_timestamp_file_rewritten_whole_is_followed(tmp_path):
+    """Some camera programs rewrite the whole timestamp file for every frame: emptied,
+    then the same lines plus a new one. That is followed; a changed first line is a new
+    recording."""
+    for n in (1, 2):
+        _frame(tmp_path, n)
+    stamps = tmp_path / "ir.txt"
+    stamps.write_text("1 0.0\n")
+    watch = FolderWatch(tmp_path, idle_s=1.0, poll_s=0.01)
+    gen = watch.frames()
+    assert next(gen).number == 1
+    stamps.write_text("")  # the program empties the file ...
+    watch._poll()          # ... and the watch looks in between
+    stamps.write_text("1 0.0\n2 0.1\n")
+    second = next(gen)
+    assert (second.number, second.time_s) == (2, 0.1)
+    stamps.write_text("1 7.0\n2 7.1\n3 7.2\n")  # a new recording's first line
+    with pytest.raises(RecordingRestarted, match="ir.txt was rewritten"):
+        next(gen)

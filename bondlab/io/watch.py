@@ -26,8 +26,9 @@ order, with its timestamp. Rules (documented in docs/formats.md, "Live tracking"
 * **Late frames.** A frame file that appears after a later one was returned is not
   returned (reported as ``late``); the offline pass at the end includes it.
 * **A restart of the numbering** — the first or the last frame returned is rewritten or
-  deleted, a frame numbered below the first one appears, or the timestamp file shrinks
-  (the camera began a new recording in the same folder) —
+  deleted, a frame numbered below the first one appears, or the timestamp file loses
+  lines or its first line changes (the camera began a new recording in the same folder;
+  a timestamp file rewritten whole, with the same lines and new ones, is followed) —
   raises :class:`RecordingRestarted` (an :class:`~bondlab.errors.InputError`: one line,
   exit code 2). The folder then mixes two recordings, and the frames of the first one are
   overwritten, so neither can be measured from it: each recording needs its own folder.
@@ -98,6 +99,7 @@ class _FileState:
     size: int
     mtime_ns: int
     stable: int = 0  # polls seen unchanged
+    image: np.ndarray | None = None  # decoded, while it waits for its timestamp line
 
 
 def _ends_complete(path: Path) -> bool:
@@ -207,7 +209,7 @@ class FolderWatch:
         Raises
         ------
         RecordingRestarted
-            A returned frame was rewritten or removed, or the timestamp file shrank.
+            A returned frame was rewritten or removed, or the timestamp file lost lines.
         InputError
             A complete timestamp line that cannot be read.
         """
@@ -296,13 +298,20 @@ class FolderWatch:
             if self._stamp_bytes:
                 self._restarted(f"{path.name} was removed")
             return False
-        if size < len(self._stamp_bytes):
-            self._restarted(f"{path.name} shrank from {len(self._stamp_bytes)} to {size} bytes")
-        if size == len(self._stamp_bytes):
+        held = len(self._stamp_bytes)
+        if size == held:
             return False
         with open(path, "rb") as handle:
-            handle.seek(len(self._stamp_bytes))
-            self._stamp_bytes += handle.read(size - len(self._stamp_bytes))
+            if size < held:  # rewritten: in progress if it is still a prefix of ours
+                content = handle.read()
+                if self._stamp_bytes.startswith(content):
+                    return False
+                self._restarted(f"{path.name} shrank from {held} to {size} bytes")
+            head = handle.read(min(held, 64))
+            if head != self._stamp_bytes[: len(head)]:  # a new file from its first line
+                self._restarted(f"{path.name} was rewritten")
+            handle.seek(held)
+            self._stamp_bytes += handle.read(size - held)
         end = self._stamp_bytes.rfind(b"\n") + 1
         if end > self._stamp_parsed:
             self._stamp_parsed = end
@@ -339,7 +348,9 @@ class FolderWatch:
             later = k + 1 < len(numbers)
             if not (state.stable >= 1 or later):
                 return
-            image = self._decode(state.path)
+            if state.image is None:
+                state.image = self._decode(state.path)
+            image = state.image
             if image is None:
                 return
             if self._use_stamps is None:
