@@ -7,7 +7,8 @@ locator of the offline tracker (:func:`bondlab.vision.front.line_profile`,
 table, and every ``every`` frames re-fits the velocity
 (:func:`bondlab.vision.track.front_velocity`, the offline fit) and refreshes
 ``fronts.csv``/``fronts.parquet`` and ``chronograph.png`` in ``--out`` (atomic writes,
-:func:`bondlab._files.atomic_write`). A terminal line shows frame, time, front position,
+:func:`bondlab._files.atomic_write`) — less often when a refresh would take more than a
+fifth of the wall time. A terminal line shows frame, time, front position,
 current velocity ± u and status.
 
 It stops when nothing arrived for ``idle_s`` seconds, or on Ctrl-C. The results of the
@@ -19,6 +20,7 @@ recording). Live, the measuring lines are the flat-beam lines of the first frame
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -111,6 +113,8 @@ class LiveTracker:
         self.geometry["y_m"] = self.geometry["row"] / px_y
         self._followers = [_LineFollower(first.shape[1], self._sigma_px)
                            for _ in range(len(self.geometry))]
+        self._line_rows = list(self.geometry.itertuples(index=False))
+        self._rows_px = self.geometry["row"].to_numpy(float)
 
     def add(self, number: int, time_s: float, image: np.ndarray) -> list[float]:
         """Locate the front on one raw frame; returns its x (m, NaN: none) per line."""
@@ -121,8 +125,7 @@ class LiveTracker:
         t = float(time_s) - self._t0
         px_x = self.px_per_m[0]
         xs, points, profiles = [], [], []
-        for line, follower in zip(self.geometry.itertuples(index=False), self._followers,
-                                  strict=True):
+        for line, follower in zip(self._line_rows, self._followers, strict=True):
             window, expect, tol = follower.window(t)
             profile = line_profile(frame, line.row, line.width_px)
             point = None
@@ -132,10 +135,9 @@ class LiveTracker:
             points.append(point)
             profiles.append((profile, window))
         # a line held back by a bubble on the front: searched again where the others see it
-        _consensus_fix(points, profiles, self.geometry["row"].to_numpy(float),
-                       self._followers, self._locate)
-        for line, follower, point in zip(self.geometry.itertuples(index=False),
-                                         self._followers, points, strict=True):
+        _consensus_fix(points, profiles, self._rows_px, self._followers, self._locate)
+        for line, follower, point in zip(self._line_rows, self._followers, points,
+                                         strict=True):
             if point is not None and point.found:
                 follower.add(t, point.x_px)
                 xs.append(point.x_px / px_x)
@@ -251,7 +253,10 @@ def follow(folder, tracker: LiveTracker, *, fps: float | None = None,
     idle_s : float, optional
         Stop when nothing arrived for this long.
     every : int, optional
-        Refit the velocity and refresh the files every ``every`` frames.
+        Refit the velocity and refresh the files every ``every`` frames; less often when
+        a refresh takes more than a fifth of the time since the previous one (the refit
+        and the figure grow with the recording: the live pass must not fall behind
+        because of them).
     poll_s : float, optional
         Interval between two looks at the folder.
     show : callable, optional
@@ -278,6 +283,7 @@ def follow(folder, tracker: LiveTracker, *, fps: float | None = None,
     shown_at = -1.0
     line = ""
     last = None
+    refreshed_at, refresh_cost = -math.inf, 0.0
     try:
         for arrived in watch.frames():
             if on_frame is not None:
@@ -286,11 +292,14 @@ def follow(folder, tracker: LiveTracker, *, fps: float | None = None,
             tracker.dropped_frames = [n for e in watch.events if e.kind == "dropped"
                                       for n in e.frames]
             run.frames += 1
-            if run.frames % int(every) == 0:
+            now = time.monotonic()
+            if run.frames % int(every) == 0 and now - refreshed_at >= 4.0 * refresh_cost:
                 result = tracker.velocity()
                 if out_dir is not None:
                     _refresh(tracker, out_dir)
                     run.refreshed += 1
+                refreshed_at = time.monotonic()
+                refresh_cost = refreshed_at - now
             last = (arrived, xs)
             line = status_line(arrived, tracker.times_s[-1], xs, result)
             now = time.monotonic()

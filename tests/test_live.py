@@ -232,9 +232,12 @@ def test_interrupt_stops_the_live_pass(tmp_path):
     run = follow(tmp_path / "rec", tracker, idle_s=0.3, poll_s=0.01, every=2,
                  out_dir=tmp_path, on_frame=on_frame)
     assert run.stopped_by == "interrupt" and run.frames == 5 and len(tracker) == 5
-    assert run.refreshed == 2
     fronts = pd.read_parquet(tmp_path / "fronts.parquet")
-    assert sorted(set(fronts["frame"])) == [1, 2, 3, 4]  # refreshed at frames 2 and 4
+    written = sorted(set(fronts["frame"]))
+    # refreshed at frame 2, and at frame 4 unless the first refresh took over a fifth of
+    # the time between them
+    assert (written, run.refreshed) in (([1, 2], 1), ([1, 2, 3, 4], 2))
+    assert len(fronts) == 3 * len(written)
     assert (tmp_path / "chronograph.png").stat().st_size > 0
 
 

@@ -381,7 +381,13 @@ def _gray_frame(frame) -> np.ndarray:
     name = frame.format.name
     deep = any(d in name for d in ("9", "10", "12", "14", "16"))
     if name.startswith("gray"):
-        return frame.to_ndarray(format="gray16le") if deep else frame.to_ndarray()
+        try:
+            image = frame.to_ndarray()  # as decoded: the recorded values, no reformatting
+        except (ValueError, TypeError):
+            image = None  # a layout PyAV cannot hand over as is (gray16be)
+        if image is not None and image.ndim == 2 and image.dtype in _GRAY_DTYPES:
+            return image.astype(image.dtype.newbyteorder("="), copy=False)
+        return frame.to_ndarray(format="gray16le" if deep else "gray")
     if name.startswith(("yuv", "nv")):
         plane = frame.planes[0]
         dtype = np.dtype("<u2") if deep else np.dtype(np.uint8)
