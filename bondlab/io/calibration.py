@@ -14,10 +14,20 @@ The disk method (sub-pixel edge + ellipse fit):
 5. The half extents of the ellipse along x and y give ``px_mm_x = 2 r_x / D`` and
    ``px_mm_y = 2 r_y / D`` (the disk is a circle; unequal scales make it an ellipse).
 
-Uncertainty (one standard deviation): ``u_r = s_res · sqrt(2 / N_eff)`` for each half
-extent (``s_res`` the RMS fit residual, ``N_eff`` = number of points, at most one per pixel
-of perimeter, since neighbouring rays share pixels) combined with a systematic 0.02 px
-(edge bias measured on rendered, blurred disks), and the relative uncertainty of the
+6. Refinement by the pixels themselves (:func:`_edge_profile`): an edge model
+   ``c₀ + c₁ Φ((δ(φ) − d)/σ)`` fitted to every pixel near the ellipse (``d`` its signed
+   distance to it, φ its angle) gives the offsets of the pixels' half-level contour from
+   the ellipse along x and y and the edge spread σ (blur and pixel area).
+7. Curvature correction: the half-level contour of a blurred convex edge lies *inside*
+   the edge by ``σ² κ / 2`` (κ the local curvature, 1/r for a circle): for a point of the
+   edge, the blur kernel's tangential spread σ² puts ``σ² κ / 2`` of extra area of the
+   kernel outside the curved edge, and the edge gradient is the kernel's radial density
+   there, hence the shift. Uncorrected it is −σ²/(2 r²) on the scale, −0.28 % for the
+   demo's 40 px disk blurred by 1.5 px.
+
+Uncertainty (one standard deviation) of each half extent: the pixel fit's (white pixel
+noise, fit covariance), that of the curvature correction (from u(σ²)), and a systematic
+0.005 px (the residual bias on rendered disks); with the relative uncertainty of the
 diameter: ``u_x = px_mm_x · sqrt((u_r / r_x)² + (u_D / D)²)``.
 """
 
@@ -29,6 +39,8 @@ from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
+from scipy.optimize import curve_fit
+from scipy.special import ndtr
 from skimage.filters import threshold_otsu
 from skimage.measure import EllipseModel
 
@@ -41,9 +53,10 @@ __all__ = [
     "manual_calibration",
 ]
 
-#: Systematic edge-location uncertainty (px) of the mid-level crossing on blurred disks
-#: (bias measured on rendered disks, blur 1–2 px: ≤ 0.02 px).
-_EDGE_BIAS_PX = 0.02
+#: Systematic edge-location uncertainty (px) left after the blur-curvature correction:
+#: the residual bias of the corrected half extents on rendered disks (blur 0–2.5 px,
+#: radius 10–75 px, noise 0–3 %, 8–16 bit; ``tests/io/test_io_calibration.py``).
+_EDGE_BIAS_PX = 0.005
 
 
 @dataclass(frozen=True)
@@ -222,6 +235,62 @@ def _fit_ellipse(points: np.ndarray, source: str) -> tuple[EllipseModel, np.ndar
     return model, residuals
 
 
+def _edge_profile(image: np.ndarray, model) -> tuple[float, float, dict]:
+    """The edge across the fitted ellipse: its spread σ² (px²) and the offsets of the
+    pixels' half-level contour from the ellipse along x and y (px), with uncertainties.
+
+    Every pixel within a band around the ellipse is placed at its signed distance ``d``
+    (first order, ``(ρ − 1) / |∇ρ|``, positive outside) and polar angle φ about the
+    centre; ``I = c₀ + c₁ Φ((δ(φ) − d) / σ)`` with ``δ(φ) = δ₀ + δ_c cos 2φ + δ_s sin 2φ``
+    (a change of radius and of the two ellipse terms) is fitted to them by least squares,
+    twice, the band being ``±(4 σ + 1.5)`` px of the first fit. The pixel noise is white,
+    so the fit covariance gives the offsets' uncertainties; the ray crossings' own errors
+    (the noise of the inside/outside medians that set their mid level is common to every
+    ray; neighbouring rays share pixels) then do not enter: the ellipse is only the
+    reference of ``d``. σ² (blur and pixel-area spread) is the second moment the
+    curvature bias needs.
+
+    Returns
+    -------
+    (s2, u_s2, {"x": (δ_x, u), "y": (δ_y, u)})
+        ``δ_x = δ(0) = δ₀ + δ_c``, ``δ_y = δ(π/2) = δ₀ − δ_c``. All 0 when the fit fails.
+    """
+    (xc, yc), (a, b), theta = model.center, model.axis_lengths, model.theta
+    y, x = np.mgrid[0:image.shape[0], 0:image.shape[1]].astype(np.float64)
+    c, s = math.cos(theta), math.sin(theta)
+    xr = (x - xc) * c + (y - yc) * s
+    yr = (y - yc) * c - (x - xc) * s
+    rho = np.sqrt((xr / a) ** 2 + (yr / b) ** 2)
+    grad = np.sqrt((xr / a**2) ** 2 + (yr / b**2) ** 2) / np.maximum(rho, 1e-9)
+    d = (rho - 1.0) / np.maximum(grad, 1e-12)
+    phi = np.arctan2(y - yc, x - xc)
+    failed = (0.0, 0.0, {"x": (0.0, 0.0), "y": (0.0, 0.0)})
+
+    def model_fn(dp, c0, c1, d0, dc, ds, sigma):
+        dd, cos2, sin2 = dp
+        offset = d0 + dc * cos2 + ds * sin2
+        return c0 + c1 * ndtr((offset - dd) / np.maximum(np.abs(sigma), 1e-3))
+
+    sigma, popt, cov = 2.0, None, None
+    for _ in range(2):
+        band = np.abs(d) < min(4.0 * sigma + 1.5, 0.8 * min(a, b))
+        dd, ii = d[band], image[band]
+        data = (dd, np.cos(2 * phi[band]), np.sin(2 * phi[band]))
+        p0 = [float(np.median(ii[dd > 0])),
+              float(np.median(ii[dd < 0]) - np.median(ii[dd > 0])), 0.0, 0.0, 0.0, sigma]
+        try:
+            popt, cov = curve_fit(model_fn, data, ii, p0=p0, maxfev=4000)
+        except RuntimeError:  # no convergence: no correction
+            return failed
+        sigma = abs(float(popt[5]))
+    if not np.all(np.isfinite(cov)):
+        return failed
+    gx, gy = np.array([0, 0, 1, 1, 0, 0.0]), np.array([0, 0, 1, -1, 0, 0.0])
+    offsets = {"x": (float(gx @ popt), float(np.sqrt(gx @ cov @ gx))),
+               "y": (float(gy @ popt), float(np.sqrt(gy @ cov @ gy)))}
+    return sigma * sigma, 2.0 * sigma * float(np.sqrt(cov[5, 5])), offsets
+
+
 def calibrate_disk(
     image,
     diameter_mm: float,
@@ -271,17 +340,26 @@ def calibrate_disk(
     if not np.all(np.isfinite(data)) or float(data.max() - data.min()) == 0.0:
         raise InputError(source, "image", "finite pixels with some contrast")
     region = _disk_region(data, source)
-    points, perimeter_px = _edge_points(data, region)
+    points, _perimeter_px = _edge_points(data, region)
     if points.shape[0] < 20:
         raise InputError(source, "disk edge", "at least 20 edge points", got=points.shape[0])
     model, residuals = _fit_ellipse(points, source)
     a, b = (float(v) for v in model.axis_lengths)
     theta = float(model.theta)
+    rms = float(np.sqrt(np.mean(residuals**2)))
+    # the ray crossings refined by the pixels (their half-level contour), then corrected
+    # for the curvature bias: the half-level contour of a blurred convex edge lies inside
+    # it by σ² κ / 2 (κ: the local curvature, a/b² at the ends of the a axis, b/a² at
+    # those of the b axis)
+    s2, u_s2, offsets = _edge_profile(data, model)
     r_x = math.sqrt((a * math.cos(theta)) ** 2 + (b * math.sin(theta)) ** 2)
     r_y = math.sqrt((a * math.sin(theta)) ** 2 + (b * math.cos(theta)) ** 2)
-    rms = float(np.sqrt(np.mean(residuals**2)))
-    n_eff = min(residuals.size, perimeter_px)
-    u_r = math.hypot(rms * math.sqrt(2.0 / n_eff), _EDGE_BIAS_PX)
+    k_x = 1.0 / r_x * (r_x / r_y) ** 2      # curvature at the x ends (exact for θ = 0)
+    k_y = 1.0 / r_y * (r_y / r_x) ** 2
+    shift_x, shift_y = 0.5 * s2 * k_x, 0.5 * s2 * k_y
+    r_x, r_y = r_x + offsets["x"][0] + shift_x, r_y + offsets["y"][0] + shift_y
+    u_rx = math.sqrt(offsets["x"][1] ** 2 + _EDGE_BIAS_PX**2 + (0.5 * u_s2 * k_x) ** 2)
+    u_ry = math.sqrt(offsets["y"][1] ** 2 + _EDGE_BIAS_PX**2 + (0.5 * u_s2 * k_y) ** 2)
     px_x, px_y = 2 * r_x / diameter, 2 * r_y / diameter
     rel_d = u_diameter / diameter
     details = {
@@ -294,12 +372,15 @@ def calibrate_disk(
         "half_extent_y_px": r_y,
         "edge_points": int(residuals.size),
         "rms_residual_px": rms,
+        "edge_spread_px": math.sqrt(s2),
+        "edge_offset_px": [offsets["x"][0], offsets["y"][0]],
+        "curvature_shift_px": [shift_x, shift_y],
     }
     return Calibration(
         px_mm_x=px_x,
         px_mm_y=px_y,
-        u_x=px_x * math.hypot(u_r / r_x, rel_d),
-        u_y=px_y * math.hypot(u_r / r_y, rel_d),
+        u_x=px_x * math.hypot(u_rx / r_x, rel_d),
+        u_y=px_y * math.hypot(u_ry / r_y, rel_d),
         method="disk-ellipse",
         source=str(source),
         details=details,

@@ -91,3 +91,40 @@ def test_bad_calibration_images(tmp_path):
         calibrate_disk_file(path, 10.0)
     tifffile.imwrite(tmp_path / "ok.tif", render_disk((100, 100), 5.0, 12.0, rng=0))
     assert calibrate_disk_file(tmp_path / "ok.tif", 5.0).px_mm_x == pytest.approx(12.0, rel=2e-3)
+
+
+def test_blurred_disk_is_not_biased_small():
+    # the demo campaign's disk: 8 mm at 5 px/mm (r = 20 px), blur 1.5 px. The half-level
+    # contour of a blurred circle lies σ²/(2r) = 0.056 px inside it (−0.28 % on the scale)
+    # before the curvature correction; after it, within the 0.005 px systematic (0.025 %)
+    errors = []
+    for seed in range(6):
+        center = (32 - 0.37 + 0.13 * seed, 32 + 0.21 - 0.07 * seed)
+        image = render_disk((64, 64), 8.0, 5.0, center_px=center, blur_px=1.5, rng=seed)
+        cal = calibrate_disk(image, 8.0)
+        errors.append(cal.px_mm_x / 5.0 - 1.0)
+        assert cal.details["curvature_shift_px"][0] == pytest.approx(1.53**2 / 40, rel=0.05)
+    assert abs(np.mean(errors)) < 2.5e-4
+    assert cal.u_x / cal.px_mm_x < 5e-4          # not the 0.10 % the bias needed before
+
+
+def test_disk_scale_pulls_over_diameters_blurs_and_seeds():
+    # pulls (px_mm − true)/u on 36 rendered disks, r = 20 and 40 px, blur 0.5–2.5 px,
+    # noise 2 %, 12-bit, unequal x/y scales: calibrated within the spread of 36 draws
+    rng = np.random.default_rng(5)
+    pulls = []
+    for radius_px in (20, 40):
+        for blur in (0.5, 1.5, 2.5):
+            for _ in range(3):
+                px_x, px_y = rng.uniform(4.5, 5.5), rng.uniform(4.5, 5.5)
+                diameter = 2 * radius_px / 5.0
+                shape = (int(diameter * px_y) + 30, int(diameter * px_x) + 30)
+                center = (shape[1] / 2 + rng.uniform(-3, 3), shape[0] / 2 + rng.uniform(-3, 3))
+                image = render_disk(shape, diameter, px_x, px_y, center_px=center,
+                                    blur_px=blur, noise_rel=0.02, bit_depth=12, rng=rng)
+                cal = calibrate_disk(image, diameter)
+                pulls += [(cal.px_mm_x - px_x) / cal.u_x, (cal.px_mm_y - px_y) / cal.u_y]
+    pulls = np.array(pulls)
+    assert abs(pulls.mean()) < 0.5
+    assert 0.5 < pulls.std(ddof=1) < 1.3
+    assert np.mean(np.abs(pulls) > 2.0) <= 0.1
