@@ -15,12 +15,19 @@ steady speed the front tends to).
 DCB energy's ``(E − E_true) / E_u`` through :func:`bondlab.energy.energy_budget` (only L
 uncertain, eq. I.3).
 
+``--demo`` renders the demo campaign (:func:`bondlab.compare.campaign.render_campaign`,
+seed 2014, as ``bondlab demo``) into a temporary folder, runs
+:func:`bondlab.batch.run_batch` on it (one process) and prints the z-score of every
+experiment against its truth: ``(v − v_true)/u`` of the wave experiments (their scale from
+the campaign's calibration disk), ``(L − L_true)/u_L`` and ``(E − E_true)/u_E`` of the blade
+ones, and the disk calibration's own error against its ``u``.
+
 Everything is seeded: the same command prints the same table.
 
 Run (one core)::
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/pulls.py \\
-        [--quick] [--seeds 15] [--unbonded] [--json bench/pulls.json]
+        [--quick] [--seeds 40] [--unbonded] [--demo] [--json bench/pulls.json]
 """
 
 from __future__ import annotations
@@ -235,12 +242,66 @@ def unbonded_benchmark(seeds: int) -> tuple[list[str], dict]:
     return lines, records
 
 
+def demo_benchmark(seed: int = 2014) -> tuple[list[str], dict]:
+    """z-scores of the demo campaign's experiments against their truth."""
+    import tempfile
+    from pathlib import Path
+
+    from bondlab.batch import run_batch
+    from bondlab.compare.campaign import render_campaign
+    from bondlab.io import calibrate_disk_file
+
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp) / "campaign"
+        truth = render_campaign(root, corrupted=True, seed=seed)
+        cal = calibrate_disk_file(root / "calibration" / "disk.tif",
+                                  truth["disk_diameter_mm"])
+        res = run_batch(root, Path(tmp) / "out", workers=1, progress=False)
+    exp = res.results.drop_duplicates("experiment").set_index("experiment")
+    px = truth["px_per_mm"]
+    lines = ["", f"## Demo campaign (seed {seed}): z-scores against the truth", "",
+             f"Disk calibration: px_mm {cal.px_mm_x:.4f} (true {px}), error "
+             f"{100 * (cal.px_mm_x / px - 1):+.3f} %, u {100 * cal.u_x / cal.px_mm_x:.3f} %,"
+             f" z {(cal.px_mm_x - px) / cal.u_x:+.2f}", "",
+             "| experiment | quantity | measured | true | u | z | status |",
+             "|---|---|---:|---:|---:|---:|---|"]
+    zs = {"velocity": [], "L": [], "E": []}
+    for name, t in truth["experiments"].items():
+        if t.get("corrupted") or name not in exp.index:
+            continue
+        row = exp.loc[name]
+        if t["kind"] == "wave":
+            items = [("velocity", row["exp_velocity_m_s"], t["velocity_m_s"],
+                      row["exp_velocity_u_m_s"], 1e3, "mm/s")]
+        else:
+            items = [("L", row["L_m"], t["L_m"], row["L_u_m"], 1e3, "mm"),
+                     ("E", row["energy_J_m2"], t["energy_J_m2"], row["energy_u_J_m2"], 1e3,
+                      "mJ/m²")]
+        for q, m, tv, u, k, unit in items:
+            z = (m - tv) / u
+            zs[q].append(z)
+            lines.append(f"| {name} | {q} ({unit}) | {k * m:.4f} | {k * tv:.4f} | "
+                         f"{k * u:.4f} | {z:+.2f} | {row.get('exp_status', '')} |")
+    lines.append("")
+    for q, z in zs.items():
+        if z:
+            z = np.array(z)
+            lines.append(f"{q}: n {z.size}, mean z {z.mean():+.2f}, std "
+                         f"{z.std(ddof=1) if z.size > 1 else 0.0:.2f}, max |z| "
+                         f"{np.abs(z).max():.2f}")
+    print("\n".join(lines), flush=True)
+    return lines, {"disk_px_mm": cal.px_mm_x, "disk_u": cal.u_x,
+                   "z": {q: [float(v) for v in z] for q, z in zs.items()}}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=15, help="recordings per condition")
+    parser.add_argument("--seeds", type=int, default=40, help="recordings per condition")
     parser.add_argument("--quick", action="store_true", help="4 recordings per condition")
     parser.add_argument("--unbonded", action="store_true", help="also the stopped fronts")
     parser.add_argument("--no-velocity", action="store_true", help="skip the velocity part")
+    parser.add_argument("--demo", action="store_true",
+                        help="also the demo campaign's z-scores (render_campaign + run_batch)")
     parser.add_argument("--json", help="write the raw records here")
     parser.add_argument("--only", action="append", default=[],
                         help="run only the conditions whose name contains this (repeatable)")
@@ -254,6 +315,9 @@ def main() -> None:
         out += table
     if args.unbonded:
         table, records["unbonded"] = unbonded_benchmark(seeds)
+        out += table
+    if args.demo:
+        table, records["demo"] = demo_benchmark()
         out += table
     wall = time.perf_counter() - t0
     out += ["", f"{seeds} recordings per condition, wall time {wall:.0f} s (one process)."]

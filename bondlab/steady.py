@@ -22,11 +22,15 @@ import numpy as np
 
 from bondlab.errors import InputError
 
-__all__ = ["THESIS_WINDOW_S", "SteadyFit", "correlated_slope_u", "fit_steady_velocity",
-           "local_velocity", "residual_autocorrelation"]
+__all__ = ["DRIFT_NOISE_DEGREE", "THESIS_WINDOW_S", "SteadyFit", "correlated_slope_u",
+           "fit_steady_velocity", "local_velocity", "residual_autocorrelation", "rho_estimable",
+           "student_factor"]
 
 #: The thesis's fit window for simulated fronts (PHYSICS.md §3).
 THESIS_WINDOW_S = (2.0, 4.5)
+
+#: Degree of the polynomial whose residuals give the position noise of a drifting window.
+DRIFT_NOISE_DEGREE = 3
 
 
 @dataclass(frozen=True)
@@ -92,38 +96,98 @@ def _residuals(t, x):
     return x - (x.mean() + v * dt)
 
 
-def residual_autocorrelation(t, r) -> float:
-    """Lag-1 autocorrelation of straight-line fit residuals, corrected for the fit.
+def residual_autocorrelation(t, r, degree: int = 1) -> float:
+    """Lag-1 autocorrelation of polynomial fit residuals, corrected for the fit.
 
     The residuals of a fitted line are correlated even for white position noise: with
-    ``M`` the residual maker of the line fit and ``A`` the lag-1 matrix, white noise gives
-    ``E[Σ r_i r_{i+1}] / E[Σ r_i²] = tr(M A) / (n − 2) = ρ₀ ≈ −2/n``; for AR(1) errors
-    the sample value is further pulled down, ``E[ρ̂] ≈ ρ₀ + ρ (1 − 6/n)`` (the
-    Marriott–Pope small-sample bias of a mean, ``(1 + 3ρ)/n``, becomes ``(2 + 6ρ)/n``
-    for a line; checked by simulation to ±0.01 for n = 12–40, ρ = 0–0.6). The estimate
-    returned, ``(ρ̂ − ρ₀) / (1 − 6/n)``, is clipped to ``[0, 0.8]``: only a positive
-    correlation widens the uncertainty (a negative one, as the aliasing of pixel locking
-    at low noise can give, is not trusted to narrow it).
+    ``M`` the residual maker of the fit (``p = degree + 1`` parameters) and ``A`` the
+    lag-1 matrix, white noise gives ``E[Σ r_i r_{i+1}] / E[Σ r_i²] = tr(M A) / (n − p) =
+    ρ₀`` (≈ −2/n for a line); for AR(1) errors the sample value is further pulled down,
+    ``E[ρ̂] ≈ ρ₀ + ρ (1 − 3p/n)`` (the Marriott–Pope small-sample bias of a mean,
+    ``(1 + 3ρ)/n``, becomes ``(2 + 6ρ)/n`` for a line; checked by simulation to ±0.01 for
+    n = 12–40, ρ = 0–0.6; ``3p/n`` for a polynomial is the same count of fitted
+    parameters). The estimate returned, ``(ρ̂ − ρ₀) / (1 − 3p/n)``, is clipped to
+    ``[0, 0.8]``: only a positive correlation widens the uncertainty (a negative one, as
+    the aliasing of pixel locking at low noise can give, is not trusted to narrow it).
+    Where the attenuation ``1 − 3p/n`` is below 1/4 (n < 4p: 8 points for a line, 16
+    for a cubic) the residuals hold too little of the correlation to measure it, and 0 is
+    returned.
 
     Parameters
     ----------
     t, r : ndarray
-        Times (s) and residuals (m) of a straight-line fit, in time order.
+        Times (s) and residuals (m) of the polynomial fit, in time order.
+    degree : int, optional
+        Degree of the fitted polynomial (1: a straight line).
 
     Returns
     -------
     float
     """
     n = r.size
+    p = degree + 1
     rr = float(np.dot(r, r))
-    if n < 8 or rr <= 0:
+    if not rho_estimable(n, degree) or rr <= 0:
         return 0.0
     rho_hat = float(np.dot(r[:-1], r[1:])) / rr
-    # tr(M A) for M = I − X (XᵀX)⁻¹ Xᵀ, X = [1, t]: −Σ_i (H_{i,i+1} + H_{i+1,i}) / 2 · 2
-    X = np.column_stack([np.ones(n), t - t.mean()])
+    # tr(M A) = −Σ_i H_{i,i+1} for the hat matrix H of the design [1, t, …, t^degree]
+    X = np.vander(t - t.mean(), p, increasing=True)
     H = X @ np.linalg.solve(X.T @ X, X.T)
-    rho0 = -float(np.sum(np.diagonal(H, 1))) / (n - 2)
-    return float(np.clip((rho_hat - rho0) / (1.0 - 6.0 / n), 0.0, 0.8))
+    rho0 = -float(np.sum(np.diagonal(H, 1))) / (n - p)
+    return float(np.clip((rho_hat - rho0) / (1.0 - 3.0 * p / n), 0.0, 0.8))
+
+
+def rho_estimable(n: int, degree: int = 1) -> bool:
+    """Whether :func:`residual_autocorrelation` measures ρ from ``n`` residuals of a
+    polynomial of ``degree`` (attenuation ``1 − 3p/n`` ≥ 1/4 and n ≥ 8)."""
+    return n >= 8 and 1.0 - 3.0 * (degree + 1) / n >= 0.25
+
+
+def student_factor(dof: int) -> float:
+    """``sqrt(ν / (ν − 2))``: the standard deviation of Student's t with ν = ``dof``.
+
+    A slope error divided by its standard error estimated from ν residual degrees of
+    freedom is t-distributed: the standard uncertainty (GUM Supplement 1, 6.4.9) is the
+    standard error times this factor. It is applied where the residuals are too few for
+    ρ to be estimated (:func:`rho_estimable`); where ρ is estimated, the widening by the
+    clipped ``max(ρ̂, 0)`` already covers the t tail (white noise, simulated: pull
+    standard deviation 0.97–0.99 for n = 10–60 points). 1 for ν < 3 (no finite variance:
+    left as the plain standard error).
+    """
+    return float(np.sqrt(dof / (dof - 2.0))) if dof >= 3 else 1.0
+
+
+#: Residual RMS over their robust σ (1.4826 MAD) beyond which the residuals are taken as
+#: heavy-tailed (a few misdetected frames), see :func:`correlated_slope_u`.
+HEAVY_TAIL_RATIO = 2.0
+
+
+def heteroscedastic_slope_u(t, r) -> float:
+    """Cluster-robust (HC2) sandwich standard error of a straight-line slope.
+
+    Errors independent between *events* but of unequal size: ``Var(v) = Σ_c (Σ_{i∈c} d_i
+    e_i)² / (dᵀd)²`` (d = t − t̄), each e_i estimated by ``r_i / sqrt(1 − h_ii)`` (h: the
+    leverages of the line fit; unbiased for each point). An event ``c`` is a run of
+    consecutive residuals beyond 3 robust σ (one bubble displaces the front one way as
+    it comes, the other way as it goes: the errors of its frames are dependent and nearly
+    cancel in the slope), every other point its own.
+    """
+    d = t - t.mean()
+    sxx = float(np.dot(d, d))
+    h = 1.0 / t.size + d * d / sxx
+    score = d * r / np.sqrt(1.0 - h)
+    sigma = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+    large = np.abs(r) > 3.0 * sigma
+    # event labels: a new one at every point, except a large residual following a large one
+    label = np.cumsum(~(large & np.concatenate([[False], large[:-1]])))
+    sums = np.bincount(label, weights=score)
+    return float(np.sqrt(np.sum(sums * sums))) / sxx
+
+
+def heavy_tailed(r) -> bool:
+    """Residuals whose RMS exceeds :data:`HEAVY_TAIL_RATIO` times their robust σ."""
+    sigma = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+    return r.size >= 8 and float(np.sqrt(np.mean(r * r))) > HEAVY_TAIL_RATIO * sigma
 
 
 def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
@@ -135,14 +199,27 @@ def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
     ``s² = rᵀr / (n − 2)`` estimates ``σ² tr(M R) / (n − 2)`` (M: residual maker), less
     than σ² for ρ > 0. So ``u² = s² (n − 2) dᵀRd / (tr(M R) (dᵀd)²)``: for large n the
     white-noise variance times ``(1 + ρ)/(1 − ρ)`` (effective number of points
-    ``n (1 − ρ)/(1 + ρ)``). ρ from :func:`residual_autocorrelation`.
+    ``n (1 − ρ)/(1 + ρ)``). ρ from :func:`residual_autocorrelation`; for fewer points
+    than it needs, the white-noise error times :func:`student_factor` (n − 2).
+
+    Heavy-tailed residuals (:func:`heavy_tailed`: a few frames misdetected by far more
+    than the noise, as on a bubble) are not a stationary process: the slope error is that
+    of those few frames, weighted by their lever arm ``t_i − t̄``, and the white (or AR(1))
+    formula, which spreads their variance over every frame, overstates it for a central
+    frame and understates it for an end one. The slope uncertainty is then the
+    cluster-robust sandwich (:func:`heteroscedastic_slope_u`) and ρ is 0.
 
     Returns
     -------
     (v, u, rms, rho)
     """
     v, u, rms = _linear_fit(t, x)
-    rho = residual_autocorrelation(t, _residuals(t, x))
+    r = _residuals(t, x)
+    if heavy_tailed(r):
+        return v, heteroscedastic_slope_u(t, r), rms, 0.0
+    if not rho_estimable(t.size, 1):
+        return v, u * student_factor(t.size - 2), rms, 0.0
+    rho = residual_autocorrelation(t, r)
     if rho <= 0:
         return v, u, rms, 0.0
     n = t.size
@@ -255,21 +332,30 @@ def _drifting_slope_u(ts, xs, correlated: bool) -> tuple[float, float]:
     The least-squares slope ``dᵀx / dᵀd`` of a curved x(t) estimates the same slope of
     the noiseless trajectory, with an error ``dᵀe / dᵀd`` from the noise e only; the
     curvature that fills the line's residuals is no error of that mean speed. So the
-    noise is taken from the residuals of a parabola (n − 3 degrees of freedom), widened
-    for their autocorrelation when ``correlated``.
+    noise is taken from the residuals of a cubic (:data:`DRIFT_NOISE_DEGREE`, n − 4
+    degrees of freedom; a parabola for fewer than 8 points), widened for their
+    autocorrelation when ``correlated``. A parabola is not enough: a relaxing front
+    (speed ``v (1 + a e^{−t/τ})``) over a window of ~2τ leaves a cubic term in the
+    parabola's residuals that doubles their RMS and fakes a strong autocorrelation.
+    Below 16 points ρ is not estimable from a cubic's residuals and the white-noise error
+    is scaled by :func:`student_factor` (n − 4).
     """
     d = ts - ts.mean()
     sxx = float(np.dot(d, d))
-    r = xs - np.polyval(np.polyfit(d, xs, 2), d)
-    s2 = float(np.dot(r, r)) / max(ts.size - 3, 1)
+    n = ts.size
+    degree = DRIFT_NOISE_DEGREE if n >= 8 else 2
+    r = xs - np.polyval(np.polyfit(d, xs, degree), d)
+    s2 = float(np.dot(r, r)) / max(n - degree - 1, 1)
     u = float(np.sqrt(s2 / sxx))
-    rho = residual_autocorrelation(ts, r) if correlated else 0.0
+    if correlated and not rho_estimable(n, degree):
+        return u * student_factor(n - degree - 1), 0.0
+    rho = residual_autocorrelation(ts, r, degree) if correlated else 0.0
     if rho > 0:
-        n = ts.size
         R = rho ** np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
-        X = np.column_stack([np.ones(n), d, d * d])
+        X = np.vander(d, degree + 1, increasing=True)
         M = np.eye(n) - X @ np.linalg.solve(X.T @ X, X.T)
-        u *= float(np.sqrt((n - 3) * float(d @ R @ d) / (float(np.trace(M @ R)) * sxx)))
+        u *= float(np.sqrt((n - degree - 1) * float(d @ R @ d)
+                           / (float(np.trace(M @ R)) * sxx)))
     return u, float(rho)
 
 

@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 
-from bondlab.steady import correlated_slope_u, fit_steady_velocity, residual_autocorrelation
+from bondlab.steady import (
+    correlated_slope_u,
+    fit_steady_velocity,
+    heavy_tailed,
+    heteroscedastic_slope_u,
+    residual_autocorrelation,
+    student_factor,
+)
 
 V0 = 0.01           # m/s
 NOISE_M = 2e-6      # 0.02 px at 10 px/mm: what the tracker achieves on clean frames
@@ -96,3 +103,89 @@ def test_slope_uncertainty_with_ar1_errors_is_calibrated():
         corrected.append((v - V0) / u_c)
     assert np.std(white) > 1.5
     assert 0.8 < np.std(corrected) < 1.25
+
+
+def test_student_factor_is_the_t_standard_deviation():
+    assert student_factor(4) == pytest.approx(np.sqrt(2.0), rel=1e-12)
+    assert student_factor(10) == pytest.approx(np.sqrt(10 / 8), rel=1e-12)
+    assert student_factor(2) == 1.0                     # no finite variance: not scaled
+    rng = np.random.default_rng(0)
+    t4 = rng.standard_t(4, 200_000)
+    assert np.std(t4) == pytest.approx(student_factor(4), rel=0.03)
+
+
+def test_short_drifting_window_is_calibrated():
+    # a front relaxing fast (τ 0.6 s, +8 %) seen on 10 frames at 12 fps: drifting. Its
+    # noise comes from the residuals about a cubic (a parabola's hold the cubic term of
+    # the relaxation: u twice too large), with ν = 6 degrees of freedom scaled by the t
+    # factor; pulls against the window's mean speed have standard deviation 1
+    t = 0.4 + np.arange(10) / 12.0
+    delta, tau = 0.08, 0.6
+    rng = np.random.default_rng(21)
+    v_win = window_mean_speed(t, delta, tau)
+    pulls, drifting = [], 0
+    for _ in range(400):
+        x = relaxing_front(t, delta, tau) + NOISE_M * rng.standard_normal(t.size)
+        fit = fit_steady_velocity(t, x, correlated=True, drift_z=3.0)
+        drifting += fit.drifting
+        if fit.drifting:
+            pulls.append((fit.velocity_m_s - v_win) / fit.velocity_u_m_s)
+    pulls = np.array(pulls)
+    assert drifting > 300
+    assert abs(pulls.mean()) < 0.15
+    assert 0.85 < pulls.std(ddof=1) < 1.15
+    assert np.mean(np.abs(pulls) > 2.0) < 0.08
+
+
+def test_residual_autocorrelation_after_a_cubic():
+    # AR(1), ρ = 0.5, 60 points: the estimate from a cubic's residuals, corrected for the
+    # fit (ρ₀ and the attenuation 1 − 3p/n, p = 4), is unbiased within 0.06
+    t = np.arange(60) / 12.0
+    rng = np.random.default_rng(8)
+    rhos = []
+    for _ in range(300):
+        e = np.empty(t.size)
+        e[0] = rng.standard_normal() / np.sqrt(1 - 0.25)
+        for i in range(1, t.size):
+            e[i] = 0.5 * e[i - 1] + rng.standard_normal()
+        r = e - np.polyval(np.polyfit(t, e, 3), t)
+        rhos.append(residual_autocorrelation(t, r, degree=3))
+    assert np.mean(rhos) == pytest.approx(0.5, abs=0.06)
+    # too few residuals to measure it from a cubic: 0
+    assert residual_autocorrelation(t[:15], r[:15], degree=3) == 0.0
+
+
+def _bubble_record(rng, t):
+    """White noise plus one bubble event: the front displaced one way on a frame and the
+    other way on the next (the bubble comes, then goes), 15–40 times the noise."""
+    e = NOISE_M * rng.standard_normal(t.size)
+    k = int(rng.integers(0, t.size - 1))
+    a = NOISE_M * rng.uniform(15, 40) * rng.choice([-1.0, 1.0])
+    e[k] += a
+    e[k + 1] -= a * rng.uniform(0.6, 1.0)
+    return 3e-3 + V0 * t + e
+
+
+def test_bubble_events_use_the_cluster_robust_slope_u():
+    # the white formula spreads the event's variance over every frame (pulls std ≈ 0.5);
+    # the cluster-robust sandwich weights the event by its lever arm: std ≈ 1
+    t = np.arange(24) / 12.0
+    rng = np.random.default_rng(4)
+    white, robust, heavy = [], [], 0
+    for _ in range(400):
+        x = _bubble_record(rng, t)
+        r = x - np.polyval(np.polyfit(t, x, 1), t)
+        v, u, _, rho = correlated_slope_u(t, x)
+        if heavy_tailed(r):
+            heavy += 1
+            assert rho == 0.0
+            assert u == pytest.approx(heteroscedastic_slope_u(t, r), rel=1e-12)
+        u_w = fit_steady_velocity(t, x, (t[0], t[-1])).velocity_u_m_s
+        white.append((v - V0) / u_w)
+        robust.append((v - V0) / u)
+    assert heavy > 380
+    assert np.std(white) < 0.7
+    assert 0.8 < np.std(robust) < 1.25
+    # Gaussian residuals are rarely taken as heavy-tailed (0.3 % at 24 points)
+    flagged = sum(heavy_tailed(rng.standard_normal(24)) for _ in range(2000))
+    assert flagged < 30

@@ -67,7 +67,7 @@ from scipy.ndimage import gaussian_filter, median_filter
 from scipy.stats import chi2
 
 from bondlab.errors import InputError
-from bondlab.steady import fit_steady_velocity
+from bondlab.steady import DRIFT_NOISE_DEGREE, fit_steady_velocity
 from bondlab.vision.front import FRONT_METHODS, front_contour, front_position, line_profile
 
 __all__ = [
@@ -832,7 +832,8 @@ def _lower_bound(t, x, t_all, x_end, growth=None) -> float | None:
     return float(max(bounds)) if bounds else None
 
 
-def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray) -> float:
+def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
+                     degree: int = 2) -> float:
     """Slope uncertainty from the sub-pixel locator error when it cannot average out.
 
     A sub-pixel locator has an error ``b(φ)`` that depends on where the edge falls between
@@ -848,7 +849,8 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray) -> float
     if x_m.size < 4:
         return 0.0
     d = t_s - t_s.mean()
-    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, 2), d)) ** 2)))
+    degree = min(degree, x_m.size - 2)
+    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, degree), d)) ** 2)))
     steps = np.diff(x_m) / m_per_px
     sweep = abs(float(np.sum(steps - np.round(steps))))
     span = float(t_s[-1] - t_s[0])
@@ -931,7 +933,8 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     sxx = float(np.sum((ts - ts.mean()) ** 2))
     u_jitter = abs(v) * jitter_s / math.sqrt(sxx) if sxx > 0 else 0.0
     u_stat = math.hypot(max(fit.velocity_u_m_s, u_jitter),
-                        _pixel_locking_u(x[sel], m_per_px, ts))
+                        _pixel_locking_u(x[sel], m_per_px, ts,
+                                         DRIFT_NOISE_DEGREE if fit.drifting else 2))
     u = math.hypot(u_stat, abs(v) * scale_u_rel)
     return LineVelocity(
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
