@@ -43,9 +43,13 @@ Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
 standard error (position noise and timestamp jitter both show in the residuals), for
 residuals with a lag-1 autocorrelation ρ > 0 (detection errors that persist over
 consecutive frames: fringes, bubbles, shading) the exact AR(1) slope variance, about
-``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for a
-``drifting`` window it comes from the residuals about a parabola (the noise, not the
-curvature). It is floored by the slope error that the timestamp jitter σ_t alone would
+``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for
+heavy-tailed residuals (a few frames misdetected far beyond the noise, as on a bubble) the
+cluster-robust sandwich (:func:`bondlab.steady.heteroscedastic_slope_u`); for a
+``drifting`` window it comes from the residuals about a cubic (the noise, not the
+curvature); where the residuals are too few to measure ρ, it is scaled by the Student
+factor ``sqrt(ν/(ν − 2))`` (:func:`bondlab.steady.student_factor`). It is floored by the
+slope error that the timestamp jitter σ_t alone would
 cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
 is the pixel-locking term of a front that steps a near-integer number of pixels per frame
 (:func:`_pixel_locking_u`, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
