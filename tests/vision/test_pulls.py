@@ -43,9 +43,11 @@ def test_velocity_pulls_are_calibrated_on_40_recordings():
             pulls.append((res.velocity_m_s - truth) / res.velocity_u_m_s)
     pulls = np.array(pulls)
     assert pulls.size == 40
-    assert 0.7 <= pulls.std(ddof=1) <= 1.4
-    assert abs(pulls.mean()) < 0.6
-    assert np.mean(np.abs(pulls) > 2.0) <= 0.15
+    # measured: mean −0.11, std 0.91, none beyond 2; the bounds are ~1.5–3 standard errors
+    # of 40 pulls (std ± 0.11, mean ± 0.16) around calibrated values
+    assert 0.75 <= pulls.std(ddof=1) <= 1.3
+    assert abs(pulls.mean()) < 0.45
+    assert np.mean(np.abs(pulls) > 2.0) <= 0.125
 
 
 def test_front_whose_speed_falls_2_percent_is_drifting():
