@@ -22,9 +22,10 @@ import numpy as np
 
 from bondlab.errors import InputError
 
-__all__ = ["DRIFT_NOISE_DEGREE", "THESIS_WINDOW_S", "SteadyFit", "correlated_slope_u",
-           "fit_steady_velocity", "local_velocity", "residual_autocorrelation", "rho_estimable",
-           "student_factor"]
+__all__ = ["DRIFT_NOISE_DEGREE", "HEAVY_TAIL_RATIO", "THESIS_WINDOW_S", "SteadyFit",
+           "correlated_slope_u", "fit_steady_velocity", "heavy_tailed",
+           "heteroscedastic_slope_u", "local_velocity", "residual_autocorrelation",
+           "rho_estimable", "student_factor"]
 
 #: The thesis's fit window for simulated fronts (PHYSICS.md §3).
 THESIS_WINDOW_S = (2.0, 4.5)
