@@ -186,7 +186,11 @@ def heteroscedastic_slope_u(t, r) -> float:
 
 
 def heavy_tailed(r) -> bool:
-    """Residuals whose RMS exceeds :data:`HEAVY_TAIL_RATIO` times their robust σ."""
+    """Residuals whose RMS exceeds :data:`HEAVY_TAIL_RATIO` times their robust σ.
+
+    Gaussian residuals pass it by chance 5 % of the time at 8 points, 1.4 % at 16, 0.3 %
+    at 24 (simulated); the sandwich used then is unbiased for them too, only noisier.
+    """
     sigma = 1.4826 * float(np.median(np.abs(r - np.median(r))))
     return r.size >= 8 and float(np.sqrt(np.mean(r * r))) > HEAVY_TAIL_RATIO * sigma
 
