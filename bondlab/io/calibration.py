@@ -243,7 +243,7 @@ def _edge_profile(image: np.ndarray, model) -> tuple[float, float, dict]:
     (first order, ``(ρ − 1) / |∇ρ|``, positive outside) and polar angle φ about the
     centre; ``I = c₀ + c₁ Φ((δ(φ) − d) / σ)`` with ``δ(φ) = δ₀ + δ_c cos 2φ + δ_s sin 2φ``
     (a change of radius and of the two ellipse terms) is fitted to them by least squares,
-    twice, the band being ``±(4 σ + 1.5)`` px of the first fit. The pixel noise is white,
+    twice, the band being ``±(4 σ + 1.5)`` px of the first fit (≤ 16 px). The pixel noise is white,
     so the fit covariance gives the offsets' uncertainties; the ray crossings' own errors
     (the noise of the inside/outside medians that set their mid level is common to every
     ray; neighbouring rays share pixels) then do not enter: the ellipse is only the
@@ -256,7 +256,12 @@ def _edge_profile(image: np.ndarray, model) -> tuple[float, float, dict]:
         ``δ_x = δ(0) = δ₀ + δ_c``, ``δ_y = δ(π/2) = δ₀ − δ_c``. All 0 when the fit fails.
     """
     (xc, yc), (a, b), theta = model.center, model.axis_lengths, model.theta
-    y, x = np.mgrid[0:image.shape[0], 0:image.shape[1]].astype(np.float64)
+    # only the pixels of the disk's bounding box (with a margin for the widest band)
+    reach = max(a, b) + min(0.8 * min(a, b), 16.0) + 2.0
+    r0, r1 = max(int(yc - reach), 0), min(int(yc + reach) + 2, image.shape[0])
+    c0, c1 = max(int(xc - reach), 0), min(int(xc + reach) + 2, image.shape[1])
+    image = image[r0:r1, c0:c1]
+    y, x = np.mgrid[r0:r1, c0:c1].astype(np.float64)
     c, s = math.cos(theta), math.sin(theta)
     xr = (x - xc) * c + (y - yc) * s
     yr = (y - yc) * c - (x - xc) * s
@@ -273,7 +278,7 @@ def _edge_profile(image: np.ndarray, model) -> tuple[float, float, dict]:
 
     sigma, popt, cov = 2.0, None, None
     for _ in range(2):
-        band = np.abs(d) < min(4.0 * sigma + 1.5, 0.8 * min(a, b))
+        band = np.abs(d) < min(4.0 * sigma + 1.5, 0.8 * min(a, b), 16.0)
         dd, ii = d[band], image[band]
         data = (dd, np.cos(2 * phi[band]), np.sin(2 * phi[band]))
         p0 = [float(np.median(ii[dd > 0])),
