@@ -43,9 +43,13 @@ Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
 standard error (position noise and timestamp jitter both show in the residuals), for
 residuals with a lag-1 autocorrelation ρ > 0 (detection errors that persist over
 consecutive frames: fringes, bubbles, shading) the exact AR(1) slope variance, about
-``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for a
-``drifting`` window it comes from the residuals about a parabola (the noise, not the
-curvature). It is floored by the slope error that the timestamp jitter σ_t alone would
+``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for
+heavy-tailed residuals (a few frames misdetected far beyond the noise, as on a bubble) the
+cluster-robust sandwich (:func:`bondlab.steady.heteroscedastic_slope_u`); for a
+``drifting`` window it comes from the residuals about a cubic (the noise, not the
+curvature); where the residuals are too few to measure ρ, it is scaled by the Student
+factor ``sqrt(ν/(ν − 2))`` (:func:`bondlab.steady.student_factor`). It is floored by the
+slope error that the timestamp jitter σ_t alone would
 cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
 is the pixel-locking term of a front that steps a near-integer number of pixels per frame
 (:func:`_pixel_locking_u`, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
@@ -67,7 +71,7 @@ from scipy.ndimage import gaussian_filter, median_filter
 from scipy.stats import chi2
 
 from bondlab.errors import InputError
-from bondlab.steady import fit_steady_velocity
+from bondlab.steady import DRIFT_NOISE_DEGREE, fit_steady_velocity
 from bondlab.vision.front import FRONT_METHODS, front_contour, front_position, line_profile
 
 __all__ = [
@@ -832,7 +836,8 @@ def _lower_bound(t, x, t_all, x_end, growth=None) -> float | None:
     return float(max(bounds)) if bounds else None
 
 
-def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray) -> float:
+def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
+                     degree: int = 2) -> float:
     """Slope uncertainty from the sub-pixel locator error when it cannot average out.
 
     A sub-pixel locator has an error ``b(φ)`` that depends on where the edge falls between
@@ -848,7 +853,8 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray) -> float
     if x_m.size < 4:
         return 0.0
     d = t_s - t_s.mean()
-    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, 2), d)) ** 2)))
+    degree = min(degree, x_m.size - 2)
+    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, degree), d)) ** 2)))
     steps = np.diff(x_m) / m_per_px
     sweep = abs(float(np.sum(steps - np.round(steps))))
     span = float(t_s[-1] - t_s[0])
@@ -931,7 +937,8 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     sxx = float(np.sum((ts - ts.mean()) ** 2))
     u_jitter = abs(v) * jitter_s / math.sqrt(sxx) if sxx > 0 else 0.0
     u_stat = math.hypot(max(fit.velocity_u_m_s, u_jitter),
-                        _pixel_locking_u(x[sel], m_per_px, ts))
+                        _pixel_locking_u(x[sel], m_per_px, ts,
+                                         DRIFT_NOISE_DEGREE if fit.drifting else 2))
     u = math.hypot(u_stat, abs(v) * scale_u_rel)
     return LineVelocity(
         line, y_m, status, velocity_m_s=v, velocity_u_m_s=u, t_start_s=fit.t_start_s,
