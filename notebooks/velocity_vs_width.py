@@ -28,9 +28,9 @@ from IPython.display import display
 
 from bondlab.batch import run_batch
 from bondlab.compare import FreeParameter, calibrate, measurements_from_samples, sweep
-from bondlab.compare.campaign import render_campaign
 from bondlab.params import load_scene
 from bondlab.report.plots import plot_velocity_vs_width
+from bondlab.synth.campaign import render_campaign
 
 np.seterr(all="raise")  # floating-point trouble is an error, as in the tests
 

@@ -10,9 +10,9 @@ import pytest
 
 from bondlab.batch import find_experiments, read_experiment, run_batch, summarise_samples
 from bondlab.compare import FreeParameter, Measurement, calibrate, measurements_from_samples
-from bondlab.compare.campaign import THESIS_OFFSET_J_M2, render_campaign
 from bondlab.errors import InputError
 from bondlab.params import Scene, load_scene
+from bondlab.synth.campaign import THESIS_OFFSET_J_M2, render_campaign
 
 
 @pytest.fixture(scope="module")

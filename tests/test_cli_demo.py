@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from bondlab.cli import app
-from bondlab.compare.campaign import render_campaign
+from bondlab.synth.campaign import render_campaign
 
 runner = CliRunner()
 

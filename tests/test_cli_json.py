@@ -13,8 +13,8 @@ from typer.testing import CliRunner
 
 from bondlab._files import json_ready, json_text
 from bondlab.cli import app
-from bondlab.compare.campaign import render_campaign
 from bondlab.synth.blade import render_stopped_front
+from bondlab.synth.campaign import render_campaign
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 runner = CliRunner()

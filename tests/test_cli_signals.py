@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from bondlab.batch import run_batch
-from bondlab.compare.campaign import render_campaign
+from bondlab.synth.campaign import render_campaign
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 

@@ -12,12 +12,12 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
-from bondlab.compare.campaign import render_campaign
 from bondlab.io import open_sequence
 from bondlab.io.calibration import calibrate_disk_file
 from bondlab.params import load_scene
 from bondlab.report import plots
 from bondlab.report.html import budget_display, styled_table
+from bondlab.synth.campaign import render_campaign
 from bondlab.vision import plot_chronograph, plot_velocity, track_fronts
 from bondlab.vision.track import LineVelocity
 

@@ -11,9 +11,9 @@ import pytest
 
 from bondlab.batch import run_batch
 from bondlab.compare import ComparisonSpec, FreeParameter, compare, measurements_from_samples
-from bondlab.compare.campaign import render_campaign
 from bondlab.params import load_scene
 from bondlab.report.html import build_report
+from bondlab.synth.campaign import render_campaign
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
