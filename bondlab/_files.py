@@ -199,7 +199,7 @@ def _remove_empty(folders: list[Path]) -> None:
             folder.rmdir()
 
 
-def atomic_write(path: str | Path, writer: Callable[[Path], None]) -> Path:
+def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
     """Call ``writer(tmp_path)``, give the file ordinary permissions, rename it to ``path``.
 
     Parameters
@@ -207,7 +207,7 @@ def atomic_write(path: str | Path, writer: Callable[[Path], None]) -> Path:
     path : str or Path
         Final file name (its folder must exist).
     writer : callable
-        Writes the content to the path it is given.
+        Writes the content to the path it is given (its return value is ignored).
 
     Returns
     -------

@@ -66,6 +66,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -73,6 +74,7 @@ import pandas as pd
 from bondlab import __version__
 from bondlab._files import atomic_write, ensure_out_dir, json_text, write_table
 from bondlab._toml import read_toml
+from bondlab._validate import ARGUMENT, Key, read_keys
 from bondlab.compare.executor import open_executor
 from bondlab.errors import BatchInterrupted, InputError
 
@@ -89,8 +91,6 @@ __all__ = [
 
 #: Name of the file that marks an experiment folder.
 EXPERIMENT_FILE = "experiment.toml"
-_TOP_KEYS = {"sample", "cycle", "kind", "width_m", "direction", "lines", "image", "tb_m",
-             "tb_u_m", "b_m", "b_u_m", "time_s", "wafers", "calibration", "scene"}
 
 
 @dataclass(frozen=True)
@@ -143,14 +143,40 @@ class ExperimentConfig:
     scene_set: tuple = field(default=())
 
 
-def _number(data: dict, key: str, src: str, default=None, positive=True):
-    value = data.get(key, default)
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
-            value) or (positive and value <= 0):
-        raise InputError(src, key, "a finite number > 0" if positive else "a number", value)
-    return float(value)
+#: The schema of ``experiment.toml`` (module docstring), checked by
+#: :func:`bondlab._validate.read_keys`: top level, then the three tables.
+_EXPERIMENT_KEYS = (
+    Key("sample", "str", required=True, expected="a sample id string"),
+    Key("cycle", "int", 1, minimum=0),
+    Key("kind", "choice", choices=("wave", "blade"), expected="'wave' or 'blade'"),
+    Key("width_m", "positive"),
+    Key("direction", "choice", "+x", choices=("+x", "-x", "+y", "-y"),
+        expected="+x, -x, +y or -y"),
+    Key("lines", "int", 3, minimum=1),
+    Key("image", "str", expected="a file name"),
+    Key("tb_m", "positive", 310e-6),
+    Key("tb_u_m", "positive", 5e-6),
+    Key("b_m", "positive", 1e-3),
+    Key("b_u_m", "positive", 50e-6),
+    Key("time_s", "positive"),
+    Key("wafers", "table", {}),
+    Key("calibration", "table", {}),
+    Key("scene", "table", {}),
+)
+_WAFER_KEYS = (
+    Key("material", "str", "thesis", expected="a material name"),
+    Key("thickness_m", "positive", 725e-6),
+    Key("thickness_u_m", "positive", 5e-6),
+)
+_CALIBRATION_KEYS = (
+    Key("px_mm", "positive"),
+    Key("disk", "str", expected="a file name"),
+    Key("diameter_mm", "positive"),
+)
+_SCENE_KEYS = (
+    Key("base", "str", "thesis_beam", expected="a scene TOML file or bundled name"),
+    Key("set", "str_list", [], expected='a list of "section.key=value" strings'),
+)
 
 
 def read_experiment(folder: str | Path) -> ExperimentConfig:
@@ -172,67 +198,35 @@ def read_experiment(folder: str | Path) -> ExperimentConfig:
     folder = Path(folder)
     path = folder / EXPERIMENT_FILE
     src = str(path)
-    data = read_toml(path, "an experiment.toml in the experiment folder")
-    for key in data:
-        if key not in _TOP_KEYS:
-            raise InputError(src, key, "one of " + ", ".join(sorted(_TOP_KEYS)) +
-                             " (unknown key)")
-    sample = data.get("sample")
-    if not isinstance(sample, str) or not sample:
-        raise InputError(src, "sample", "a sample id string", sample)
-    cycle = data.get("cycle", 1)
-    if isinstance(cycle, bool) or not isinstance(cycle, int) or cycle < 0:
-        raise InputError(src, "cycle", "an integer >= 0", cycle)
-    image = data.get("image")
-    if image is not None and not isinstance(image, str):
-        raise InputError(src, "image", "a file name", image)
-    kind = data.get("kind", "blade" if image else "wave")
-    if kind not in ("wave", "blade"):
-        raise InputError(src, "kind", "'wave' or 'blade'", kind)
+    data = read_keys(read_toml(path, "an experiment.toml in the experiment folder"),
+                     _EXPERIMENT_KEYS, src)
+    # sub-tables: undeclared keys are tolerated (as before the schema)
+    wafers = read_keys(data["wafers"], _WAFER_KEYS, src, "wafers.", strict=False)
+    cal = read_keys(data["calibration"], _CALIBRATION_KEYS, src, "calibration.", strict=False)
+    scene = read_keys(data["scene"], _SCENE_KEYS, src, "scene.", strict=False)
+    image, disk = data["image"], cal["disk"]
+    kind = data["kind"] or ("blade" if image else "wave")
     if kind == "blade" and not image:
         raise InputError(src, "image", "the stopped-front picture of a blade experiment")
-    lines = data.get("lines", 3)
-    if isinstance(lines, bool) or not isinstance(lines, int) or lines < 1:
-        raise InputError(src, "lines", "an integer >= 1", lines)
-    direction = data.get("direction", "+x")
-    if direction not in ("+x", "-x", "+y", "-y"):
-        raise InputError(src, "direction", "+x, -x, +y or -y", direction)
-    wafers = data.get("wafers", {})
-    cal = data.get("calibration", {})
-    scene = data.get("scene", {})
-    for name, table in (("wafers", wafers), ("calibration", cal), ("scene", scene)):
-        if not isinstance(table, dict):
-            raise InputError(src, name, f"a table [{name}]", table)
-    material = wafers.get("material", "thesis")
-    if not isinstance(material, str):
-        raise InputError(src, "wafers.material", "a material name", material)
-    px_mm = _number(cal, "px_mm", f"{src}: calibration")
-    disk = cal.get("disk")
-    if (px_mm is None) == (disk is None):
+    if (cal["px_mm"] is None) == (disk is None):
         raise InputError(src, "calibration", "exactly one of px_mm (mm per pixel) and disk "
                          "(+ diameter_mm)", "both" if disk is not None else "neither")
-    diameter = _number(cal, "diameter_mm", f"{src}: calibration")
-    if disk is not None and diameter is None:
+    if disk is not None and cal["diameter_mm"] is None:
         raise InputError(src, "calibration.diameter_mm", "the disk diameter in mm")
-    base = scene.get("base", "thesis_beam")
-    overrides = scene.get("set", [])
-    if not isinstance(overrides, list) or not all(isinstance(s, str) for s in overrides):
-        raise InputError(src, "scene.set", 'a list of "section.key=value" strings', overrides)
-    width = _number(data, "width_m", src)
-    tw = _number(wafers, "thickness_m", f"{src}: wafers", 725e-6)
+    width, tw = data["width_m"], wafers["thickness_m"]
     extra = ([f"plate.width={width!r}"] if width is not None else []) + [
         f"plate.thickness={tw!r}"]
-    base_file = folder / base
+    base_file = folder / scene["base"]
     return ExperimentConfig(
-        folder=folder, sample=sample, cycle=cycle, kind=kind, width_m=width,
-        direction=direction, lines=lines, image=folder / image if image else None,
-        tb_m=_number(data, "tb_m", src, 310e-6), tb_u_m=_number(data, "tb_u_m", src, 5e-6),
-        b_m=_number(data, "b_m", src, 1e-3), b_u_m=_number(data, "b_u_m", src, 50e-6),
-        time_s=_number(data, "time_s", src), material=material, tw_m=tw,
-        tw_u_m=_number(wafers, "thickness_u_m", f"{src}: wafers", 5e-6), px_mm=px_mm,
-        disk=folder / disk if disk is not None else None, diameter_mm=diameter,
-        scene_base=str(base_file) if base_file.is_file() else base,
-        scene_set=tuple(overrides) + tuple(extra),
+        folder=folder, sample=data["sample"], cycle=data["cycle"], kind=kind, width_m=width,
+        direction=data["direction"], lines=data["lines"],
+        image=folder / image if image else None,
+        tb_m=data["tb_m"], tb_u_m=data["tb_u_m"], b_m=data["b_m"], b_u_m=data["b_u_m"],
+        time_s=data["time_s"], material=wafers["material"], tw_m=tw,
+        tw_u_m=wafers["thickness_u_m"], px_mm=cal["px_mm"],
+        disk=folder / disk if disk is not None else None, diameter_mm=cal["diameter_mm"],
+        scene_base=str(base_file) if base_file.is_file() else scene["base"],
+        scene_set=tuple(scene["set"]) + tuple(extra),
     )
 
 
@@ -276,7 +270,9 @@ def _calibration(cfg: ExperimentConfig):
     from bondlab.io.calibration import calibrate_disk_file, manual_calibration
 
     if cfg.disk is not None:
+        assert cfg.diameter_mm is not None  # read_experiment: a disk comes with its diameter
         return calibrate_disk_file(cfg.disk, cfg.diameter_mm)
+    assert cfg.px_mm is not None  # read_experiment: exactly one of disk and px_mm
     return manual_calibration(1.0 / cfg.px_mm, source=f"{cfg.folder / EXPERIMENT_FILE}: px_mm")
 
 
@@ -320,6 +316,7 @@ def _blade(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, l
         px_mm = 1.0 / cal.px_mm_x
     else:
         px_mm = cfg.px_mm
+    assert cfg.image is not None  # read_experiment: a blade experiment has its image
     img = read_image(cfg.image)
     res = measure_unbonded(img, px_mm=px_mm, tb=cfg.tb_m, b_mm=cfg.b_m * 1e3,
                            b_u_mm=cfg.b_u_m * 1e3, lines=cfg.lines, source=str(cfg.image))
@@ -372,7 +369,7 @@ def process_experiment(folder: str, root: str, out_dir: str | None = None) -> di
     if out_dir is not None:
         out = Path(out_dir) / "experiments" / _safe(exp_id)
         out.mkdir(parents=True, exist_ok=True)
-    record = {"experiment": exp_id, "fingerprint": fingerprint, "status": "ok",
+    record: dict[str, Any] = {"experiment": exp_id, "fingerprint": fingerprint, "status": "ok",
               "error": None, "cacheable": True, "rows": [], "budget": [], "files": {}}
     try:
         cfg = read_experiment(folder_p)
@@ -559,7 +556,7 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     """
     t0 = time.perf_counter()
     if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise InputError("--workers", "workers", "an integer >= 1", workers)
+        raise InputError(ARGUMENT, "workers", "an integer >= 1", workers)
     root = Path(root)
     folders = find_experiments(root)
     if not folders:

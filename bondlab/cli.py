@@ -8,7 +8,6 @@ a numerical failure of a model is one line on stderr and exit code 3.
 from __future__ import annotations
 
 import functools
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import typer
 import typer.core
 
+from bondlab._validate import finite_number, flag_error
 from bondlab.errors import BatchInterrupted, InputError, SolverError, Terminated
 
 
@@ -78,6 +78,16 @@ def emit(result: dict, as_json: bool) -> None:
         typer.echo(f"{key}: {value}")
 
 
+#: Library argument → the option that sets it: an InputError of a library function names
+#: the argument (source :data:`bondlab._validate.ARGUMENT`); the CLI reports the flag.
+_FLAGS = {
+    "workers": "--workers", "scheduler": "--scheduler", "margin": "--margin",
+    "idle_s": "--idle", "fps": "--fps", "tb": "--tb", "model": "--model", "kind": "--kind",
+    "level": "--level", "draws": "--draws", "levels": "--levels", "every": "--every",
+    "question": "--question",
+}
+
+
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
@@ -104,7 +114,7 @@ def command(func=None, *, keep_written: bool = False):
             with signals_raise(), output_session(keep_written=keep_written):
                 return func(*args, **kwargs)
         except InputError as exc:
-            typer.echo(f"error: {_one_line(exc)}", err=True)
+            typer.echo(f"error: {_one_line(flag_error(exc, _FLAGS))}", err=True)
             raise typer.Exit(code=2) from None
         except SolverError as exc:
             typer.echo(f"solver error: {_one_line(exc)}", err=True)
@@ -316,8 +326,8 @@ def track(
             raise InputError("--diameter-mm", "diameter_mm", "the disk diameter with --calib")
         cal = calibrate_disk_file(calib, diameter_mm)
     else:
-        if not (math.isfinite(px_mm) and px_mm > 0):
-            raise InputError("--px-mm", "px_mm", "a positive pixel size in mm", px_mm)
+        finite_number(px_mm, "--px-mm", "px_mm", positive=True,
+                      expected="a positive pixel size in mm")
         cal = manual_calibration(1.0 / px_mm, source="--px-mm")
     velocity_window = _parse_window(window)  # refused before any tracking
     roi_box = None
@@ -367,8 +377,7 @@ def _track_live(seq: Path, cal, *, fps, roi, direction, lines, width_px, method,
 
     if seq.exists() and not seq.is_dir():
         raise InputError(str(seq), "SEQ", "a folder the camera writes frames into (--watch)")
-    if not (math.isfinite(idle) and idle > 0):
-        raise InputError("--idle", "idle", "a positive time in seconds", idle)
+    finite_number(idle, "--idle", "idle", positive=True, expected="a positive time in seconds")
     tracker = LiveTracker(cal, roi=roi, direction=direction, lines=lines, width_px=width_px,
                           method=method, window=window)
     shown = []
@@ -429,8 +438,8 @@ def energy(
     if (L is None) == (Lc is None):
         raise InputError("--L/--Lc", "L", "exactly one of --L and --Lc",
                          "both" if L is not None else "neither")
-    if not (math.isfinite(wavelength) and wavelength > 0):
-        raise InputError("--wavelength", "wavelength", "a positive wavelength in m", wavelength)
+    finite_number(wavelength, "--wavelength", "wavelength", positive=True,
+                  expected="a positive wavelength in m")
     if material == "custom":
         if E_custom is None or nu_custom is None:
             raise InputError("--material", "custom", "--E and --nu with --material custom")
@@ -622,7 +631,7 @@ def demo(
 ):
     """Whole pipeline on a synthetic campaign: render, batch, compare, report."""
     from bondlab._files import ensure_out_dir
-    from bondlab.report.demo import run_demo
+    from bondlab.demo import run_demo
 
     if workers is not None and workers < 1:
         raise InputError("--workers", "workers", "an integer >= 1", workers)

@@ -23,6 +23,7 @@ import numpy as np
 from matplotlib.path import Path as PolygonPath
 
 from bondlab._toml import read_toml
+from bondlab._validate import finite_number, positive_int
 from bondlab.errors import InputError
 from bondlab.laws import apparent_energy, velocity_2d
 from bondlab.params import Cavity, Scene, model_dir
@@ -152,13 +153,6 @@ def list_masks() -> list[str]:
     return sorted(p.stem for p in (model_dir() / "masks").glob("*.toml"))
 
 
-def _number(src, key, table, name):
-    value = table.get(name)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(src, f"{key}.{name}", "a finite number", value)
-    return float(value)
-
-
 def _stripe_layout(count: float, cavity_width: float, width: float):
     """Stripes at pitch w/n, centres at (k + ½) w/n, clipped to ``0 … width`` (m)."""
     pitch = width / count
@@ -174,10 +168,8 @@ def _load_zone(src: str, i: int, table, width: float) -> Zone:
     key = f"stripes[{i}]"
     if not isinstance(table, dict):
         raise InputError(src, key, "a table zone, x0, x1, count, cavity_width")
-    number = table.get("zone")
-    if isinstance(number, bool) or not isinstance(number, int) or number < 1:
-        raise InputError(src, f"{key}.zone", "an integer >= 1", number)
-    x0, x1, count, cw = (_number(src, key, table, n)
+    number = positive_int(table.get("zone"), src, f"{key}.zone")
+    x0, x1, count, cw = (finite_number(table.get(n), src, f"{key}.{n}")
                          for n in ("x0", "x1", "count", "cavity_width"))
     if not x0 < x1:
         raise InputError(src, f"{key}.x0/x1", "x0 < x1", (x0, x1))
@@ -196,11 +188,8 @@ def load_mask(name: str | Path) -> Mask:
     if not p.exists():
         raise InputError(str(name), "mask", "one of " + ", ".join(list_masks()) + " or a file")
     data = read_toml(p, "a mask TOML file")
-    width = data.get("width", _DEFAULT_WIDTH)
-    if isinstance(width, bool) or not isinstance(width, (int, float)) or not (
-            math.isfinite(width) and width > 0):
-        raise InputError(str(p), "width", "a finite beam width > 0, m", width)
-    width = float(width)
+    width = finite_number(data.get("width", _DEFAULT_WIDTH), str(p), "width", positive=True,
+                          expected="a finite beam width > 0, m")
     rects = []
     for i, r in enumerate(data.get("rect", [])):
         try:

@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from bondlab._validate import finite_number
 from bondlab.compare.fidelity import choose_model
 from bondlab.errors import InputError
 from bondlab.params import Scene, scene_key
@@ -125,9 +126,7 @@ class Measurement:
 
     def __post_init__(self):
         for name in ("velocity_m_s", "velocity_u_m_s"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InputError(self.experiment, name, "a finite number > 0", value)
+            finite_number(getattr(self, name), self.experiment, name, positive=True)
 
 
 @dataclass

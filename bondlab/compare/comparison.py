@@ -34,6 +34,7 @@ from pathlib import Path
 import pandas as pd
 
 from bondlab._toml import read_toml
+from bondlab._validate import finite_number, is_number
 from bondlab.compare.calibrate import CalibrationResult, FreeParameter, Measurement, calibrate
 from bondlab.compare.fidelity import predict_scene
 from bondlab.errors import InputError
@@ -143,10 +144,6 @@ def _tables(value, source: str, key: str) -> list:
     return value
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
 def _free_parameter(item, source: str, where: str) -> FreeParameter:
     """One ``[[free]]`` table, checked (key names a numeric scene key)."""
     if not isinstance(item, dict) or not isinstance(item.get("key"), str):
@@ -160,10 +157,10 @@ def _free_parameter(item, source: str, where: str) -> FreeParameter:
     if kind not in ("offset", "value", "scale"):
         raise InputError(source, f"{where}.kind", "offset, value or scale", kind)
     initial = item.get("initial")
-    if initial is not None and not (_is_number(initial) and math.isfinite(initial)):
-        raise InputError(source, f"{where}.initial", "a finite number", initial)
+    if initial is not None:
+        initial = finite_number(initial, source, f"{where}.initial")
     bounds = item.get("bounds", [-math.inf, math.inf])
-    if not (isinstance(bounds, list) and len(bounds) == 2 and all(map(_is_number, bounds))
+    if not (isinstance(bounds, list) and len(bounds) == 2 and all(map(is_number, bounds))
             and not any(map(math.isnan, bounds)) and bounds[0] < bounds[1]):
         raise InputError(source, f"{where}.bounds", "[low, high] numbers with low < high",
                          bounds)
@@ -214,9 +211,8 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
         if not isinstance(item, dict):
             raise InputError(src, where, "a table [[experiment]]", item)
         for key in ("velocity_m_s", "velocity_u_m_s"):
-            value = item.get(key)
-            if not (_is_number(value) and math.isfinite(value) and value > 0):
-                raise InputError(src, f"{where}.{key}", "a finite number > 0 in m/s", value)
+            finite_number(item.get(key), src, f"{where}.{key}", positive=True,
+                          expected="a finite number > 0 in m/s")
         scene = base.with_overrides(_str_list(item.get("set"), src, f"{where}.set"),
                                     origin=f"{src}: {where}.set")
         measurements.append(Measurement(str(item.get("id", where)), scene,

@@ -28,6 +28,7 @@ import signal
 from collections.abc import Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 
 __all__ = ["InlineExecutor", "open_executor"]
@@ -70,7 +71,7 @@ def open_executor(workers: int | None = None, scheduler=None) -> Iterator[Execut
         try:
             import distributed
         except ImportError:
-            raise InputError("--scheduler", "scheduler",
+            raise InputError(ARGUMENT, "scheduler",
                              "bondlab[dask] installed (pip install 'bondlab[dask]')",
                              str(scheduler)) from None
         own_client = not isinstance(scheduler, distributed.Client)
@@ -80,7 +81,7 @@ def open_executor(workers: int | None = None, scheduler=None) -> Iterator[Execut
             try:
                 client = distributed.Client(scheduler, timeout="10s")
             except (OSError, ValueError, TypeError) as exc:  # unreachable or malformed
-                raise InputError("--scheduler", "scheduler",
+                raise InputError(ARGUMENT, "scheduler",
                                  f"a reachable Dask scheduler address tcp://host:port ({exc})",
                                  scheduler) from None
         else:
@@ -92,7 +93,7 @@ def open_executor(workers: int | None = None, scheduler=None) -> Iterator[Execut
                 client.close()
         return
     if workers is not None and workers < 1:
-        raise InputError("--workers", "workers", "an integer >= 1", workers)
+        raise InputError(ARGUMENT, "workers", "an integer >= 1", workers)
     if workers == 1:
         yield InlineExecutor()
         return

@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 from bondlab._toml import read_toml
+from bondlab._validate import finite_number
 from bondlab.design.margin import margin as margin_of
 from bondlab.design.path import BeamPath
 from bondlab.design.record import design_record
@@ -92,8 +93,7 @@ def with_substrate(scene: Scene, bow: float | None, waviness: str | None,
                          "substrate shape")
     sub = scene.substrate
     if bow is not None:
-        if not (math.isfinite(bow) and bow >= 0.0):
-            raise InputError("--bow", "B", "a bow height >= 0, m", bow)
+        finite_number(bow, "--bow", "B", non_negative=True, expected="a bow height >= 0, m")
         shape = "spacer" if sub.shape == "spacer" else "bow"
         sub = dataclasses.replace(sub, shape=shape, bow=float(bow))
     if waviness is not None:
@@ -101,8 +101,7 @@ def with_substrate(scene: Scene, bow: float | None, waviness: str | None,
         sub = dataclasses.replace(sub, shape="sinusoid", amplitude=a, periods=n)
     adhesion = scene.adhesion
     if Ea is not None:
-        if not (math.isfinite(Ea) and Ea > 0.0):
-            raise InputError("--Ea", "E", "an adhesion energy > 0, J/m²", Ea)
+        finite_number(Ea, "--Ea", "E", positive=True, expected="an adhesion energy > 0, J/m²")
         adhesion = dataclasses.replace(adhesion, Ea=float(Ea))
     return dataclasses.replace(scene, substrate=sub, adhesion=adhesion)
 

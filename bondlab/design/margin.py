@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 
+from bondlab._validate import ARGUMENT
 from bondlab.design.path import BeamPath
 from bondlab.design.screen import verdict
 from bondlab.design.substrate import Substrate
@@ -81,7 +82,7 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
         ``model_used`` ("screen").
     """
     if kind not in MARGINS:
-        raise InputError("--margin", "margin", "one of " + ", ".join(MARGINS), kind)
+        raise InputError(ARGUMENT, "margin", "one of " + ", ".join(MARGINS), kind)
     if kind == "depth":
         return {"parameter": "cavity depth", "value": None, "critical": None, "margin": None,
                 "margin_rel": None, "units": "m", "model_used": "screen",
@@ -120,5 +121,5 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
     out["margin"] = crit - value if kind == "bow" else value - crit
     out["margin_rel"] = out["margin"] / value if value > 0 else None
     if not math.isfinite(out["margin"]):  # pragma: no cover - guarded by the bracket
-        raise InputError("--margin", kind, "a finite margin", out["margin"])
+        raise InputError(ARGUMENT, "margin", f"a finite {kind} margin", out["margin"])
     return out

@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from bondlab._validate import finite_number
 from bondlab.errors import InputError
 from bondlab.laws import bow_elastic_energy, spacer_elastic_energy
 from bondlab.params import Scene
@@ -81,9 +82,8 @@ class Substrate:
         if self.shape not in ("flat", "bow", "sinusoid", "spacer"):
             raise InputError("substrate", "shape", "flat, bow, sinusoid or spacer", self.shape)
         for name in ("bow", "amplitude"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0.0):
-                raise InputError("substrate", name, "a finite number >= 0, m", v)
+            finite_number(getattr(self, name), "substrate", name, non_negative=True,
+                          expected="a finite number >= 0, m")
 
     @property
     def k(self) -> float:
@@ -185,7 +185,9 @@ class Substrate:
         """The same shape with bow (or amplitude) ``value``; a flat one becomes a bow."""
         if self.shape == "flat":
             return replace(self, shape="bow", bow=float(value))
-        return replace(self, **{self.deviation_name: float(value)})
+        if self.deviation_name == "amplitude":
+            return replace(self, amplitude=float(value))
+        return replace(self, bow=float(value))
 
     def to_dict(self) -> dict:
         """Unit-suffixed description for the result record."""

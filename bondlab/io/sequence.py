@@ -40,6 +40,7 @@ import cv2
 import numpy as np
 import tifffile
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 from bondlab.io.timestamps import (
     TimestampReport,
@@ -950,7 +951,7 @@ def _open_folder(folder: Path, *, fps, timestamps, name, **kwargs) -> Sequence:
                 got="neither",
             )
         if not (math.isfinite(fps) and fps > 0):
-            raise InputError("--fps", "fps", "a positive frame rate", got=fps)
+            raise InputError(ARGUMENT, "fps", "a positive frame rate", got=fps)
         positions = np.argsort(numbers, kind="stable")
         kept = np.asarray(numbers, dtype=np.int64)[positions]
         times = (kept - 1) / float(fps)  # frame NNNNNN at (NNNNNN - 1)/fps

@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 from bondlab.io.sequence import _FRAME_NAME, _native_stderr, read_image
 from bondlab.io.timestamps import parse_timestamps
@@ -170,9 +171,9 @@ class FolderWatch:
                  clock: Callable[[], float] = time.monotonic,
                  sleep: Callable[[float], None] = time.sleep):
         if not (idle_s > 0 and poll_s > 0):
-            raise InputError("--idle", "idle_s", "a positive time in seconds", got=idle_s)
+            raise InputError(ARGUMENT, "idle_s", "a positive time in seconds", got=idle_s)
         if fps is not None and not (np.isfinite(fps) and fps > 0):
-            raise InputError("--fps", "fps", "a positive frame rate", got=fps)
+            raise InputError(ARGUMENT, "fps", "a positive frame rate", got=fps)
         self.folder = Path(folder)
         self.name = name
         self.fps = fps
