@@ -140,12 +140,15 @@ def one_of(value: Any, source: str, field: str, choices: Iterable[Any]) -> Any:
 
 #: The kinds of value a :class:`Key` accepts, with the default "expected" text.
 _KIND_EXPECTED = {
+    "any": "a value",
+    "number": "a finite number",
     "positive": "a finite number > 0",
     "int": "an integer >= {minimum}",
     "str": "a non-empty string",
     "choice": "one of {choices}",
     "table": "a table [{name}]",
     "str_list": "a list of strings",
+    "tables": "an array of tables [[{name}]]",
 }
 
 
@@ -157,8 +160,9 @@ class Key:
     ----------
     name : str
         The key.
-    kind : {"positive", "int", "str", "choice", "table", "str_list"}
-        What the value must be.
+    kind : {"any", "number", "positive", "int", "str", "choice", "table", "str_list", "tables"}
+        What the value must be ("any": checked by the caller; "tables": a TOML array of
+        tables, each checked by the caller).
     default : object
         Used when the key is absent (None: absent stays None).
     required : bool
@@ -189,6 +193,8 @@ class Key:
     def check(self, value: Any, source: str, field: str) -> Any:
         """``value`` converted (floats) if it is of this key's kind, else InputError."""
         ok = {
+            "any": lambda v: True,
+            "number": lambda v: is_number(v) and math.isfinite(v),
             "positive": lambda v: is_number(v) and math.isfinite(v) and v > 0,
             "int": lambda v: (isinstance(v, int) and not isinstance(v, bool)
                               and v >= self.minimum),
@@ -196,10 +202,11 @@ class Key:
             "choice": lambda v: v in self.choices,
             "table": lambda v: isinstance(v, dict),
             "str_list": lambda v: isinstance(v, list) and all(isinstance(s, str) for s in v),
+            "tables": lambda v: isinstance(v, list),
         }[self.kind](value)
         if not ok:
             raise InputError(source, field, self.describe(), value)
-        return float(value) if self.kind == "positive" else value
+        return float(value) if self.kind in ("number", "positive") else value
 
 
 def read_keys(table: dict, keys: Sequence[Key], source: str, prefix: str = "", *,

@@ -154,6 +154,11 @@ def test_dask_local_cluster(tmp_path):
     ('sample = "a"\nkind = "blade"\n[calibration]\npx_mm = 0.2\n', "image: expected"),
     ('sample = "a"\n[calibration]\ndisk = "d.tif"\n', "diameter_mm: expected"),
     ('sample = \n', "syntax: expected valid TOML"),
+    # not a string: refused by the schema (was a TypeError traceback before)
+    ('sample = "a"\n[calibration]\ndisk = 3\ndiameter_mm = 8.0\n',
+     "calibration.disk: expected a file name, got 3"),
+    ('sample = "a"\n[calibration]\npx_mm = 0.2\n[scene]\nbase = 1\n',
+     "scene.base: expected a scene TOML file or bundled name, got 1"),
 ])
 def test_experiment_toml_refusals(tmp_path, text, match):
     (tmp_path / "experiment.toml").write_text(text)

@@ -34,7 +34,7 @@ from pathlib import Path
 import pandas as pd
 
 from bondlab._toml import read_toml
-from bondlab._validate import finite_number, is_number
+from bondlab._validate import Key, is_number, read_keys
 from bondlab.compare.calibrate import CalibrationResult, FreeParameter, Measurement, calibrate
 from bondlab.compare.fidelity import predict_scene
 from bondlab.errors import InputError
@@ -138,28 +138,38 @@ def measurements_from_samples(samples: pd.DataFrame, base: Scene,
     return out
 
 
-def _tables(value, source: str, key: str) -> list:
-    if not isinstance(value, list):
-        raise InputError(source, key, f"an array of tables [[{key}]]", value)
-    return value
+#: The schema of EXPERIMENTS.toml (module docstring), checked by
+#: :func:`bondlab._validate.read_keys`: the top level, a [[free]] and an [[experiment]].
+_COMPARISON_KEYS = (
+    Key("scene", "str", "thesis_beam", expected="a string"),
+    Key("model", "str", expected="a string"),
+    Key("set", "any"),
+    Key("results", "str", expected="a string"),
+    Key("free", "tables", []),
+    Key("experiment", "tables", []),
+)
+_FREE_KEYS = (
+    Key("key", "str", required=True, expected='a table with key = "section.key"'),
+    Key("kind", "choice", "offset", choices=("offset", "value", "scale"),
+        expected="offset, value or scale"),
+    Key("initial", "number"),
+    Key("bounds", "any", [-math.inf, math.inf]),
+)
+_MEASURED_KEYS = (
+    Key("id", "any"),
+    Key("velocity_m_s", "positive", required=True, expected="a finite number > 0 in m/s"),
+    Key("velocity_u_m_s", "positive", required=True, expected="a finite number > 0 in m/s"),
+    Key("set", "any"),
+)
 
 
 def _free_parameter(item, source: str, where: str) -> FreeParameter:
     """One ``[[free]]`` table, checked (key names a numeric scene key)."""
-    if not isinstance(item, dict) or not isinstance(item.get("key"), str):
+    if not isinstance(item, dict):
         raise InputError(source, f"{where}.key", 'a table with key = "section.key"', item)
-    unknown = sorted(set(item) - {"key", "kind", "initial", "bounds"})
-    if unknown:
-        raise InputError(source, f"{where}.{unknown[0]}", "one of bounds, initial, key, kind "
-                         "(unknown key)")
+    item = read_keys(item, _FREE_KEYS, source, f"{where}.")
     scene_key(item["key"], source, f"{where}.key")
-    kind = item.get("kind", "offset")
-    if kind not in ("offset", "value", "scale"):
-        raise InputError(source, f"{where}.kind", "offset, value or scale", kind)
-    initial = item.get("initial")
-    if initial is not None:
-        initial = finite_number(initial, source, f"{where}.initial")
-    bounds = item.get("bounds", [-math.inf, math.inf])
+    kind, initial, bounds = item["kind"], item["initial"], item["bounds"]
     if not (isinstance(bounds, list) and len(bounds) == 2 and all(map(is_number, bounds))
             and not any(map(math.isnan, bounds)) and bounds[0] < bounds[1]):
         raise InputError(source, f"{where}.bounds", "[low, high] numbers with low < high",
@@ -183,22 +193,15 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
     """
     path = Path(path)
     src = str(path)
-    data = read_toml(path, "an existing EXPERIMENTS.toml")
-    known = {"scene", "model", "set", "results", "free", "experiment"}
-    for key in data:
-        if key not in known:
-            raise InputError(src, key, "one of " + ", ".join(sorted(known)) + " (unknown key)")
-    for key in ("scene", "model", "results"):
-        if key in data and not isinstance(data[key], str):
-            raise InputError(src, key, "a string", data[key])
-    scene_arg = data.get("scene", "thesis_beam")
+    data = read_keys(read_toml(path, "an existing EXPERIMENTS.toml"), _COMPARISON_KEYS, src)
+    scene_arg = data["scene"]
     scene_file = path.parent / scene_arg
     base = load_scene(scene_file if scene_file.is_file() else scene_arg,
                       _str_list(data.get("set"), src, "set"), origin=f"{src}: set")
     free = [_free_parameter(item, src, f"free[{i}]")
-            for i, item in enumerate(_tables(data.get("free", []), src, "free"))]
+            for i, item in enumerate(data["free"])]
     measurements: list[Measurement] = []
-    if "results" in data:
+    if data["results"] is not None:
         rpath = path.parent / str(data["results"])
         if not rpath.is_file():
             raise InputError(src, "results", "an existing batch samples table (csv/parquet)",
@@ -206,25 +209,22 @@ def load_comparison(path: str | Path, model: str | None = None) -> ComparisonSpe
         table = (pd.read_parquet(rpath) if rpath.suffix == ".parquet"
                  else pd.read_csv(rpath))
         measurements += measurements_from_samples(table, base, str(rpath))
-    for i, item in enumerate(_tables(data.get("experiment", []), src, "experiment")):
+    for i, item in enumerate(data["experiment"]):
         where = f"experiment[{i}]"
         if not isinstance(item, dict):
             raise InputError(src, where, "a table [[experiment]]", item)
-        for key in ("velocity_m_s", "velocity_u_m_s"):
-            finite_number(item.get(key), src, f"{where}.{key}", positive=True,
-                          expected="a finite number > 0 in m/s")
-        scene = base.with_overrides(_str_list(item.get("set"), src, f"{where}.set"),
+        item = read_keys(item, _MEASURED_KEYS, src, f"{where}.", strict=False)
+        scene = base.with_overrides(_str_list(item["set"], src, f"{where}.set"),
                                     origin=f"{src}: {where}.set")
-        measurements.append(Measurement(str(item.get("id", where)), scene,
-                                        float(item["velocity_m_s"]),
-                                        float(item["velocity_u_m_s"])))
+        measurements.append(Measurement(where if item["id"] is None else str(item["id"]), scene,
+                                        item["velocity_m_s"], item["velocity_u_m_s"]))
     if not measurements:
         raise InputError(src, "experiment", "at least one measured velocity "
                          "([[experiment]] or results =)")
     if free and len(measurements) <= len(free):
         raise InputError(src, "experiment", f"more measured velocities than [[free]] "
                          f"parameters ({len(free)}) to fit them", len(measurements))
-    return ComparisonSpec(base, measurements, free, model or data.get("model", "auto"), src)
+    return ComparisonSpec(base, measurements, free, model or data["model"] or "auto", src)
 
 
 def compare(spec: ComparisonSpec, **options) -> Comparison:
