@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import os
 import sys
@@ -77,6 +78,8 @@ from bondlab._toml import read_toml
 from bondlab._validate import ARGUMENT, Key, read_keys
 from bondlab.compare.executor import open_executor
 from bondlab.errors import BatchInterrupted, InputError
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "EXPERIMENT_FILE",
@@ -574,6 +577,8 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
         else:
             todo.append(f)
     skipped = len(records)
+    logger.info("%s: %d experiment(s), %d to run, %d unchanged since the last run", root,
+                len(folders), len(todo), skipped)
     bar = _progress_bar(bool(progress) and bool(todo), len(todo))
     interrupted = False
     try:
@@ -583,19 +588,7 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
         if bar is not None:
             bar.stop()
     ordered = [records[k] for k in sorted(records)]
-    results = pd.DataFrame([row for rec in ordered for row in rec["rows"]])
-    lead = ["experiment", "sample", "cycle", "kind", "line", "status", "velocity_m_s",
-            "velocity_u_m_s", "exp_velocity_m_s", "exp_velocity_u_m_s", "energy_J_m2",
-            "energy_u_J_m2", "error"]
-    for col in lead:
-        if col not in results.columns:
-            results[col] = None
-    results = results[lead + [c for c in results.columns if c not in lead]]
-    samples = summarise_samples(results)
-    per_sample = samples.set_index("sample")
-    for col in ("n_cycles", "velocity_m_s", "velocity_std_m_s", "velocity_u_m_s"):
-        results[f"sample_{col}"] = results["sample"].map(per_sample[col]) if len(
-            per_sample) else math.nan
+    results, samples = _results_table(ordered)
     budgets = pd.DataFrame([b for rec in ordered for b in rec["budget"]])
     files = write_table(results, out_dir, "results") + write_table(samples, out_dir, "samples")
     if len(budgets):
@@ -619,6 +612,25 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     return result
 
 
+def _results_table(ordered: list[dict]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The results table (one row per experiment and line, the sample's cycle average
+    repeated on every row) and the samples table, from the experiment records."""
+    results = pd.DataFrame([row for rec in ordered for row in rec["rows"]])
+    lead = ["experiment", "sample", "cycle", "kind", "line", "status", "velocity_m_s",
+            "velocity_u_m_s", "exp_velocity_m_s", "exp_velocity_u_m_s", "energy_J_m2",
+            "energy_u_J_m2", "error"]
+    for col in lead:
+        if col not in results.columns:
+            results[col] = None
+    results = results[lead + [c for c in results.columns if c not in lead]]
+    samples = summarise_samples(results)
+    per_sample = samples.set_index("sample")
+    for col in ("n_cycles", "velocity_m_s", "velocity_std_m_s", "velocity_u_m_s"):
+        results[f"sample_{col}"] = results["sample"].map(per_sample[col]) if len(
+            per_sample) else math.nan
+    return results, samples
+
+
 def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers, scheduler,
              bar) -> bool:
     """Run the experiments of ``todo`` into ``records``; True when Ctrl-C stopped it.
@@ -640,6 +652,10 @@ def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers
         rec = fut.result()
         if rec["experiment"] not in records:
             records[rec["experiment"]] = rec
+            if rec["status"] == "failed":
+                logger.warning("%s: failed: %s", rec["experiment"], rec["error"])
+            else:
+                logger.info("%s: done in %.1f s", rec["experiment"], rec["wall_s"])
             if bar is not None:
                 bar.advance(bar.task_ids[0])
 
@@ -660,6 +676,8 @@ def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers
                     record(fut)
         except KeyboardInterrupt:
             interrupted = True
+            logger.warning("interrupted: %d experiment(s) running finish, the rest are not "
+                           "started", len(running))
             for fut in running:
                 fut.cancel()  # not started yet; the running ones finish as the pool closes
     if interrupted:  # also what finished while the pool closed

@@ -62,6 +62,8 @@ VIDEO_EXTENSIONS = ("avi", "mp4", "mkv", "mov")
 #: Directions the front may run in the raw image; frames are turned so it runs along +x.
 DIRECTIONS = ("+x", "-x", "+y", "-y")
 
+logger = logging.getLogger(__name__)
+
 _FRAME_NAME = re.compile(
     r"^(?P<name>.*?)(?P<number>\d{6,})\.(?P<ext>" + "|".join(IMAGE_EXTENSIONS) + r")$",
     re.IGNORECASE,
@@ -996,6 +998,17 @@ def _open_indexed(reader, path: Path, kind: str, *, fps, timestamps, **kwargs) -
     )
 
 
+def _log_report(seq: Sequence) -> Sequence:
+    """Log what the pairing of frames and timestamps noticed (dropped frames, gaps)."""
+    report = seq.report
+    if not report.clean:
+        logger.warning("%s: %d frame(s) kept, dropped %s, missing lines %s, missing files %s, "
+                       "long intervals at %s", report.source, report.n_frames,
+                       report.dropped_frames, report.missing_lines, report.missing_files,
+                       report.long_intervals)
+    return seq
+
+
 def open_sequence(
     path: str | Path,
     *,
@@ -1047,7 +1060,12 @@ def open_sequence(
     >>> seq.shape, len(seq), round(seq.duration_s, 3)
     ((10, 8), 5, 0.32)
     """
-    path = Path(path)
+    return _log_report(_open_path(Path(path), fps=fps, timestamps=timestamps, name=name,
+                                  roi=roi, direction=direction, px_mm=px_mm))
+
+
+def _open_path(path: Path, *, fps, timestamps, name, roi, direction, px_mm) -> Sequence:
+    """:func:`open_sequence` on a folder, a stack, a video or one frame of a folder."""
     kwargs = {"roi": roi, "direction": direction, "px_mm": px_mm}
     if path.is_dir():
         return _open_folder(path, fps=fps, timestamps=timestamps, name=name, **kwargs)

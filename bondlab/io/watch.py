@@ -41,6 +41,7 @@ frame: :class:`bondlab.io.Sequence` subtracts the first kept frame's time.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from collections.abc import Callable, Iterator
@@ -53,6 +54,8 @@ from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 from bondlab.io.sequence import _FRAME_NAME, _native_stderr, read_image
 from bondlab.io.timestamps import parse_timestamps
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["ArrivedFrame", "FolderWatch", "RecordingRestarted", "WatchEvent"]
 
@@ -408,6 +411,8 @@ class FolderWatch:
         self._event(kind, (number,), message)
 
     def _event(self, kind: str, frames: tuple[int, ...], message: str) -> None:
+        level = logging.INFO if kind == "other_name" else logging.WARNING
+        logger.log(level, "%s: %s", self.folder, message)
         event = WatchEvent(kind, frames, message)
         self.events.append(event)
         if self.on_event is not None:
