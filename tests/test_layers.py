@@ -37,12 +37,9 @@ LONG_MODULES = {
 
 #: Functions over 60 body lines (module: function), and why.
 LONG_FUNCTIONS = {
-    "batch.py:run_batch": "the executor loop with resume, progress and Ctrl-C in one place",
     "cli.py:simulate": "one command, many options; moves with the cli split",
-    "compare/calibrate.py:calibrate": "one Gauss-Newton fit with its diagnostics",
     "energy/budget.py:energy_budget": "being split (issue 16 §4)",
     "io/timestamps.py:pair_by_number": "one pass over frames and lines with every repair",
-    "synth/campaign.py:render_campaign": "one loop writing every experiment of the campaign",
     "vision/front.py:front_position": "being made named steps (issue 16 §4)",
     "vision/track.py:track_fronts": "being split (issue 16 §4)",
     "vision/track.py:_line_velocity": "being split (issue 16 §4)",

@@ -233,9 +233,7 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
     # The optimiser works on x = θ / scale (scale: the parameter's natural size, a tenth
     # of the key's value for an offset), so that the finite-difference step diff_step is
     # relative to that size even where θ starts at 0.
-    scale = np.array([max(abs(p.start), 0.1 * max(abs(_base_value(m.scene, p))
-                                                  for m in measurements), 1e-12)
-                      for p in free])
+    scale = _natural_scale(free, measurements)
 
     def residual(x) -> np.ndarray:
         try:
@@ -244,8 +242,7 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
             return np.full(v.size, 1e6)
 
     theta0 = np.array([p.start for p in free])
-    lo = np.array([p.bounds[0] for p in free]) / scale
-    hi = np.array([p.bounds[1] for p in free]) / scale
+    lo, hi = (np.array([p.bounds[k] for p in free]) / scale for k in (0, 1))
     if diff_step is None:
         diff_step = 1e-6 if set(models) == {"law"} else 1e-2
     res = least_squares(residual, theta0 / scale, bounds=(lo, hi), method="trf",
@@ -255,27 +252,12 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
     chi2 = float(np.sum(res.fun**2))
     dof = v.size - theta0.size
     chi2_red = chi2 / dof
-    cov = np.linalg.pinv(J.T @ J)
-    if not absolute_sigma:
-        cov = cov * chi2_red
-    sig = np.sqrt(np.abs(np.diag(cov)))
-    success, message = bool(res.success), str(res.message)
-    flat = [p.key for p, col in zip(free, J.T, strict=True)
-            if not (np.all(np.isfinite(col)) and np.any(col != 0))]
-    if flat or np.linalg.matrix_rank(J) < len(free) or not np.all(np.isfinite(sig) & (sig > 0)):
-        # a parameter the model velocity does not depend on (or only through another
-        # one) has no defined uncertainty: the fit is not a result (never u = 0)
-        success = False
-        which = ", ".join(flat) if flat else ", ".join(p.key for p in free)
-        message = (f"not identifiable: the model velocity does not depend on {which} "
-                   "(or not independently) at the fitted values; uncertainty undefined")
-        sig = np.full(len(free), math.nan)
-        cov = np.full((len(free), len(free)), math.nan)
+    cov, sig, why = _uncertainties(J, chi2_red, free, absolute_sigma)
+    success, message = (bool(res.success), str(res.message)) if why is None else (False, why)
     v_fit = predicted(theta)
-    v_nom = predicted(theta0)
     table = pd.DataFrame({
         "experiment": [m.experiment for m in measurements], "model": models,
-        "velocity_m_s": v, "velocity_u_m_s": u, "velocity_nominal_m_s": v_nom,
+        "velocity_m_s": v, "velocity_u_m_s": u, "velocity_nominal_m_s": predicted(theta0),
         "velocity_fit_m_s": v_fit, "residual_m_s": v - v_fit, "residual_norm": (v - v_fit) / u,
     })
     return CalibrationResult(
@@ -285,10 +267,42 @@ def calibrate(measurements, free, *, model: str = "auto", absolute_sigma: bool =
         chi2_red=chi2_red, success=success, message=message,
         metadata={"model": model, "absolute_sigma": absolute_sigma, "nfev": int(res.nfev),
                   "options": repr(sorted(options.items())), "diff_step": diff_step,
-                  "free": [{"key": p.key, "kind": p.kind, "initial": p.start,
-                            "bounds": [b if math.isfinite(b) else None for b in p.bounds]}
-                           for p in free]},
+                  "free": [_free_record(p) for p in free]},
     )
+
+
+def _free_record(p: FreeParameter) -> dict:
+    """A free parameter as plain JSON (infinite bounds: null)."""
+    return {"key": p.key, "kind": p.kind, "initial": p.start,
+            "bounds": [b if math.isfinite(b) else None for b in p.bounds]}
+
+
+def _natural_scale(free: list[FreeParameter], measurements: list[Measurement]) -> np.ndarray:
+    """Each parameter's natural size: its start, or a tenth of the key's value (offsets)."""
+    return np.array([max(abs(p.start), 0.1 * max(abs(_base_value(m.scene, p))
+                                                 for m in measurements), 1e-12)
+                     for p in free])
+
+
+def _uncertainties(J: np.ndarray, chi2_red: float, free: list[FreeParameter],
+                   absolute_sigma: bool) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """Covariance (JᵀJ)⁻¹ (× χ²_red unless ``absolute_sigma``) and 1σ of the fitted θ.
+
+    A parameter the model velocity does not depend on (or only through another one) has
+    no defined uncertainty: then NaN and the reason (the fit is not a result; never u = 0).
+    """
+    cov = np.linalg.pinv(J.T @ J)
+    if not absolute_sigma:
+        cov = cov * chi2_red
+    sig = np.sqrt(np.abs(np.diag(cov)))
+    flat = [p.key for p, col in zip(free, J.T, strict=True)
+            if not (np.all(np.isfinite(col)) and np.any(col != 0))]
+    if flat or np.linalg.matrix_rank(J) < len(free) or not np.all(np.isfinite(sig) & (sig > 0)):
+        which = ", ".join(flat) if flat else ", ".join(p.key for p in free)
+        return (np.full((len(free), len(free)), math.nan), np.full(len(free), math.nan),
+                f"not identifiable: the model velocity does not depend on {which} "
+                "(or not independently) at the fitted values; uncertainty undefined")
+    return cov, sig, None
 
 
 def _base_value(scene: Scene, p: FreeParameter) -> float:

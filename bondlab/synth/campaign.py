@@ -71,6 +71,57 @@ def _write_toml(path: Path, lines: list[str]) -> None:
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def _render_wave(folder: Path, sample: str, cycle: int, w: float, Ea: float, v: float,
+                 n_frames: int, rng: np.random.Generator) -> None:
+    """One wave experiment: a sequence at true velocity ``v`` and its experiment.toml."""
+    rows = round(w * 1e3 * _PX_PER_MM / 0.8)  # the beam (80 % of the rows) is w wide
+    spec = WaveSpec(name="wave", shape=(rows, 240), n_frames=n_frames, fps=12.0,
+                    velocity_m_s=v, x0_m=3e-3, px_mm_x=_PX_PER_MM, ramp_m=6e-3,
+                    supersample=1, noise_rel=0.01, jitter_s=0.002,
+                    drop_fraction=0.1, seed=int(rng.integers(1 << 31)))
+    render_sequence(spec, folder)
+    _write_toml(folder / "experiment.toml", [
+        f'sample = "{sample}"', f"cycle = {cycle}", f"width_m = {w!r}", "",
+        "[wafers]", 'material = "thesis"', "thickness_m = 725e-6", "",
+        "[calibration]", 'disk = "../../calibration/disk.tif"',
+        f"diameter_mm = {_DISK_MM!r}", "",
+        "[scene]", 'base = "thesis_beam"', f'set = ["adhesion.Ea={Ea!r}"]',
+    ])
+
+
+def _render_blade(folder: Path, cycle: int, t_s: float, rng: np.random.Generator) -> dict:
+    """One stopped front at time ``t_s`` (L from :func:`energy_at_time`); its truth."""
+    tb, tw, b = 310e-6, 725e-6, 1e-3
+    E = float(energy_at_time(t_s))
+    L = float(_length_for_energy(E, tb, tw))
+    sf = render_stopped_front(L, tb_m=tb, b_m=b, px_mm=0.05, rows=60, supersample=1,
+                              rng=int(rng.integers(1 << 31)))
+    folder.mkdir(parents=True, exist_ok=True)
+    tifffile.imwrite(folder / "stopped.tif", sf.image)
+    _write_toml(folder / "experiment.toml", [
+        'sample = "BLADE-1"', f"cycle = {cycle}", 'image = "stopped.tif"',
+        f"tb_m = {tb!r}", f"b_m = {b!r}", f"time_s = {float(t_s)!r}", "",
+        "[wafers]", 'material = "thesis"', f"thickness_m = {tw!r}", "",
+        "[calibration]", "px_mm = 0.05",
+    ])
+    return {"sample": "BLADE-1", "kind": "blade", "time_s": float(t_s), "L_m": L,
+            "energy_J_m2": E}
+
+
+def _render_corrupted(folder: Path) -> None:
+    """A wave experiment whose first frame has a garbled header."""
+    spec = WaveSpec(name="wave", shape=(48, 240), n_frames=6, px_mm_x=_PX_PER_MM,
+                    supersample=1, seed=1)
+    render_sequence(spec, folder)
+    first = folder / "wave000001.tif"
+    data = first.read_bytes()
+    first.write_bytes(b"\0" * 64 + data[64:])
+    _write_toml(folder / "experiment.toml", [
+        'sample = "BROKEN"', "cycle = 1", "width_m = 0.02", "",
+        "[calibration]", "px_mm = 0.2",
+    ])
+
+
 def render_campaign(root: str | Path, *, samples=DEFAULT_SAMPLES, cycles: int = 3,
                     offset_J_m2: float = THESIS_OFFSET_J_M2, noise_rel: float = 0.04,
                     blade_times_s=(60.0, 600.0, 6000.0), corrupted: bool = False,
@@ -121,53 +172,14 @@ def render_campaign(root: str | Path, *, samples=DEFAULT_SAMPLES, cycles: int = 
         truth["samples"][sample] = {"width_m": w, "Ea_J_m2": Ea, "velocity_law_m_s": v_law}
         for c in range(1, cycles + 1):
             v = v_law * (1.0 + noise_rel * float(rng.standard_normal()))
-            exp = f"{sample}/cycle{c}"
-            folder = root / sample / f"cycle{c}"
-            rows = round(w * 1e3 * _PX_PER_MM / 0.8)  # the beam (80 % of the rows) is w wide
-            spec = WaveSpec(name="wave", shape=(rows, 240), n_frames=n_frames, fps=12.0,
-                            velocity_m_s=v, x0_m=3e-3, px_mm_x=_PX_PER_MM, ramp_m=6e-3,
-                            supersample=1, noise_rel=0.01, jitter_s=0.002,
-                            drop_fraction=0.1, seed=int(rng.integers(1 << 31)))
-            render_sequence(spec, folder)
-            _write_toml(folder / "experiment.toml", [
-                f'sample = "{sample}"', f"cycle = {c}", f"width_m = {w!r}", "",
-                "[wafers]", 'material = "thesis"', "thickness_m = 725e-6", "",
-                "[calibration]", 'disk = "../../calibration/disk.tif"',
-                f"diameter_mm = {_DISK_MM!r}", "",
-                "[scene]", 'base = "thesis_beam"', f'set = ["adhesion.Ea={Ea!r}"]',
-            ])
-            truth["experiments"][exp] = {"sample": sample, "kind": "wave", "cycle": c,
-                                         "velocity_m_s": v}
-    tb, tw, b = 310e-6, 725e-6, 1e-3
+            _render_wave(root / sample / f"cycle{c}", sample, c, w, Ea, v, n_frames, rng)
+            truth["experiments"][f"{sample}/cycle{c}"] = {
+                "sample": sample, "kind": "wave", "cycle": c, "velocity_m_s": v}
     for i, t in enumerate(blade_times_s):
-        E = float(energy_at_time(t))
-        L = float(_length_for_energy(E, tb, tw))
-        sf = render_stopped_front(L, tb_m=tb, b_m=b, px_mm=0.05, rows=60, supersample=1,
-                                  rng=int(rng.integers(1 << 31)))
-        folder = root / "blade" / f"t{i + 1}"
-        folder.mkdir(parents=True, exist_ok=True)
-        tifffile.imwrite(folder / "stopped.tif", sf.image)
-        _write_toml(folder / "experiment.toml", [
-            'sample = "BLADE-1"', f"cycle = {i + 1}", 'image = "stopped.tif"',
-            f"tb_m = {tb!r}", f"b_m = {b!r}", f"time_s = {float(t)!r}", "",
-            "[wafers]", 'material = "thesis"', f"thickness_m = {tw!r}", "",
-            "[calibration]", "px_mm = 0.05",
-        ])
-        truth["experiments"][f"blade/t{i + 1}"] = {"sample": "BLADE-1", "kind": "blade",
-                                                   "time_s": float(t), "L_m": L,
-                                                   "energy_J_m2": E}
+        truth["experiments"][f"blade/t{i + 1}"] = _render_blade(root / "blade" / f"t{i + 1}",
+                                                                i + 1, t, rng)
     if corrupted:
-        folder = root / "BROKEN" / "cycle1"
-        spec = WaveSpec(name="wave", shape=(48, 240), n_frames=6, px_mm_x=_PX_PER_MM,
-                        supersample=1, seed=1)
-        render_sequence(spec, folder)
-        first = folder / "wave000001.tif"
-        data = first.read_bytes()
-        first.write_bytes(b"\0" * 64 + data[64:])  # a frame with a garbled header
-        _write_toml(folder / "experiment.toml", [
-            'sample = "BROKEN"', "cycle = 1", "width_m = 0.02", "",
-            "[calibration]", "px_mm = 0.2",
-        ])
+        _render_corrupted(root / "BROKEN" / "cycle1")
         truth["experiments"]["BROKEN/cycle1"] = {"sample": "BROKEN", "kind": "wave",
                                                  "corrupted": True}
     (root / "truth.json").write_text(json.dumps(truth, indent=1) + "\n", encoding="utf-8")
