@@ -84,7 +84,8 @@ _FLAGS = {
     "workers": "--workers", "scheduler": "--scheduler", "margin": "--margin",
     "idle_s": "--idle", "fps": "--fps", "tb": "--tb", "model": "--model", "kind": "--kind",
     "level": "--level", "draws": "--draws", "levels": "--levels", "every": "--every",
-    "question": "--question",
+    "question": "--question", "lines": "--lines", "strips": "--strips",
+    "blade_side": "--blade-side", "band_px": "--band-px", "Ee_u_rel": "--Ee-u-rel",
 }
 
 
