@@ -47,6 +47,7 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
@@ -188,7 +189,7 @@ class FolderWatch:
         self.on_event: Callable[[WatchEvent], None] | None = None
         self._files: dict[int, _FileState] = {}
         self._returned: dict[int, tuple[int, int]] = {}  # number -> (size, mtime_ns)
-        self._frontier = None  # last number returned or passed over
+        self._frontier: int | None = None  # last number returned or passed over
         self._others: set[str] = set()
         self._late: set[int] = set()
         self._use_stamps: bool | None = None
@@ -197,7 +198,7 @@ class FolderWatch:
         self._times: dict[int, float] = {}
         self._ordered_times: list[float] = []  # seconds-only layout
         self._numbered = True
-        self._max_line = None
+        self._max_line: int | None = None
 
     # -- public --
     @property
@@ -284,7 +285,9 @@ class FolderWatch:
         the first and the last frame returned are checked on every poll."""
         if not self._returned:
             return
-        for number in {min(self._returned), self._frontier}:
+        frontier = self._frontier
+        assert frontier is not None  # set with the first frame returned
+        for number in {min(self._returned), frontier}:
             entry = present.get(number)
             if entry is None:
                 self._restarted(f"frame {number} was removed")
@@ -360,6 +363,7 @@ class FolderWatch:
             if self._use_stamps is None:
                 given = self._stamp_given is not None
                 path = self.stamp_path
+                assert path is not None  # the sequence name is known once a frame is
                 self._use_stamps = given or self.fps is None or path.is_file()
                 if self._use_stamps and not self._stamp_bytes:
                     self._read_stamps()
@@ -373,6 +377,7 @@ class FolderWatch:
                         continue
                     return  # its line is not written yet
             else:
+                assert self.fps is not None  # no timestamps are used only with an fps
                 t = (number - 1) / float(self.fps)
             self._note_drops(number)
             self._frontier = number
@@ -418,7 +423,7 @@ class FolderWatch:
         if self.on_event is not None:
             self.on_event(event)
 
-    def _restarted(self, what: str) -> None:
+    def _restarted(self, what: str) -> NoReturn:
         raise RecordingRestarted(
             str(self.folder), "frame numbering",
             "one recording per folder (a new recording needs its own folder)",
