@@ -39,7 +39,6 @@ LONG_MODULES = {
 LONG_FUNCTIONS = {
     "cli.py:simulate": "one command, many options; moves with the cli split",
     "energy/budget.py:energy_budget": "being split (issue 16 §4)",
-    "io/timestamps.py:pair_by_number": "one pass over frames and lines with every repair",
     "vision/front.py:front_position": "being made named steps (issue 16 §4)",
     "vision/track.py:track_fronts": "being split (issue 16 §4)",
     "vision/track.py:_line_velocity": "being split (issue 16 §4)",

@@ -592,35 +592,15 @@ def pair_by_number(
         report.corrections.append(
             f"clock crossed midnight at line(s) {list(table.midnight_wraps)}: +24 h applied"
         )
-    order = np.argsort(files, kind="stable")
     if not table.numbered:
-        if len(table) != files.size:
-            raise InputError(
-                table.source, "lines",
-                f"{files.size} lines (one per image file) in a seconds-only timestamp file",
-                got=len(table),
-            )
-        report.corrections.append("seconds-only timestamps paired with the files in order")
-        numbers = files[order]
-        times = table.times_s.copy()
-        _refuse_backwards(table, numbers, times, np.arange(numbers.size))
-        _finish(report, numbers, times)
-        report.dropped_frames = missing_numbers(numbers)
-        return numbers, times, order.astype(np.int64), report
-
+        return _pair_seconds_only(files, table, report)
     line_numbers = table.frame_numbers
     file_set = set(files.tolist())
     if line_numbers.size and line_numbers.min() == 0 and 0 not in file_set:
         report.index_offset = 1
         line_numbers = line_numbers + 1
         report.corrections.append("0-based timestamp indices shifted by +1 to match the files")
-    first_line: dict[int, int] = {}
-    duplicates: set[int] = set()
-    for k, number in enumerate(line_numbers.tolist()):
-        if number in first_line:
-            duplicates.add(number)
-        else:
-            first_line[number] = k
+    first_line, duplicates = _first_lines(line_numbers)
     report.duplicates = sorted(duplicates)
     if duplicates:
         report.corrections.append(
@@ -651,6 +631,36 @@ def pair_by_number(
     _refuse_backwards(table, kept, times, rows)
     _finish(report, kept, times)
     return kept, times, file_index, report
+
+
+def _pair_seconds_only(files: np.ndarray, table: TimestampTable, report: TimestampReport):
+    """:func:`pair_by_number` for a seconds-only file: one line per file, in file order."""
+    order = np.argsort(files, kind="stable")
+    if len(table) != files.size:
+        raise InputError(
+            table.source, "lines",
+            f"{files.size} lines (one per image file) in a seconds-only timestamp file",
+            got=len(table),
+        )
+    report.corrections.append("seconds-only timestamps paired with the files in order")
+    numbers = files[order]
+    times = table.times_s.copy()
+    _refuse_backwards(table, numbers, times, np.arange(numbers.size))
+    _finish(report, numbers, times)
+    report.dropped_frames = missing_numbers(numbers)
+    return numbers, times, order.astype(np.int64), report
+
+
+def _first_lines(line_numbers: np.ndarray) -> tuple[dict[int, int], set[int]]:
+    """Line index of each frame number's first line, and the numbers seen twice or more."""
+    first_line: dict[int, int] = {}
+    duplicates: set[int] = set()
+    for k, number in enumerate(line_numbers.tolist()):
+        if number in first_line:
+            duplicates.add(number)
+        else:
+            first_line[number] = k
+    return first_line, duplicates
 
 
 def pair_in_order(
