@@ -187,7 +187,7 @@ def simulate(
     """Run a bonding-wave model of a scene (PHYSICS.md section 3)."""
     from bondlab.params import load_scene
     from bondlab.sim.models import AVAILABLE_MODELS, predict
-    from bondlab.sim.run import Resolution, convergence_study_1d
+    from bondlab.sim.run import Resolution
 
     sc = load_scene(scene, set_ or ())
     if model not in ("auto", *AVAILABLE_MODELS):
@@ -206,20 +206,7 @@ def simulate(
         if model != "1d":
             raise InputError("--convergence", "model", "the 1d model (use bench/sim2d.py "
                              "for the 2D study)", model)
-        df = convergence_study_1d(sc, levels=levels,
-                                  finest=Resolution(res.h_fine / 4, res.rtol / 64),
-                                  window=_parse_window(window))
-        if out_dir is not None:
-            from bondlab._files import write_table
-
-            write_table(df, out_dir, "convergence")
-        if not as_json:
-            typer.echo(df.to_string(index=False))
-            return
-        records = df.astype(object).where(df.notna(), None).to_dict("records")  # NaN: none
-        emit({"scene": sc.name, "model": "1d", "convergence": records,
-              "velocity_extrapolated_m_s": float(df["velocity_extrapolated_m_s"].iloc[-1])},
-             as_json)
+        _simulate_convergence(sc, levels, res, window, out_dir, as_json)
         return
     options = {}
     if auto:  # the library chooses, runs, and falls back when a model fails
@@ -253,6 +240,26 @@ def simulate(
     if notes:
         result["notes"] = notes
     emit(result, as_json)
+
+
+def _simulate_convergence(sc, levels: int, res, window: str, out_dir, as_json: bool) -> None:
+    """``simulate --convergence``: the 1D study, printed or as JSON (+ its table in --out)."""
+    from bondlab.sim.run import Resolution, convergence_study_1d
+
+    df = convergence_study_1d(sc, levels=levels,
+                              finest=Resolution(res.h_fine / 4, res.rtol / 64),
+                              window=_parse_window(window))
+    if out_dir is not None:
+        from bondlab._files import write_table
+
+        write_table(df, out_dir, "convergence")
+    if not as_json:
+        typer.echo(df.to_string(index=False))
+        return
+    records = df.astype(object).where(df.notna(), None).to_dict("records")  # NaN: none
+    emit({"scene": sc.name, "model": "1d", "convergence": records,
+          "velocity_extrapolated_m_s": float(df["velocity_extrapolated_m_s"].iloc[-1])},
+         as_json)
 
 
 def _write_prediction(pred, out_dir):

@@ -37,7 +37,6 @@ LONG_MODULES = {
 
 #: Functions over 60 body lines (module: function), and why.
 LONG_FUNCTIONS = {
-    "cli.py:simulate": "one command, many options; moves with the cli split",
     "energy/budget.py:energy_budget": "being split (issue 16 §4)",
     "vision/front.py:front_position": "being made named steps (issue 16 §4)",
     "vision/track.py:track_fronts": "being split (issue 16 §4)",
