@@ -24,7 +24,6 @@ MAX_FUNCTION_LINES = 60
 
 #: Modules over 500 lines, and why they are not split (yet).
 LONG_MODULES = {
-    "batch.py": "experiment schema + executor loop + cycle averaging + outputs; split planned",
     "cli.py": "one Typer app with every command; commands → bondlab/cli/ planned",
     "energy/dcb.py": "being split by the energy budget redesign (issue 16 §4)",
     "io/sequence.py": "every reader (TIFF folder, multipage, video) and the Sequence type",
