@@ -12,8 +12,9 @@ sizes and modification times) is not run again.
 
 experiment.toml
 ---------------
-All lengths in metres unless the key says otherwise; paths relative to the experiment
-folder::
+Read by :func:`bondlab.experiment.read_experiment`; one experiment is run by
+:func:`bondlab.experiment.process_experiment` (both re-exported here). All lengths in
+metres unless the key says otherwise; paths relative to the experiment folder::
 
     sample = "B12"            # required: cycles of one sample are averaged together
     cycle = 1                 # bonding cycle (integer, default 1)
@@ -57,8 +58,7 @@ result record, fronts table, chronograph and x(t)/v(t) figures.
 
 from __future__ import annotations
 
-import hashlib
-import json
+import logging
 import math
 import os
 import sys
@@ -72,9 +72,19 @@ import pandas as pd
 
 from bondlab import __version__
 from bondlab._files import atomic_write, ensure_out_dir, json_text, write_table
-from bondlab._toml import read_toml
+from bondlab._validate import ARGUMENT
 from bondlab.compare.executor import open_executor
 from bondlab.errors import BatchInterrupted, InputError
+from bondlab.experiment import (
+    EXPERIMENT_FILE,
+    ExperimentConfig,
+    _cached,
+    find_experiments,
+    process_experiment,
+    read_experiment,
+)
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "EXPERIMENT_FILE",
@@ -86,328 +96,6 @@ __all__ = [
     "run_batch",
     "summarise_samples",
 ]
-
-#: Name of the file that marks an experiment folder.
-EXPERIMENT_FILE = "experiment.toml"
-_TOP_KEYS = {"sample", "cycle", "kind", "width_m", "direction", "lines", "image", "tb_m",
-             "tb_u_m", "b_m", "b_u_m", "time_s", "wafers", "calibration", "scene"}
-
-
-@dataclass(frozen=True)
-class ExperimentConfig:
-    """A parsed ``experiment.toml`` (see the module docstring), SI units.
-
-    Attributes
-    ----------
-    folder : Path
-    sample : str
-    cycle : int
-    kind : {"wave", "blade"}
-    width_m : float or None
-    direction : str
-    lines : int
-    image : Path or None
-    tb_m, tb_u_m, b_m, b_u_m : float
-    time_s : float or None
-    material : str
-    tw_m, tw_u_m : float
-    px_mm : float or None
-        Pixel size (mm per pixel).
-    disk : Path or None
-    diameter_mm : float or None
-    scene_base : str
-    scene_set : tuple of str
-        Overrides of the base scene, with ``plate.width`` and ``plate.thickness`` appended.
-    """
-
-    folder: Path
-    sample: str
-    cycle: int = 1
-    kind: str = "wave"
-    width_m: float | None = None
-    direction: str = "+x"
-    lines: int = 3
-    image: Path | None = None
-    tb_m: float = 310e-6
-    tb_u_m: float = 5e-6
-    b_m: float = 1e-3
-    b_u_m: float = 50e-6
-    time_s: float | None = None
-    material: str = "thesis"
-    tw_m: float = 725e-6
-    tw_u_m: float = 5e-6
-    px_mm: float | None = None
-    disk: Path | None = None
-    diameter_mm: float | None = None
-    scene_base: str = "thesis_beam"
-    scene_set: tuple = field(default=())
-
-
-def _number(data: dict, key: str, src: str, default=None, positive=True):
-    value = data.get(key, default)
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
-            value) or (positive and value <= 0):
-        raise InputError(src, key, "a finite number > 0" if positive else "a number", value)
-    return float(value)
-
-
-def read_experiment(folder: str | Path) -> ExperimentConfig:
-    """Parse and check the ``experiment.toml`` of an experiment folder.
-
-    Parameters
-    ----------
-    folder : str or Path
-
-    Returns
-    -------
-    ExperimentConfig
-
-    Raises
-    ------
-    InputError
-        One line naming the file, the key and what was expected.
-    """
-    folder = Path(folder)
-    path = folder / EXPERIMENT_FILE
-    src = str(path)
-    data = read_toml(path, "an experiment.toml in the experiment folder")
-    for key in data:
-        if key not in _TOP_KEYS:
-            raise InputError(src, key, "one of " + ", ".join(sorted(_TOP_KEYS)) +
-                             " (unknown key)")
-    sample = data.get("sample")
-    if not isinstance(sample, str) or not sample:
-        raise InputError(src, "sample", "a sample id string", sample)
-    cycle = data.get("cycle", 1)
-    if isinstance(cycle, bool) or not isinstance(cycle, int) or cycle < 0:
-        raise InputError(src, "cycle", "an integer >= 0", cycle)
-    image = data.get("image")
-    if image is not None and not isinstance(image, str):
-        raise InputError(src, "image", "a file name", image)
-    kind = data.get("kind", "blade" if image else "wave")
-    if kind not in ("wave", "blade"):
-        raise InputError(src, "kind", "'wave' or 'blade'", kind)
-    if kind == "blade" and not image:
-        raise InputError(src, "image", "the stopped-front picture of a blade experiment")
-    lines = data.get("lines", 3)
-    if isinstance(lines, bool) or not isinstance(lines, int) or lines < 1:
-        raise InputError(src, "lines", "an integer >= 1", lines)
-    direction = data.get("direction", "+x")
-    if direction not in ("+x", "-x", "+y", "-y"):
-        raise InputError(src, "direction", "+x, -x, +y or -y", direction)
-    wafers = data.get("wafers", {})
-    cal = data.get("calibration", {})
-    scene = data.get("scene", {})
-    for name, table in (("wafers", wafers), ("calibration", cal), ("scene", scene)):
-        if not isinstance(table, dict):
-            raise InputError(src, name, f"a table [{name}]", table)
-    material = wafers.get("material", "thesis")
-    if not isinstance(material, str):
-        raise InputError(src, "wafers.material", "a material name", material)
-    px_mm = _number(cal, "px_mm", f"{src}: calibration")
-    disk = cal.get("disk")
-    if (px_mm is None) == (disk is None):
-        raise InputError(src, "calibration", "exactly one of px_mm (mm per pixel) and disk "
-                         "(+ diameter_mm)", "both" if disk is not None else "neither")
-    diameter = _number(cal, "diameter_mm", f"{src}: calibration")
-    if disk is not None and diameter is None:
-        raise InputError(src, "calibration.diameter_mm", "the disk diameter in mm")
-    base = scene.get("base", "thesis_beam")
-    overrides = scene.get("set", [])
-    if not isinstance(overrides, list) or not all(isinstance(s, str) for s in overrides):
-        raise InputError(src, "scene.set", 'a list of "section.key=value" strings', overrides)
-    width = _number(data, "width_m", src)
-    tw = _number(wafers, "thickness_m", f"{src}: wafers", 725e-6)
-    extra = ([f"plate.width={width!r}"] if width is not None else []) + [
-        f"plate.thickness={tw!r}"]
-    base_file = folder / base
-    return ExperimentConfig(
-        folder=folder, sample=sample, cycle=cycle, kind=kind, width_m=width,
-        direction=direction, lines=lines, image=folder / image if image else None,
-        tb_m=_number(data, "tb_m", src, 310e-6), tb_u_m=_number(data, "tb_u_m", src, 5e-6),
-        b_m=_number(data, "b_m", src, 1e-3), b_u_m=_number(data, "b_u_m", src, 50e-6),
-        time_s=_number(data, "time_s", src), material=material, tw_m=tw,
-        tw_u_m=_number(wafers, "thickness_u_m", f"{src}: wafers", 5e-6), px_mm=px_mm,
-        disk=folder / disk if disk is not None else None, diameter_mm=diameter,
-        scene_base=str(base_file) if base_file.is_file() else base,
-        scene_set=tuple(overrides) + tuple(extra),
-    )
-
-
-def find_experiments(root: str | Path) -> list[Path]:
-    """Experiment folders under ``root`` (every folder holding an experiment.toml), sorted."""
-    root = Path(root)
-    if not root.is_dir():
-        raise InputError(str(root), "ROOT", "an existing campaign folder")
-    return sorted(p.parent for p in root.rglob(EXPERIMENT_FILE))
-
-
-def _fingerprint(folder: Path) -> str:
-    """Hash of the experiment's inputs: experiment.toml bytes, names/sizes/mtimes of files."""
-    h = hashlib.sha256(__version__.encode())
-    toml = folder / EXPERIMENT_FILE
-    if toml.is_file():
-        h.update(toml.read_bytes())
-    files = sorted(p for p in folder.iterdir() if p.is_file() and p.name != EXPERIMENT_FILE)
-    try:
-        cfg = read_experiment(folder)
-        if cfg.disk is not None and cfg.disk.is_file():
-            files.append(cfg.disk)
-    except InputError:
-        pass
-    for p in files:
-        st = p.stat()
-        h.update(f"{p.name}\0{st.st_size}\0{st.st_mtime_ns}\n".encode())
-    return h.hexdigest()[:20]
-
-
-def _experiment_id(folder: Path, root: Path) -> str:
-    rel = folder.resolve().relative_to(root.resolve())
-    return rel.as_posix() if rel.parts else folder.name
-
-
-def _safe(exp_id: str) -> str:
-    return exp_id.replace("/", "__")
-
-
-def _calibration(cfg: ExperimentConfig):
-    from bondlab.io.calibration import calibrate_disk_file, manual_calibration
-
-    if cfg.disk is not None:
-        return calibrate_disk_file(cfg.disk, cfg.diameter_mm)
-    return manual_calibration(1.0 / cfg.px_mm, source=f"{cfg.folder / EXPERIMENT_FILE}: px_mm")
-
-
-def _wave(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, list, dict]:
-    from bondlab.io.sequence import open_sequence
-    from bondlab.vision.track import front_velocity, track_fronts
-
-    cal = _calibration(cfg)
-    with open_sequence(cfg.folder, direction=cfg.direction, px_mm=cal) as seq:
-        tracked = track_fronts(seq, lines=cfg.lines)
-    vel = front_velocity(tracked)
-    exp = {"exp_status": vel.status, "exp_velocity_m_s": vel.velocity_m_s,
-           "exp_velocity_u_m_s": vel.velocity_u_m_s,
-           "velocity_lower_bound_m_s": vel.velocity_lower_bound_m_s,
-           "px_mm_x": cal.px_mm_x, "calibration_method": cal.method,
-           "dropped_frames": len(vel.dropped_frames), "frames_used": vel.frames_used}
-    rows = []
-    for ln in vel.lines:
-        rows.append({**base, **exp, "line": ln.line, "y_m": ln.y_m, "status": ln.status,
-                     "velocity_m_s": ln.velocity_m_s, "velocity_u_m_s": ln.velocity_u_m_s,
-                     "t_start_s": ln.t_start_s, "t_end_s": ln.t_end_s,
-                     "n_points": ln.n_points, "error": None})
-    files = {}
-    if out is not None:
-        from bondlab.vision.chronograph import plot_chronograph, plot_velocity
-
-        write_table(tracked.fronts, out, "fronts")
-        files["fronts"] = "fronts.parquet"
-        plot_chronograph(tracked, out / "chronograph.png")
-        plot_velocity(tracked, vel, out / "velocity.png")
-        files.update({"chronograph": "chronograph.png", "velocity": "velocity.png"})
-    return rows, [], files
-
-
-def _blade(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, list, dict]:
-    from bondlab.energy import energy_budget
-    from bondlab.vision.unbonded import measure_unbonded, read_image
-
-    if cfg.disk is not None:
-        cal = _calibration(cfg)
-        px_mm = 1.0 / cal.px_mm_x
-    else:
-        px_mm = cfg.px_mm
-    img = read_image(cfg.image)
-    res = measure_unbonded(img, px_mm=px_mm, tb=cfg.tb_m, b_mm=cfg.b_m * 1e3,
-                           b_u_mm=cfg.b_u_m * 1e3, lines=cfg.lines, source=str(cfg.image))
-    bud = energy_budget("rss", tb=cfg.tb_m, tb_u=cfg.tb_u_m, tw=cfg.tw_m, tw_u=cfg.tw_u_m,
-                        L=res.L, L_u=res.L_u, material=cfg.material)
-    exp = {"exp_status": "stopped", "L_m": res.L, "L_u_m": res.L_u, "Lc_m": res.Lc,
-           "a_m": res.a, "energy_J_m2": bud.energy, "energy_u_J_m2": bud.u,
-           "energy_u_rel": bud.u_rel, "px_mm_x": 1.0 / px_mm}
-    rows = []
-    for rec in res.lines.to_dict("records"):
-        rows.append({**base, **exp, "line": int(rec["line"]), "y_m": rec["y_m"],
-                     "status": "stopped", "line_L_m": rec["L_m"], "error": None})
-    budget = [{"experiment": base["experiment"], "sample": cfg.sample, **r}
-              for r in bud.rows()]
-    files = {}
-    if out is not None:
-        from bondlab.vision.unbonded import annotate_unbonded
-
-        annotate_unbonded(img, res, out / "unbonded.png")
-        files["unbonded"] = "unbonded.png"
-    return rows, budget, files
-
-
-def process_experiment(folder: str, root: str, out_dir: str | None = None) -> dict:
-    """Measure one experiment; never raises for a bad input (runs in a worker).
-
-    Parameters
-    ----------
-    folder : str
-        The experiment folder.
-    root : str
-        The campaign root (the experiment id is the folder relative to it).
-    out_dir : str, optional
-        Batch output folder: the record and figures go to ``experiments/<id>/``.
-
-    Returns
-    -------
-    dict
-        ``experiment``, ``status`` (``ok`` or ``failed``), ``error``, ``cacheable``,
-        ``rows`` (results rows), ``budget`` (budget rows), ``files``, ``wall_s``,
-        ``fingerprint``.
-    """
-    from bondlab.params import load_scene
-
-    t0 = time.perf_counter()
-    folder_p, root_p = Path(folder), Path(root)
-    exp_id = _experiment_id(folder_p, root_p)
-    fingerprint = _fingerprint(folder_p)
-    out = None
-    if out_dir is not None:
-        out = Path(out_dir) / "experiments" / _safe(exp_id)
-        out.mkdir(parents=True, exist_ok=True)
-    record = {"experiment": exp_id, "fingerprint": fingerprint, "status": "ok",
-              "error": None, "cacheable": True, "rows": [], "budget": [], "files": {}}
-    try:
-        cfg = read_experiment(folder_p)
-        scene = load_scene(cfg.scene_base, cfg.scene_set,
-                           origin=f"{cfg.folder / EXPERIMENT_FILE}: scene.set")
-        base = {"experiment": exp_id, "sample": cfg.sample, "cycle": cfg.cycle,
-                "kind": cfg.kind, "width_m": cfg.width_m, "time_s": cfg.time_s,
-                "Ea_scene_J_m2": scene.adhesion.Ea, "scene_digest": scene.digest(),
-                "scene_set": json.dumps(list(cfg.scene_set))}
-        run = _wave if cfg.kind == "wave" else _blade
-        record["rows"], record["budget"], record["files"] = run(cfg, base, out)
-    except InputError as exc:
-        record.update(status="failed", error=str(exc))
-    except Exception as exc:  # an unexpected failure: listed, not cached (retried next time)
-        record.update(status="failed", error=f"{type(exc).__name__}: {exc}", cacheable=False)
-    if record["status"] == "failed":
-        record["rows"] = [{"experiment": exp_id, "status": "failed", "error": record["error"]}]
-    record["wall_s"] = time.perf_counter() - t0
-    if out is not None and record["cacheable"]:
-        text = json_text(record)
-        atomic_write(out / "result.json", lambda p: p.write_text(text, encoding="utf-8"))
-    return record
-
-
-def _cached(folder: Path, root: Path, out: Path) -> dict | None:
-    exp_id = _experiment_id(folder, root)
-    path = out / "experiments" / _safe(exp_id) / "result.json"
-    if not path.is_file():
-        return None
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return record if record.get("fingerprint") == _fingerprint(folder) else None
-
 
 def summarise_samples(results: pd.DataFrame) -> pd.DataFrame:
     """Per sample: velocity averaged over cycles with its spread, and the mean energy.
@@ -559,7 +247,7 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     """
     t0 = time.perf_counter()
     if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise InputError("--workers", "workers", "an integer >= 1", workers)
+        raise InputError(ARGUMENT, "workers", "an integer >= 1", workers)
     root = Path(root)
     folders = find_experiments(root)
     if not folders:
@@ -577,6 +265,8 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
         else:
             todo.append(f)
     skipped = len(records)
+    logger.info("%s: %d experiment(s), %d to run, %d unchanged since the last run", root,
+                len(folders), len(todo), skipped)
     bar = _progress_bar(bool(progress) and bool(todo), len(todo))
     interrupted = False
     try:
@@ -586,19 +276,7 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
         if bar is not None:
             bar.stop()
     ordered = [records[k] for k in sorted(records)]
-    results = pd.DataFrame([row for rec in ordered for row in rec["rows"]])
-    lead = ["experiment", "sample", "cycle", "kind", "line", "status", "velocity_m_s",
-            "velocity_u_m_s", "exp_velocity_m_s", "exp_velocity_u_m_s", "energy_J_m2",
-            "energy_u_J_m2", "error"]
-    for col in lead:
-        if col not in results.columns:
-            results[col] = None
-    results = results[lead + [c for c in results.columns if c not in lead]]
-    samples = summarise_samples(results)
-    per_sample = samples.set_index("sample")
-    for col in ("n_cycles", "velocity_m_s", "velocity_std_m_s", "velocity_u_m_s"):
-        results[f"sample_{col}"] = results["sample"].map(per_sample[col]) if len(
-            per_sample) else math.nan
+    results, samples = _results_table(ordered)
     budgets = pd.DataFrame([b for rec in ordered for b in rec["budget"]])
     files = write_table(results, out_dir, "results") + write_table(samples, out_dir, "samples")
     if len(budgets):
@@ -622,6 +300,25 @@ def run_batch(root: str | Path, out: str | Path, *, workers: int | None = None,
     return result
 
 
+def _results_table(ordered: list[dict]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The results table (one row per experiment and line, the sample's cycle average
+    repeated on every row) and the samples table, from the experiment records."""
+    results = pd.DataFrame([row for rec in ordered for row in rec["rows"]])
+    lead = ["experiment", "sample", "cycle", "kind", "line", "status", "velocity_m_s",
+            "velocity_u_m_s", "exp_velocity_m_s", "exp_velocity_u_m_s", "energy_J_m2",
+            "energy_u_J_m2", "error"]
+    for col in lead:
+        if col not in results.columns:
+            results[col] = None
+    results = results[lead + [c for c in results.columns if c not in lead]]
+    samples = summarise_samples(results)
+    per_sample = samples.set_index("sample")
+    for col in ("n_cycles", "velocity_m_s", "velocity_std_m_s", "velocity_u_m_s"):
+        results[f"sample_{col}"] = results["sample"].map(per_sample[col]) if len(
+            per_sample) else math.nan
+    return results, samples
+
+
 def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers, scheduler,
              bar) -> bool:
     """Run the experiments of ``todo`` into ``records``; True when Ctrl-C stopped it.
@@ -643,6 +340,10 @@ def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers
         rec = fut.result()
         if rec["experiment"] not in records:
             records[rec["experiment"]] = rec
+            if rec["status"] == "failed":
+                logger.warning("%s: failed: %s", rec["experiment"], rec["error"])
+            else:
+                logger.info("%s: done in %.1f s", rec["experiment"], rec["wall_s"])
             if bar is not None:
                 bar.advance(bar.task_ids[0])
 
@@ -663,6 +364,8 @@ def _run_all(todo: list[Path], root: Path, out_dir: Path, records: dict, workers
                     record(fut)
         except KeyboardInterrupt:
             interrupted = True
+            logger.warning("interrupted: %d experiment(s) running finish, the rest are not "
+                           "started", len(running))
             for fut in running:
                 fut.cancel()  # not started yet; the running ones finish as the pool closes
     if interrupted:  # also what finished while the pool closed

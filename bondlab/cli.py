@@ -8,7 +8,6 @@ a numerical failure of a model is one line on stderr and exit code 3.
 from __future__ import annotations
 
 import functools
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import typer
 import typer.core
 
+from bondlab._validate import finite_number, flag_error
 from bondlab.errors import BatchInterrupted, InputError, SolverError, Terminated
 
 
@@ -78,6 +78,17 @@ def emit(result: dict, as_json: bool) -> None:
         typer.echo(f"{key}: {value}")
 
 
+#: Library argument → the option that sets it: an InputError of a library function names
+#: the argument (source :data:`bondlab._validate.ARGUMENT`); the CLI reports the flag.
+_FLAGS = {
+    "workers": "--workers", "scheduler": "--scheduler", "margin": "--margin",
+    "idle_s": "--idle", "fps": "--fps", "tb": "--tb", "model": "--model", "kind": "--kind",
+    "level": "--level", "draws": "--draws", "levels": "--levels", "every": "--every",
+    "question": "--question", "lines": "--lines", "strips": "--strips",
+    "blade_side": "--blade-side", "band_px": "--band-px", "Ee_u_rel": "--Ee-u-rel",
+}
+
+
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
@@ -104,7 +115,7 @@ def command(func=None, *, keep_written: bool = False):
             with signals_raise(), output_session(keep_written=keep_written):
                 return func(*args, **kwargs)
         except InputError as exc:
-            typer.echo(f"error: {_one_line(exc)}", err=True)
+            typer.echo(f"error: {_one_line(flag_error(exc, _FLAGS))}", err=True)
             raise typer.Exit(code=2) from None
         except SolverError as exc:
             typer.echo(f"solver error: {_one_line(exc)}", err=True)
@@ -176,7 +187,7 @@ def simulate(
     """Run a bonding-wave model of a scene (PHYSICS.md section 3)."""
     from bondlab.params import load_scene
     from bondlab.sim.models import AVAILABLE_MODELS, predict
-    from bondlab.sim.run import Resolution, convergence_study_1d
+    from bondlab.sim.run import Resolution
 
     sc = load_scene(scene, set_ or ())
     if model not in ("auto", *AVAILABLE_MODELS):
@@ -195,20 +206,7 @@ def simulate(
         if model != "1d":
             raise InputError("--convergence", "model", "the 1d model (use bench/sim2d.py "
                              "for the 2D study)", model)
-        df = convergence_study_1d(sc, levels=levels,
-                                  finest=Resolution(res.h_fine / 4, res.rtol / 64),
-                                  window=_parse_window(window))
-        if out_dir is not None:
-            from bondlab._files import write_table
-
-            write_table(df, out_dir, "convergence")
-        if not as_json:
-            typer.echo(df.to_string(index=False))
-            return
-        records = df.astype(object).where(df.notna(), None).to_dict("records")  # NaN: none
-        emit({"scene": sc.name, "model": "1d", "convergence": records,
-              "velocity_extrapolated_m_s": float(df["velocity_extrapolated_m_s"].iloc[-1])},
-             as_json)
+        _simulate_convergence(sc, levels, res, window, out_dir, as_json)
         return
     options = {}
     if auto:  # the library chooses, runs, and falls back when a model fails
@@ -242,6 +240,26 @@ def simulate(
     if notes:
         result["notes"] = notes
     emit(result, as_json)
+
+
+def _simulate_convergence(sc, levels: int, res, window: str, out_dir, as_json: bool) -> None:
+    """``simulate --convergence``: the 1D study, printed or as JSON (+ its table in --out)."""
+    from bondlab.sim.run import Resolution, convergence_study_1d
+
+    df = convergence_study_1d(sc, levels=levels,
+                              finest=Resolution(res.h_fine / 4, res.rtol / 64),
+                              window=_parse_window(window))
+    if out_dir is not None:
+        from bondlab._files import write_table
+
+        write_table(df, out_dir, "convergence")
+    if not as_json:
+        typer.echo(df.to_string(index=False))
+        return
+    records = df.astype(object).where(df.notna(), None).to_dict("records")  # NaN: none
+    emit({"scene": sc.name, "model": "1d", "convergence": records,
+          "velocity_extrapolated_m_s": float(df["velocity_extrapolated_m_s"].iloc[-1])},
+         as_json)
 
 
 def _write_prediction(pred, out_dir):
@@ -316,8 +334,8 @@ def track(
             raise InputError("--diameter-mm", "diameter_mm", "the disk diameter with --calib")
         cal = calibrate_disk_file(calib, diameter_mm)
     else:
-        if not (math.isfinite(px_mm) and px_mm > 0):
-            raise InputError("--px-mm", "px_mm", "a positive pixel size in mm", px_mm)
+        finite_number(px_mm, "--px-mm", "px_mm", positive=True,
+                      expected="a positive pixel size in mm")
         cal = manual_calibration(1.0 / px_mm, source="--px-mm")
     velocity_window = _parse_window(window)  # refused before any tracking
     roi_box = None
@@ -367,8 +385,7 @@ def _track_live(seq: Path, cal, *, fps, roi, direction, lines, width_px, method,
 
     if seq.exists() and not seq.is_dir():
         raise InputError(str(seq), "SEQ", "a folder the camera writes frames into (--watch)")
-    if not (math.isfinite(idle) and idle > 0):
-        raise InputError("--idle", "idle", "a positive time in seconds", idle)
+    finite_number(idle, "--idle", "idle", positive=True, expected="a positive time in seconds")
     tracker = LiveTracker(cal, roi=roi, direction=direction, lines=lines, width_px=width_px,
                           method=method, window=window)
     shown = []
@@ -429,8 +446,8 @@ def energy(
     if (L is None) == (Lc is None):
         raise InputError("--L/--Lc", "L", "exactly one of --L and --Lc",
                          "both" if L is not None else "neither")
-    if not (math.isfinite(wavelength) and wavelength > 0):
-        raise InputError("--wavelength", "wavelength", "a positive wavelength in m", wavelength)
+    finite_number(wavelength, "--wavelength", "wavelength", positive=True,
+                  expected="a positive wavelength in m")
     if material == "custom":
         if E_custom is None or nu_custom is None:
             raise InputError("--material", "custom", "--E and --nu with --material custom")
@@ -622,7 +639,7 @@ def demo(
 ):
     """Whole pipeline on a synthetic campaign: render, batch, compare, report."""
     from bondlab._files import ensure_out_dir
-    from bondlab.report.demo import run_demo
+    from bondlab.demo import run_demo
 
     if workers is not None and workers < 1:
         raise InputError("--workers", "workers", "an integer >= 1", workers)

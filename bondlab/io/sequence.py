@@ -40,6 +40,7 @@ import cv2
 import numpy as np
 import tifffile
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 from bondlab.io.timestamps import (
     TimestampReport,
@@ -60,6 +61,8 @@ IMAGE_EXTENSIONS = ("tif", "tiff", "png", "bmp", "jpg", "jpeg")
 VIDEO_EXTENSIONS = ("avi", "mp4", "mkv", "mov")
 #: Directions the front may run in the raw image; frames are turned so it runs along +x.
 DIRECTIONS = ("+x", "-x", "+y", "-y")
+
+logger = logging.getLogger(__name__)
 
 _FRAME_NAME = re.compile(
     r"^(?P<name>.*?)(?P<number>\d{6,})\.(?P<ext>" + "|".join(IMAGE_EXTENSIONS) + r")$",
@@ -950,7 +953,7 @@ def _open_folder(folder: Path, *, fps, timestamps, name, **kwargs) -> Sequence:
                 got="neither",
             )
         if not (math.isfinite(fps) and fps > 0):
-            raise InputError("--fps", "fps", "a positive frame rate", got=fps)
+            raise InputError(ARGUMENT, "fps", "a positive frame rate", got=fps)
         positions = np.argsort(numbers, kind="stable")
         kept = np.asarray(numbers, dtype=np.int64)[positions]
         times = (kept - 1) / float(fps)  # frame NNNNNN at (NNNNNN - 1)/fps
@@ -993,6 +996,17 @@ def _open_indexed(reader, path: Path, kind: str, *, fps, timestamps, **kwargs) -
         reader, numbers, times - times[0], report, positions=np.arange(len(reader)),
         raw_shape=first.shape, dtype=first.dtype, source=str(path), kind=kind, **kwargs,
     )
+
+
+def _log_report(seq: Sequence) -> Sequence:
+    """Log what the pairing of frames and timestamps noticed (dropped frames, gaps)."""
+    report = seq.report
+    if not report.clean:
+        logger.warning("%s: %d frame(s) kept, dropped %s, missing lines %s, missing files %s, "
+                       "long intervals at %s", report.source, report.n_frames,
+                       report.dropped_frames, report.missing_lines, report.missing_files,
+                       report.long_intervals)
+    return seq
 
 
 def open_sequence(
@@ -1046,7 +1060,12 @@ def open_sequence(
     >>> seq.shape, len(seq), round(seq.duration_s, 3)
     ((10, 8), 5, 0.32)
     """
-    path = Path(path)
+    return _log_report(_open_path(Path(path), fps=fps, timestamps=timestamps, name=name,
+                                  roi=roi, direction=direction, px_mm=px_mm))
+
+
+def _open_path(path: Path, *, fps, timestamps, name, roi, direction, px_mm) -> Sequence:
+    """:func:`open_sequence` on a folder, a stack, a video or one frame of a folder."""
     kwargs = {"roi": roi, "direction": direction, "px_mm": px_mm}
     if path.is_dir():
         return _open_folder(path, fps=fps, timestamps=timestamps, name=name, **kwargs)
