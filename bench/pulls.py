@@ -15,7 +15,7 @@ steady speed the front tends to).
 DCB energy's ``(E − E_true) / E_u`` through :func:`bondlab.energy.energy_budget` (only L
 uncertain, eq. I.3).
 
-``--demo`` renders the demo campaign (:func:`bondlab.compare.campaign.render_campaign`,
+``--demo`` renders the demo campaign (:func:`bondlab.synth.campaign.render_campaign`,
 seed 2014, as ``bondlab demo``) into a temporary folder, runs
 :func:`bondlab.batch.run_batch` on it (one process) and prints the z-score of every
 experiment against its truth: ``(v − v_true)/u`` of the wave experiments (their scale from
@@ -248,7 +248,7 @@ def demo_benchmark(seed: int = 2014) -> tuple[list[str], dict]:
     from pathlib import Path
 
     from bondlab.batch import run_batch
-    from bondlab.compare.campaign import render_campaign
+    from bondlab.synth.campaign import render_campaign
     from bondlab.io import calibrate_disk_file
 
     with tempfile.TemporaryDirectory() as tmp:
