@@ -1,17 +1,32 @@
-"""The 15 tournament zones the thesis simulated, with the 2D law by the weighting rule.
+"""The 15 tournament zones the thesis simulated: the 2D law and the stripe wave.
 
-    python bench/patterns.py
+    python bench/patterns.py                 # the law table (closed forms only)
+    python bench/patterns.py --waves         # + the wave of every zone, predicted cost
+    python bench/patterns.py --compare S...  # one period against the full width
 
 One row per bundled scene ``tournament_<sample>_z<zone>`` (docs/physics.md §6): the zone's
 layout (model/masks/tournament_B*.toml, stripes at pitch w/n), the thesis's weighting-rule
 inputs of the 2D law (docs/physics.md §4: the widest bonded strip wi and Eac = Ea · wc / w,
 :func:`bondlab.masks.weighting_rule`) and the 2D law velocity (eq. IV.6) at (Eac, wi),
-beside the flat beam's 2D law at (Ea, w) for scale. Closed forms only: no simulation runs.
+beside the flat beam's 2D law at (Ea, w) for scale.
+
+``--waves`` adds the travelling wave of each zone (:func:`bondlab.sim.stripes.stripe_wave`,
+one period in y, default cells ℓ/3 with the Richardson companion on 2ℓ/3): velocity,
+self-estimated error, measured wall time beside the fidelity table's predicted cost
+(:func:`bondlab.sim.wave.predicted_wave_cost_s`), and a least-squares fit of
+log(wall) on log(nodes) over the runs (the cost model's constants). ``--compare`` solves
+the named zones one period and full width at coarse cells (ℓ/1.5, y spacing one x cell).
+Measure on an otherwise idle machine: one process, OMP_NUM_THREADS=1.
 """
 
 from __future__ import annotations
 
+import argparse
+import math
 import platform
+import time
+
+import numpy as np
 
 from bondlab.laws import velocity_2d
 from bondlab.masks import (
@@ -46,7 +61,73 @@ def rows() -> list[dict]:
     return out
 
 
+#: Flat scenes of the wave model, in the cost fit beside the stripes.
+FLAT_WAVES = ("thesis_beam", "thesis_beam_1d")
+
+
+def wave_rows(names=None) -> list[dict]:
+    """The stripe wave of every tournament zone (or of ``names``), timed."""
+    from bondlab.compare.fidelity import choose_model
+    from bondlab.sim.models import predict
+    from bondlab.sim.wave import wave_nodes
+
+    out = []
+    for name in names or [r["scene"] for r in rows()]:
+        scene = load_scene(name)
+        choice = choose_model(scene)
+        t0 = time.perf_counter()
+        res = predict(scene, "wave").raw
+        wall = time.perf_counter() - t0
+        layout = res.diagnostics.get("stripes", {"layout": "flat"})["layout"]
+        out.append({"scene": name, "model": choice.model, "velocity_m_s": res.velocity_m_s,
+                    "error_estimate_rel": res.error_estimate_rel, "wall_s": wall,
+                    "predicted_cost_s": choice.predicted_cost_s,
+                    "nodes": wave_nodes(scene), "layout": layout})
+        print(f"  {name}: {res.velocity_m_s * 1e3:.3f} mm/s, ± "
+              f"{res.error_estimate_rel * 100:.2f} %, {wall:.1f} s", flush=True)
+    return out
+
+
+def cost_fit(runs: list[dict]) -> tuple[float, float]:
+    """(WAVE_COST_S, WAVE_COST_EXPONENT): least squares of log wall on log(nodes / 1e4)."""
+    n = np.log([r["nodes"] / 1e4 for r in runs])
+    w = np.log([r["wall_s"] for r in runs])
+    b, a = np.polyfit(n, w, 1)
+    return float(math.exp(a)), float(b)
+
+
+def compare(names) -> None:
+    """One period against the full width, coarse cells (ℓ/1.5, y spacing one x cell)."""
+    from bondlab.sim.grid import adhesive_zone_length
+    from bondlab.sim.stripes import stripe_wave
+
+    print("| scene | one period (mm/s) | wall (s) | full width (mm/s) | wall (s) | "
+          "period − full |")
+    print("|---|---|---|---|---|---|")
+    for name in names:
+        scene = load_scene(name)
+        p, a = scene.plate, scene.adhesion
+        h = adhesive_zone_length(p.D, a.beta, a.Ea) / 1.5
+        v, t = {}, {}
+        for layout in ("period", "full"):
+            t0 = time.perf_counter()
+            v[layout] = stripe_wave(scene, layout, h_fine=h, y_edge_cells=1.0,
+                                    error_estimate=False).velocity_m_s
+            t[layout] = time.perf_counter() - t0
+        print(f"| {name} | {v['period'] * 1e3:.3f} | {t['period']:.1f} | "
+              f"{v['full'] * 1e3:.3f} | {t['full']:.1f} | "
+              f"{(v['period'] / v['full'] - 1) * 100:+.2f} % |", flush=True)
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--waves", action="store_true", help="run the wave of every zone")
+    ap.add_argument("--compare", nargs="+", metavar="SCENE",
+                    help="one period against the full width on these zones")
+    args = ap.parse_args()
+    if args.compare:
+        compare(args.compare)
+        return
     print(f"# bench/patterns.py — {platform.machine()}, Python {platform.python_version()}, "
           "closed forms only")
     print("| scene | depth (µm) | cavities | pitch (mm) | ratio | wi (mm) | wc (mm) | "
@@ -58,6 +139,20 @@ def main() -> None:
               f"{r['cavity_ratio'] * 100:.0f} % | {r['wi_m'] * 1e3:.4g} | "
               f"{r['wc_m'] * 1e3:.4g} | {r['Eac_J_m2'] * 1e3:.2f} | "
               f"{r['v_law_m_s'] * 1e3:.2f} | {r['v_flat_m_s'] * 1e3:.2f} |")
+    if not args.waves:
+        return
+    law = {r["scene"]: r["v_law_m_s"] for r in rows()}
+    runs = wave_rows([*law, *FLAT_WAVES])
+    print("\n| scene | model | layout | nodes | wave (mm/s) | error est. | 2D law (mm/s) | "
+          "wall (s) | predicted (s) | measured / predicted |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in runs:
+        print(f"| {r['scene']} | {r['model']} | {r['layout']} | {r['nodes']} | "
+              f"{r['velocity_m_s'] * 1e3:.3f} | {r['error_estimate_rel'] * 100:.2f} % | "
+              f"{law.get(r['scene'], math.nan) * 1e3:.2f} | {r['wall_s']:.1f} | "
+              f"{r['predicted_cost_s']:.1f} | {r['wall_s'] / r['predicted_cost_s']:.2f} |")
+    a, b = cost_fit(runs)
+    print(f"\ncost fit over these runs: wall = {a:.3g} s · (nodes / 1e4)^{b:.3f}")
 
 
 if __name__ == "__main__":

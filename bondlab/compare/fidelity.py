@@ -60,6 +60,7 @@ from bondlab.errors import InputError, SolverError
 from bondlab.laws import VALIDITY, law_for_scene, law_parameters, reduction_distance
 from bondlab.params import Scene
 from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
+from bondlab.sim.stripes import PERIOD_ERROR_REL
 
 __all__ = [
     "CLOSED_FORM_RANGE_WEIGHT",
@@ -86,6 +87,12 @@ MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "substrate": 1,
                   "w_over_d": 1, "Ea_J_m2": 1}
 #: Weight of each validated range of a closed form the scene leaves (w/d, Ea, z0, ...).
 CLOSED_FORM_RANGE_WEIGHT = 5
+#: Error the 1D model makes on full-width trenches of a 2 cm beam: the flat parts run at
+#: v∞ (IV.2) instead of the 2D law (IV.6), 19 % slower at w/d = 5.6 (trench_S17B1_4cm).
+TRENCH_WIDTH_ERROR_REL = 0.2
+#: Error of the stripe wave (bondlab.sim.stripes.PERIOD_ERROR_REL: the one period against
+#: the full width, measured on the tournament zones, bench/patterns.py).
+STRIPES_ERROR_REL = PERIOD_ERROR_REL
 #: Largest finite w/d: the 2D time stepper needs a beam of finite width.
 _FINITE = sys.float_info.max
 
@@ -120,6 +127,12 @@ class FidelityRule:
         (``features["law"]``).
     ranges : tuple of (str, float, float)
         Further ranges (feature, lo, hi) the model was checked on, for a simulator.
+    patterns : tuple of (str, float, float, float)
+        Per cavity kind (``trench``, ``stripes``): the w/d range that replaces
+        ``w_over_d`` for it and the relative error measured on it.
+    cost_model : str
+        ``"wave"``: the cost is predicted from the scene's nodes
+        (:func:`bondlab.sim.wave.predicted_wave_cost_s`) instead of ``cost_s``.
     """
 
     model: str
@@ -136,6 +149,20 @@ class FidelityRule:
     why: str
     closed_form: bool = False
     ranges: tuple[tuple[str, float, float], ...] = ()
+    patterns: tuple[tuple[str, float, float, float], ...] = ()
+    cost_model: str = ""
+
+    def _pattern(self, features: dict):
+        """The ``patterns`` entry (kind, w/d lo, w/d hi, error) of the scene's cavities."""
+        for entry in self.patterns:
+            if entry[0] == features.get("cavities"):
+                return entry
+        return None
+
+    def error_for(self, features: dict) -> float:
+        """Expected relative error on this scene: the pattern's measured one, if stated."""
+        entry = self._pattern(features)
+        return self.error_rel if entry is None else entry[3]
 
     def misfits(self, features: dict) -> list[str]:
         """The features this rule does not cover (empty: the model is adequate)."""
@@ -146,7 +173,8 @@ class FidelityRule:
                 out.append(f"{key} = {features[key]}")
         if self.closed_form and "law" in features:  # every range of the law, w/d and Ea too
             return out + VALIDITY[features["law"]].outside(features)
-        lo, hi = self.w_over_d
+        entry = self._pattern(features)
+        lo, hi = self.w_over_d if entry is None else entry[1:3]
         if hi == _FINITE and math.isinf(features["w_over_d"]):
             out.append("w/d = inf (this model needs a beam of finite width)")
         elif not lo <= features["w_over_d"] <= hi:
@@ -181,6 +209,10 @@ class FidelityRule:
 
     def predicted_cost_s(self, scene: Scene) -> float:
         """Predicted wall time for this scene."""
+        if self.cost_model == "wave" and scene.scenario == "wave":
+            from bondlab.sim.wave import predicted_wave_cost_s
+
+            return predicted_wave_cost_s(scene)
         if self.cost_scales_with_t_end and scene.scenario == "wave":
             return self.cost_s * scene.run.t_end / 5.0
         return self.cost_s
@@ -200,13 +232,19 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "1d", ("wave", "blade"), _ALL_SUBSTRATES, ("none", "trench"), ("steady", "transient"),
         (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
-        "1D simulator resolves shaped substrates, trenches and transients"),
+        "1D simulator resolves shaped substrates, trenches and transients; full-width "
+        "trenches are a 1D pattern at any width",
+        # full-width trenches: the pattern is 1D; the width only scales the flat parts'
+        # speed, by the 2D law over v∞ (eq. IV.6 / IV.2): 1.19 at w/d = 5.6 (2 cm beam)
+        patterns=(("trench", 0.0, math.inf, TRENCH_WIDTH_ERROR_REL),)),
     FidelityRule(
-        "wave", ("wave",), ("flat",), ("none",), ("steady",),
+        "wave", ("wave",), ("flat",), ("none", "stripes"), ("steady",),
         (0.0, math.inf), (1e-4, 10.0), 7.0, False, 0.01, True,
-        "steady front on a flat uniform beam: one travelling-wave solve in the co-moving "
-        "frame (1D for w = inf, 2D on half the beam otherwise; within 1 % of 2D time "
-        "stepping, 0.3 % Richardson error)",
+        "steady front on a flat uniform beam, or on cavity stripes over the whole length "
+        "(x-invariant): one travelling-wave solve in the co-moving frame (1D for w = inf, "
+        "2D on half the beam otherwise, one period in y for repeating stripes; within 1 % "
+        "of 2D time stepping, 0.3 % Richardson error on flat beams)",
+        patterns=(("stripes", 0.0, math.inf, STRIPES_ERROR_REL),), cost_model="wave",
         # 2D wave against 2D time stepping (2 cm beam, 1.5 cells): within 0.8 % for z0 =
         # 25-100 nm, beta = 2-10 nm, Ea = 0.04-0.2 J/m²; at z0 = 5 nm 26 % off (gravity)
         # or no convergence (no gravity)
@@ -390,8 +428,8 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
         if left:
             reason += f"; it leaves out {', '.join(left)} (adequate: {cheapest.model})"
         return FidelityChoice(model, cheapest.model, bool(left), True, reason, left,
-                              rule.predicted_cost_s(scene), rule.error_rel, rule.measured,
-                              features)
+                              rule.predicted_cost_s(scene), rule.error_for(features),
+                              rule.measured, features)
     for rule in adequate:
         if rule.model in available:
             reason = rule.why
@@ -406,7 +444,7 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
                 reason += "; cheaper models left out: " + "; ".join(
                     f"{r.model} ({', '.join(r.misfits(features))})" for r in inadequate)
             return FidelityChoice(rule.model, cheapest.model, False, False, reason, (),
-                                  rule.predicted_cost_s(scene), rule.error_rel,
+                                  rule.predicted_cost_s(scene), rule.error_for(features),
                                   rule.measured, features)
     # No adequate model can run: take the available one that leaves out the least.
     candidates = [r for r in FIDELITY_RULES if r.model in available]
@@ -422,8 +460,8 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
         reason = (f"no model is adequate for this scene; fallback: {best.model}, which "
                   f"leaves out the least ({', '.join(left)})")
     return FidelityChoice(best.model, cheapest.model, True, False, reason, left,
-                          best.predicted_cost_s(scene), best.error_rel, best.measured,
-                          features)
+                          best.predicted_cost_s(scene), best.error_for(features),
+                          best.measured, features)
 
 
 def predict_scene(scene: Scene, model: str = "auto", *, question: str = "steady",

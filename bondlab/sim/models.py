@@ -6,7 +6,9 @@ Models, cheapest first:
   (IV.2) for an infinitely wide one, the static length II.12 for a blade scene;
 * ``wave`` — the travelling-wave solver (:func:`bondlab.sim.wave.travelling_wave`): one
   steady solve in the frame moving with the front, flat uniform beams, 1D on an
-  infinitely wide plate and 2D on a beam of finite width;
+  infinitely wide plate and 2D on a beam of finite width, and beams with cavity stripes
+  over the whole length (:func:`bondlab.sim.stripes.stripe_wave`: one period, or the full
+  width);
 * ``1d`` — the finite-difference simulator on an infinitely wide plate
   (:func:`bondlab.sim.run.simulate_1d`, :func:`bondlab.sim.run.blade_equilibrium_1d`);
 * ``2d`` — time stepping on a beam of finite width (:func:`bondlab.sim.run2d.simulate_2d`):
@@ -173,7 +175,7 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
 
 #: Options that only the travelling-wave model takes (dropped for the time steppers).
 _WAVE_OPTIONS = ("front_m", "h_fine", "error_estimate", "ahead_m", "cushion",
-                 "far_curvature")
+                 "far_curvature", "stripes")
 
 
 def _predict(scene: Scene, model: str, **options) -> Prediction:
@@ -188,8 +190,16 @@ def _predict(scene: Scene, model: str, **options) -> Prediction:
             raise InputError(scene.source, "scenario", '"wave" for the travelling-wave model',
                              scene.scenario)
         opts = {k: v for k, v in options.items() if k in _WAVE_OPTIONS}
+        layout = opts.pop("stripes", "auto")  # stripes: one period or the full width
         if "h_fine" not in opts and options.get("resolution") is not None:
             opts["h_fine"] = options["resolution"].h_fine  # the time steppers' cells
+        if scene.cavities:  # x-invariant stripes (travelling_wave says if not)
+            from bondlab.sim.stripes import stripe_wave, x_invariant_stripes
+
+            if x_invariant_stripes(scene) is not None:
+                w = stripe_wave(scene, layout, **opts)
+                return Prediction("wave", "steady", w.velocity_m_s, w.wall_s,
+                                  w.error_estimate_rel, details=w.to_dict(), raw=w)
         w = travelling_wave(scene, **opts)
         return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
                           details=w.to_dict(), raw=w)

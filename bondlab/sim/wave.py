@@ -24,18 +24,18 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from bondlab.errors import InputError, SolverError
 from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
 from bondlab.sim.discrete import remap_state
 from bondlab.sim.grid import adhesive_zone_length, zone_grid
-from bondlab.sim.linalg import BAND
+from bondlab.sim.moving_frame import _TOUCHDOWN_AHEAD_M, _relax, _WaveSystem, _x_derivative
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 from bondlab.sim.richardson import richardson
 
-__all__ = ["WaveResult", "outer_sensitivity", "travelling_wave"]
+__all__ = ["WaveResult", "outer_sensitivity", "predicted_wave_cost_s", "travelling_wave",
+           "wave_nodes"]
 
 
 @dataclass
@@ -75,189 +75,6 @@ class WaveResult:
                "velocity_extrapolated_m_s": self.velocity_extrapolated_m_s,
                "diagnostics": self.diagnostics}
         return out
-
-
-def _band_to_csr(J: np.ndarray) -> sp.csr_matrix:
-    n = J.shape[0]
-    rows, cols, vals = [], [], []
-    k = np.arange(n)
-    for off in range(-BAND, BAND + 1):
-        j = k + off
-        ok = (j >= 0) & (j < n)
-        rows.append(k[ok])
-        cols.append(j[ok])
-        vals.append(J[ok, off + BAND])
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n, n))
-
-
-def _x_derivative(x: np.ndarray) -> sp.csr_matrix:
-    """Central u_x on nodes (one-sided at the ends)."""
-    n = x.size
-    rows, cols, vals = [], [], []
-    for i in range(n):
-        a, b = max(i - 1, 0), min(i + 1, n - 1)
-        rows += [i, i]
-        cols += [a, b]
-        vals += [-1.0 / (x[b] - x[a]), 1.0 / (x[b] - x[a])]
-    return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
-
-
-class _WaveSystem:
-    """Bordered system [F(y, u_t = −c u_x); pin(y)] in (y, c), 1D or 2D.
-
-    Parameters
-    ----------
-    problem : BondingProblem1D or BondingProblem2D
-    Dx : sparse matrix
-        u_x on the nodes (along the propagation).
-    reynolds : ndarray of bool
-        Nodes whose Reynolds row carries the −12 η u_t term.
-    pin : int
-        Node where the front is pinned (|g − z0| = tol).
-    """
-
-    def __init__(self, problem, Dx: sp.csr_matrix, reynolds: np.ndarray, pin: int):
-        self.p, self.Dx, self.pin = problem, Dx.tocsr(), int(pin)
-        n = problem.n
-        self.sel = 3 * np.nonzero(reynolds)[0]  # Reynolds rows (slot 0)
-        Dcoo = self.Dx.tocoo()
-        keep = reynolds[Dcoo.row]
-        self._Drow, self._Dcol = 3 * Dcoo.row[keep], 3 * Dcoo.col[keep]
-        self._Dval = Dcoo.data[keep]
-        self.eta = problem.eta
-        self.shape = (3 * n, 3 * n)
-
-    #: pseudo-time step and the state it relaxes from (pseudo-transient continuation)
-    dtau = math.inf
-    u_old = None
-    #: nodes well ahead of the front, where a gap of a few z0 means a second contact
-    ahead = None
-
-    def residual(self, y, c):
-        u = y.reshape(-1, 3)[:, 0]
-        udot = -c * (self.Dx @ u)
-        if math.isfinite(self.dtau):
-            udot = udot + (u - self.u_old) / self.dtau
-        F = self.p.residual(y, udot)
-        g = u[self.pin] - self.p.s[self.pin]
-        return np.concatenate([F, [(g - self.p.z0 - self.p.front_tol) / self.p.z0]])
-
-    def jacobian(self, y, c):
-        u = y.reshape(-1, 3)[:, 0]
-        J = self.p.jacobian(y, 0.0)
-        J = _band_to_csr(J) if isinstance(J, np.ndarray) else J.tocsr()
-        # 12 eta c Dx on the u columns of the Reynolds rows; ∂/∂c = 12 eta (Dx u)
-        rows, cols, vals = [self._Drow], [self._Dcol], [12.0 * self.eta * c * self._Dval]
-        if math.isfinite(self.dtau):
-            rows.append(self.sel)
-            cols.append(self.sel)
-            vals.append(np.full(self.sel.size, -12.0 * self.eta / self.dtau))
-        extra = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows),
-                                                      np.concatenate(cols))), shape=self.shape)
-        col_c = np.zeros(self.shape[0])
-        col_c[self.sel] = 12.0 * self.eta * (self.Dx @ u)[self.sel // 3]
-        pin_row = sp.csr_matrix(([1.0 / self.p.z0], ([0], [3 * self.pin])),
-                                shape=(1, self.shape[0]))
-        return sp.bmat([[J + extra, sp.csr_matrix(col_c[:, None])],
-                        [pin_row, sp.csr_matrix((1, 1))]], format="csc")
-
-
-def _newton(system, y, c, tol, max_iter):
-    s = system.p.s
-    for it in range(1, max_iter + 1):
-        R = system.residual(y, c)
-        J = system.jacobian(y, c)
-        scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
-        try:
-            d = splu((sp.diags(1.0 / scale) @ J).tocsc()).solve(-R / scale)
-        except RuntimeError:
-            return None, c, it
-        dy, dc = d[:-1], d[-1]
-        du = dy.reshape(-1, 3)[:, 0]
-        g = y.reshape(-1, 3)[:, 0] - s
-        shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
-        lam = min(1.0, float(np.min(shrink)), 0.5 * abs(c) / max(abs(dc), 1e-300))
-        y, c = y + lam * dy, c + lam * dc
-        if not (np.all(np.isfinite(y)) and math.isfinite(c)) or c <= 0:
-            return None, c, it
-        if lam == 1.0 and np.max(np.abs(du)) < tol and abs(dc) < 1e-9 * abs(c):
-            return y, c, it
-    return None, c, max_iter
-
-
-#: A gap below this many z0 further than _TOUCHDOWN_AHEAD_M ahead of the pinned front is a
-#: second contact: the plate reaches the substrate ahead of the front.
-_TOUCHDOWN_GAPS = 4.0
-_TOUCHDOWN_AHEAD_M = 6e-3
-
-
-#: Front speed at which the pseudo-time steps of :func:`_relax` are those given in seconds
-#: (the base scene's); for another start speed c they scale by this / c, so that a scene
-#: that differs by a time scale only (η, eq. II.7) takes the same path.
-_PSEUDO_SPEED_M_S = 11.4e-3
-
-
-def _relax(system: _WaveSystem, y: np.ndarray, c: float):
-    """Pseudo-transient continuation to the steady moving-frame solution.
-
-    Implicit steps of the moving-frame dynamics, the speed an unknown that keeps the front
-    pinned, with growing steps; done when the state no longer changes (then the
-    pseudo-time term is negligible and y solves the steady problem) or when a plain
-    Newton solve (infinite step) converges. Every Newton solve is full (no chord).
-
-    Returns
-    -------
-    y, c, diagnostics
-    """
-    if not (math.isfinite(c) and c > 0):  # the start run's front did not advance
-        raise SolverError("travelling-wave solve: the starting front does not advance "
-                          "(the front stops)", {"velocity_m_s": c})
-    unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
-    iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
-    while True:
-        system.dtau = dtau
-        u_old = y.reshape(-1, 3)[:, 0].copy()
-        system.u_old = u_old
-        out, c_new, it = _newton(system, y, c, 1e-13 if not math.isfinite(dtau) else 1e-11,
-                                 25)
-        iters += it
-        pseudo_steps += 1
-        # a converged speed that falls below 5 % of the start: the front stalls, no wave
-        # (a failed Newton solve's last iterate says nothing: retry with a shorter step)
-        stalls = out is not None and c_new < 0.05 * c_start
-        if out is None or stalls:
-            if dtau < 1e-6 * unit or pseudo_steps > 200 or stalls:
-                stall = " (the front stalls)" if stalls else ""
-                raise SolverError(
-                    "travelling-wave solve did not converge" + stall,
-                    {"iterations": iters, "pseudo_dt_s": dtau, "velocity_m_s": c_new,
-                     "pseudo_steps": pseudo_steps, "unknowns": y.size + 1})
-            dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0 * unit)
-            continue
-        u_new = out.reshape(-1, 3)[:, 0]
-        if system.ahead is not None and np.min((u_new - system.p.s)[system.ahead]) < \
-                _TOUCHDOWN_GAPS * system.p.z0:
-            raise SolverError(
-                "no travelling wave: the plate reaches the substrate ahead of the front "
-                "(shorten the window ahead of the front or use the 2d time stepping)",
-                {"pseudo_steps": pseudo_steps, "velocity_m_s": c_new})
-        if math.isfinite(dtau):
-            slope = np.max(np.abs(system.Dx @ u_new)) * c_new
-            rate = np.max(np.abs(u_new - u_old)) / dtau / slope
-        dc_rel = abs(c_new - c) / c_new
-        y, c = out, c_new
-        if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
-            break
-        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 else 1.5)
-    system.dtau = math.inf
-    R, J = system.residual(y, c), system.jacobian(y, c)
-    row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
-    steady_residual = float(np.max(np.abs(R / row_scale)))  # in units of the unknowns
-    diag = {"newton_iterations": iters, "pseudo_steps": pseudo_steps,
-            "pseudo_rate_rel": float(rate), "steady_residual": steady_residual,
-            "nodes": int(system.p.n)}
-    return y, float(c), diag
 
 
 def _guess(scene: Scene, x_front: float, x_lab: np.ndarray):
@@ -561,9 +378,9 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     ``guess`` is the infinitely wide plate's wave (c, x, u), the start when ``start`` (a
     solution on another beam: c, y, problem) is not given.
     """
-    from bondlab.laws import velocity_2d
     from bondlab.sim.problem2d import BondingProblem2D
     from bondlab.sim.run2d import cross_nodes
+    from bondlab.sim.stripes import stripe_cross_nodes, window_cavities
 
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
@@ -581,13 +398,17 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     if cut:  # the plate goes on beyond the window: a free cut carrying the outer moment
         edges = replace(edges, far="free",
                         far_fluid="reservoir" if cushion == "open" else "watertight")
-    win = replace(scene, plate=replace(p, length=length), edges=edges, cavities=(),
-                  source=scene.source)
+    # x-invariant stripes travel with the window (Matt = 0 and gap + depth inside)
+    win = replace(scene, plate=replace(p, length=length), edges=edges,
+                  cavities=window_cavities(scene, length), source=scene.source)
     grid = zone_grid(length, h_fine, behind - 10 * ell - 2e-3, min(behind + 12e-3, length))
-    y_nodes, symmetric = cross_nodes(win, h_fine, y_edge_cells)
+    if win.cavities:
+        y_nodes, symmetric = stripe_cross_nodes(win, y_edge_cells * h_fine)
+    else:
+        y_nodes, symmetric = cross_nodes(win, h_fine, y_edge_cells)
     prob = BondingProblem2D(win, grid, y_nodes, symmetric, far_curvature=far_curvature)
     x, nx, ny = grid.x, prob.nx, prob.ny
-    j_c, i_pin = (0 if symmetric else ny // 2), int(np.argmin(np.abs(x - behind)))
+    j_c, i_pin = _pin_row(win, y_nodes, symmetric), int(np.argmin(np.abs(x - behind)))
     pin = j_c * nx + i_pin
     Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
@@ -597,8 +418,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     else:
         Y = np.zeros((prob.n, 3))
         Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
-        c = c1 * float(velocity_2d(a.Ea, a.z0, scene.fluid.eta, p.D, p.width)
-                       / velocity_infinite(a.Ea, a.z0, scene.fluid.eta, p.D))
+        c = c1 * _start_speed_ratio(scene)
     y, c, diag = _relax(system, Y.ravel(), c)
     gap = y.reshape(-1, 3)[:, 0] - prob.s
     if np.min(gap) <= 0:
@@ -609,6 +429,37 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
                  "cut": bool(cut), "window_m": [float(x0), float(x0 + length)]})
     shape = {"y_m": y_nodes.tolist(), "x_front_m": rows.tolist()}
     return Wave2DSolution(c, float(x[i_pin] + x0), diag, shape, guess, (y, prob))
+
+
+def _pin_row(win: Scene, y_nodes: np.ndarray, symmetric: bool) -> int:
+    """Row where the 2D front is pinned: the centre line, or on a striped beam the bonded
+    row nearest it (the strip centre y = 0 of a one-period cell with symmetry sides)."""
+    if win.edges.sides == "symmetry" and win.cavities:
+        return 0
+    j = 0 if symmetric else y_nodes.size // 2
+    if not win.cavities:
+        return j
+    from bondlab.masks import cavity_depth
+
+    bonded = cavity_depth(win, np.array([0.0]), y_nodes)[:, 0] == 0.0
+    if not bonded.any():
+        raise InputError(win.source, "cavity", "a bonded strip across the beam", "none")
+    rows = np.nonzero(bonded)[0]
+    return int(rows[np.argmin(np.abs(y_nodes[rows] - y_nodes[j]))])
+
+
+def _start_speed_ratio(scene: Scene) -> float:
+    """Start speed of the 2D solve over the infinitely wide plate's: the 2D law (eq. IV.6)
+    at the beam width on a flat beam; 1 with stripes or symmetry sides. (The weighting
+    rule, docs/physics.md §4, puts narrow strips far too fast, ×9 for 1 mm strips, and the
+    relaxation then loses the front; from the wide plate's speed it finds it.)"""
+    from bondlab.laws import velocity_2d
+
+    p, a, eta = scene.plate, scene.adhesion, scene.fluid.eta
+    if scene.cavities or scene.edges.sides == "symmetry":
+        return 1.0
+    return float(velocity_2d(a.Ea, a.z0, eta, p.D, p.width)
+                 / velocity_infinite(a.Ea, a.z0, eta, p.D))
 
 
 #: Beams narrower than this many reduction distances d (eq. IV.9) are reached by
@@ -626,7 +477,8 @@ def _solve_2d_path(scene: Scene, h_fine: float, x_front: float, ahead, far_curva
     p, a = scene.plate, scene.adhesion
     w_start = CONTINUATION_W_OVER_D * float(reduction_distance(a.Ea, a.z0, p.D))
     widths = [p.width]
-    if p.width < w_start:
+    # no continuation in the width for symmetry sides (no free edge) or stripes (fixed in y)
+    if p.width < w_start and scene.edges.sides == "free" and not scene.cavities:
         steps = math.ceil(math.log(w_start / p.width) / math.log(1.0 / _WIDTH_STEP))
         widths = list(np.geomspace(w_start, p.width, steps + 1))
     if guess is None:  # the infinitely wide plate's wave, on the same cells
@@ -719,9 +571,13 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     (Ea, z0, β) from the thesis's values (:func:`_adhesion_path`), each converged wave
     the start of the next; the diagnostics then count the steps.
     """
-    if scene.substrate.shape != "flat" or scene.cavities:
-        raise InputError(scene.source, "substrate/cavity", "a flat beam without cavities "
-                         "for the travelling-wave model (use the time-stepping models)")
+    from bondlab.sim.stripes import x_invariant_stripes
+
+    if scene.substrate.shape != "flat" or (scene.cavities and
+                                           x_invariant_stripes(scene) is None):
+        raise InputError(scene.source, "substrate/cavity", "a flat beam without cavities, "
+                         "or with cavity stripes over the whole length, for the "
+                         "travelling-wave model (use the time-stepping models)")
     if cushion not in ("open", "closed"):
         raise InputError(scene.source, "cushion", '"open" or "closed"', cushion)
     a, p = scene.adhesion, scene.plate
@@ -806,3 +662,52 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
             rows.append(row)
     v = np.array([r["velocity_m_s"] for r in rows if r["velocity_m_s"] is not None])
     return {"rows": rows, "spread_rel": float((v.max() - v.min()) / v.mean())}
+
+
+#: Cost model of one wave prediction (the solve, its Richardson companion on cells × 2 and
+#: the 1D start): wall ≈ WAVE_COST_S · (nodes / 10⁴)^WAVE_COST_EXPONENT, nodes those of the
+#: main solve (:func:`wave_nodes`). Fitted on the measured runs of bench/patterns.py
+#: (2-core VM, one process): flat 1D and 2D waves, one-period and full-width stripes.
+WAVE_COST_S = 10.0
+WAVE_COST_EXPONENT = 1.0
+
+
+def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
+    """Nodes of the travelling-wave solve of a scene, from its geometry alone (no solve).
+
+    The window runs from 40 adhesive zones behind the default front to the far edge (the
+    gravity cut is not known before the 1D solve: the whole remaining plate is counted);
+    across, the nodes of :func:`bondlab.sim.run2d.cross_nodes` (flat) or of
+    :func:`bondlab.sim.stripes.stripe_cross_nodes` (stripes, one period when they repeat).
+    """
+    from bondlab.sim.run2d import cross_nodes
+    from bondlab.sim.stripes import (
+        period_scene,
+        stripe_cross_nodes,
+        stripe_period,
+        window_cavities,
+    )
+
+    p, a = scene.plate, scene.adhesion
+    ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+    h = h_fine or ell / 3.0
+    behind = max(40 * ell, 10e-3)
+    x_f = _front_position(scene, None)
+    length = behind + p.length - x_f
+    nx = zone_grid(length, h, behind - 10 * ell - 2e-3, min(behind + 12e-3, length)).x.size
+    if p.is_1d:
+        return int(nx)
+    if scene.cavities:
+        solved = period_scene(scene) if stripe_period(scene) is not None else scene
+        win = replace(solved, cavities=window_cavities(solved, solved.plate.length),
+                      source=scene.source)
+        ny = stripe_cross_nodes(win, 2.0 * h)[0].size
+    else:
+        ny = cross_nodes(scene, h)[0].size
+    return int(nx * ny)
+
+
+def predicted_wave_cost_s(scene: Scene) -> float:
+    """Predicted wall time of one wave prediction with its error estimate, s
+    (:data:`WAVE_COST_S`)."""
+    return WAVE_COST_S * (wave_nodes(scene) / 1e4) ** WAVE_COST_EXPONENT

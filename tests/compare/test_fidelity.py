@@ -75,26 +75,35 @@ def test_shaped_substrates(overrides, adequate, model):
     assert default.fallback == (adequate not in AVAILABLE_MODELS)
 
 
-def test_trench_on_finite_beam_falls_back_to_1d_and_says_so():
+def test_full_width_trench_on_finite_beam_is_a_1d_pattern():
+    # a full-width trench is 1D at any width: the 1D model, its error the width effect
+    # (2D law over v_inf, 1.19 on the 2 cm beam); a flat finite beam still needs w/d >= 20
     scene = load_scene("thesis_beam").with_overrides([]).__class__.from_dict(
         {**load_scene("thesis_beam").to_dict(),
          "cavity": [{"kind": "rect", "x0": 0.05, "x1": 0.06, "depth": 10e-6}]})
     c = choose_model(scene, available=LAW_1D)
     assert scene_features(scene)["cavities"] == "trench"
-    assert c.adequate_model == "2d" and c.model == "1d" and c.fallback
-    assert "not available in this version" in c.reason and "fallback: 1d" in c.reason
-    assert any(m.startswith("w/d") for m in c.left_out)
+    assert (c.adequate_model, c.model, c.fallback) == ("1d", "1d", False)
+    assert c.predicted_error_rel == pytest.approx(0.2)
+    assert choose_model(scene).model == "1d"
+    flat = {r.model: r for r in FIDELITY_RULES}["1d"]
+    assert any(m.startswith("w/d") for m in
+               flat.misfits(scene_features(load_scene("thesis_beam"))))
 
 
-def test_stripes_need_2d_time_stepping():
+def test_stripes_over_the_whole_length_are_a_travelling_wave():
+    # x-invariant stripes: the 2D travelling wave with its cavities (one steady solve)
     data = load_scene("thesis_beam").to_dict()
     data["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.005, "y1": 0.006}]
     scene = load_scene("thesis_beam").from_dict(data)
     assert scene_features(scene)["cavities"] == "stripes"
     c = choose_model(scene, available=LAW_1D)
-    assert (c.adequate_model, c.model, c.fallback) == ("2d", "law", True)
+    assert (c.adequate_model, c.model, c.fallback) == ("wave", "law", True)
     assert "cavities = stripes" in c.left_out
-    assert (choose_model(scene, available=ALL).model, c.predicted_cost_s < 1) == ("2d", True)
+    assert choose_model(scene, available=ALL).model == "wave"
+    # stripes that stop before the far edge vary along x: 2D time stepping
+    data["cavity"][0]["x1"] = 0.1
+    assert choose_model(load_scene("thesis_beam").from_dict(data)).model == "2d"
 
 
 def test_travelling_wave_for_wide_flat_plates():

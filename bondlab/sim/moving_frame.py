@@ -1,0 +1,199 @@
+"""Moving-frame machinery of the travelling-wave solver (:mod:`bondlab.sim.wave`).
+
+The bordered system [F(y, u_t = −c u_x); pin(y)] in (state, speed), its Newton solve and
+the pseudo-transient continuation that reaches it (docs/physics.md §3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from bondlab.errors import SolverError
+from bondlab.sim.linalg import BAND
+
+
+def _band_to_csr(J: np.ndarray) -> sp.csr_matrix:
+    n = J.shape[0]
+    rows, cols, vals = [], [], []
+    k = np.arange(n)
+    for off in range(-BAND, BAND + 1):
+        j = k + off
+        ok = (j >= 0) & (j < n)
+        rows.append(k[ok])
+        cols.append(j[ok])
+        vals.append(J[ok, off + BAND])
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(n, n))
+
+
+def _x_derivative(x: np.ndarray) -> sp.csr_matrix:
+    """Central u_x on nodes (one-sided at the ends)."""
+    n = x.size
+    rows, cols, vals = [], [], []
+    for i in range(n):
+        a, b = max(i - 1, 0), min(i + 1, n - 1)
+        rows += [i, i]
+        cols += [a, b]
+        vals += [-1.0 / (x[b] - x[a]), 1.0 / (x[b] - x[a])]
+    return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+
+
+class _WaveSystem:
+    """Bordered system [F(y, u_t = −c u_x); pin(y)] in (y, c), 1D or 2D.
+
+    Parameters
+    ----------
+    problem : BondingProblem1D or BondingProblem2D
+    Dx : sparse matrix
+        u_x on the nodes (along the propagation).
+    reynolds : ndarray of bool
+        Nodes whose Reynolds row carries the −12 η u_t term.
+    pin : int
+        Node where the front is pinned (|g − z0| = tol).
+    """
+
+    def __init__(self, problem, Dx: sp.csr_matrix, reynolds: np.ndarray, pin: int):
+        self.p, self.Dx, self.pin = problem, Dx.tocsr(), int(pin)
+        n = problem.n
+        self.sel = 3 * np.nonzero(reynolds)[0]  # Reynolds rows (slot 0)
+        Dcoo = self.Dx.tocoo()
+        keep = reynolds[Dcoo.row]
+        self._Drow, self._Dcol = 3 * Dcoo.row[keep], 3 * Dcoo.col[keep]
+        self._Dval = Dcoo.data[keep]
+        self.eta = problem.eta
+        self.shape = (3 * n, 3 * n)
+
+    #: pseudo-time step and the state it relaxes from (pseudo-transient continuation)
+    dtau = math.inf
+    u_old = None
+    #: nodes well ahead of the front, where a gap of a few z0 means a second contact
+    ahead = None
+
+    def residual(self, y, c):
+        u = y.reshape(-1, 3)[:, 0]
+        udot = -c * (self.Dx @ u)
+        if math.isfinite(self.dtau):
+            udot = udot + (u - self.u_old) / self.dtau
+        F = self.p.residual(y, udot)
+        g = u[self.pin] - self.p.s[self.pin]
+        return np.concatenate([F, [(g - self.p.z0 - self.p.front_tol) / self.p.z0]])
+
+    def jacobian(self, y, c):
+        u = y.reshape(-1, 3)[:, 0]
+        J = self.p.jacobian(y, 0.0)
+        J = _band_to_csr(J) if isinstance(J, np.ndarray) else J.tocsr()
+        # 12 eta c Dx on the u columns of the Reynolds rows; ∂/∂c = 12 eta (Dx u)
+        rows, cols, vals = [self._Drow], [self._Dcol], [12.0 * self.eta * c * self._Dval]
+        if math.isfinite(self.dtau):
+            rows.append(self.sel)
+            cols.append(self.sel)
+            vals.append(np.full(self.sel.size, -12.0 * self.eta / self.dtau))
+        extra = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                      np.concatenate(cols))), shape=self.shape)
+        col_c = np.zeros(self.shape[0])
+        col_c[self.sel] = 12.0 * self.eta * (self.Dx @ u)[self.sel // 3]
+        pin_row = sp.csr_matrix(([1.0 / self.p.z0], ([0], [3 * self.pin])),
+                                shape=(1, self.shape[0]))
+        return sp.bmat([[J + extra, sp.csr_matrix(col_c[:, None])],
+                        [pin_row, sp.csr_matrix((1, 1))]], format="csc")
+
+
+def _newton(system, y, c, tol, max_iter):
+    s = system.p.s
+    for it in range(1, max_iter + 1):
+        R = system.residual(y, c)
+        J = system.jacobian(y, c)
+        scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
+        try:
+            d = splu((sp.diags(1.0 / scale) @ J).tocsc()).solve(-R / scale)
+        except RuntimeError:
+            return None, c, it
+        dy, dc = d[:-1], d[-1]
+        du = dy.reshape(-1, 3)[:, 0]
+        g = y.reshape(-1, 3)[:, 0] - s
+        shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
+        lam = min(1.0, float(np.min(shrink)), 0.5 * abs(c) / max(abs(dc), 1e-300))
+        y, c = y + lam * dy, c + lam * dc
+        if not (np.all(np.isfinite(y)) and math.isfinite(c)) or c <= 0:
+            return None, c, it
+        if lam == 1.0 and np.max(np.abs(du)) < tol and abs(dc) < 1e-9 * abs(c):
+            return y, c, it
+    return None, c, max_iter
+
+
+#: A gap below this many z0 further than _TOUCHDOWN_AHEAD_M ahead of the pinned front is a
+#: second contact: the plate reaches the substrate ahead of the front.
+_TOUCHDOWN_GAPS = 4.0
+_TOUCHDOWN_AHEAD_M = 6e-3
+
+
+#: Front speed at which the pseudo-time steps of :func:`_relax` are those given in seconds
+#: (the base scene's); for another start speed c they scale by this / c, so that a scene
+#: that differs by a time scale only (η, eq. II.7) takes the same path.
+_PSEUDO_SPEED_M_S = 11.4e-3
+
+
+def _relax(system: _WaveSystem, y: np.ndarray, c: float):
+    """Pseudo-transient continuation to the steady moving-frame solution.
+
+    Implicit steps of the moving-frame dynamics, the speed an unknown that keeps the front
+    pinned, with growing steps; done when the state no longer changes (then the
+    pseudo-time term is negligible and y solves the steady problem) or when a plain
+    Newton solve (infinite step) converges. Every Newton solve is full (no chord).
+
+    Returns
+    -------
+    y, c, diagnostics
+    """
+    if not (math.isfinite(c) and c > 0):  # the start run's front did not advance
+        raise SolverError("travelling-wave solve: the starting front does not advance "
+                          "(the front stops)", {"velocity_m_s": c})
+    unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
+    iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
+    while True:
+        system.dtau = dtau
+        u_old = y.reshape(-1, 3)[:, 0].copy()
+        system.u_old = u_old
+        out, c_new, it = _newton(system, y, c, 1e-13 if not math.isfinite(dtau) else 1e-11,
+                                 25)
+        iters += it
+        pseudo_steps += 1
+        # a converged speed that falls below 5 % of the start: the front stalls, no wave
+        # (a failed Newton solve's last iterate says nothing: retry with a shorter step)
+        stalls = out is not None and c_new < 0.05 * c_start
+        if out is None or stalls:
+            if dtau < 1e-6 * unit or pseudo_steps > 200 or stalls:
+                stall = " (the front stalls)" if stalls else ""
+                raise SolverError(
+                    "travelling-wave solve did not converge" + stall,
+                    {"iterations": iters, "pseudo_dt_s": dtau, "velocity_m_s": c_new,
+                     "pseudo_steps": pseudo_steps, "unknowns": y.size + 1})
+            dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0 * unit)
+            continue
+        u_new = out.reshape(-1, 3)[:, 0]
+        if system.ahead is not None and np.min((u_new - system.p.s)[system.ahead]) < \
+                _TOUCHDOWN_GAPS * system.p.z0:
+            raise SolverError(
+                "no travelling wave: the plate reaches the substrate ahead of the front "
+                "(shorten the window ahead of the front or use the 2d time stepping)",
+                {"pseudo_steps": pseudo_steps, "velocity_m_s": c_new})
+        if math.isfinite(dtau):
+            slope = np.max(np.abs(system.Dx @ u_new)) * c_new
+            rate = np.max(np.abs(u_new - u_old)) / dtau / slope
+        dc_rel = abs(c_new - c) / c_new
+        y, c = out, c_new
+        if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
+            break
+        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 else 1.5)
+    system.dtau = math.inf
+    R, J = system.residual(y, c), system.jacobian(y, c)
+    row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
+    steady_residual = float(np.max(np.abs(R / row_scale)))  # in units of the unknowns
+    diag = {"newton_iterations": iters, "pseudo_steps": pseudo_steps,
+            "pseudo_rate_rel": float(rate), "steady_residual": steady_residual,
+            "nodes": int(system.p.n)}
+    return y, float(c), diag

@@ -1,0 +1,96 @@
+"""Cavity stripes parallel to the propagation: the 2D travelling wave with its cavities.
+
+Coarse cells (1.5 per adhesive zone ℓ, y spacing one x cell) keep every solve to seconds.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from bondlab.compare.fidelity import choose_model
+from bondlab.errors import InputError
+from bondlab.masks import load_mask
+from bondlab.params import Scene, load_scene
+from bondlab.sim.grid import adhesive_zone_length
+from bondlab.sim.stripes import (
+    period_scene,
+    stripe_nodes,
+    stripe_period,
+    stripe_wave,
+    x_invariant_stripes,
+)
+
+BEAM = load_scene("thesis_beam")
+
+
+def _h(scene):
+    p, a = scene.plate, scene.adhesion
+    return adhesive_zone_length(p.D, a.beta, a.Ea) / 1.5
+
+
+def _striped(width, stripes, depth, sides="free", Ea=None):
+    d = BEAM.to_dict()
+    d["plate"]["width"] = width
+    d["edges"]["sides"] = sides
+    if Ea is not None:
+        d["adhesion"]["Ea"] = Ea
+    d["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": BEAM.plate.length, "y0": y0, "y1": y1,
+                    "depth": depth} for y0, y1 in stripes]
+    return Scene.from_dict(d, name="striped")
+
+
+def _wave(scene, layout):
+    return stripe_wave(scene, layout, h_fine=_h(scene), y_edge_cells=1.0,
+                       error_estimate=False).velocity_m_s
+
+
+def test_stripe_nodes_put_every_cavity_edge_midway_between_nodes():
+    y = stripe_nodes([1e-3, 1.5e-3], 0.0, 2e-3, 0.3e-3)
+    assert y[0] == 0.0 and y[-1] == pytest.approx(2e-3)
+    for edge in (1e-3, 1.5e-3):
+        k = np.searchsorted(y, edge)
+        assert 0.5 * (y[k - 1] + y[k]) == pytest.approx(edge, abs=1e-15)
+    assert np.max(np.diff(y)) <= 0.3e-3 + 1e-15
+
+
+def test_tournament_zones_are_x_invariant_and_repeat():
+    s = load_scene("tournament_S3B1_z1")  # 5 x 1 mm at pitch 4 mm
+    assert len(x_invariant_stripes(s)) == 5
+    pitch, cw, depth = stripe_period(s)
+    assert (pitch, cw, depth) == pytest.approx((4e-3, 1e-3, 4.8e-6), rel=1e-9)
+    cell = period_scene(s)
+    assert cell.plate.width == pytest.approx(2e-3) and cell.edges.sides == "symmetry"
+    assert cell.cavities[0].y0 == pytest.approx(1.5e-3)  # half a 3 mm strip, then cavity
+    assert x_invariant_stripes(load_scene("trench_S17B1_4cm")) is None
+    with pytest.raises(InputError, match="evenly spaced"):
+        period_scene(_striped(0.02, [(0.005, 0.006)], 10e-6))
+
+
+def test_one_period_equals_two_periods_between_symmetry_lines():
+    # two periods (strip centre ... strip centre, 2 mm pitch, 1 mm cavities) with symmetry
+    # sides are the one-period cell mirrored: the same wave (measured: < 0.1 %)
+    two = _striped(4e-3, [(0.5e-3, 1.5e-3), (2.5e-3, 3.5e-3)], 10e-6, sides="symmetry")
+    v_period, v_two = _wave(two, "period"), _wave(two, "full")
+    assert v_period == pytest.approx(v_two, rel=2e-3)
+
+
+def test_deeper_cavities_and_narrower_strips_are_faster():
+    # B1 zone 1 (5 x 1 mm, 3 mm strips) and zone 2 (10 x 0.5 mm, 1.5 mm strips), one period
+    mask = load_mask("tournament_B1")
+    z1, z2 = mask.zone(1).stripes, mask.zone(2).stripes
+    shallow, deep = (_wave(_striped(0.02, z1, d, Ea=0.059), "period") for d in (2e-6, 10e-6))
+    narrow = _wave(_striped(0.02, z2, 10e-6, Ea=0.059), "period")
+    assert deep > 1.05 * shallow
+    assert narrow > 1.05 * deep
+
+
+def test_fidelity_sends_stripes_to_the_wave_and_trenches_to_1d():
+    c = choose_model(load_scene("tournament_S8B6_z3"))
+    assert (c.model, c.fallback) == ("wave", False)
+    assert c.features["cavities"] == "stripes" and c.predicted_error_rel <= 0.05
+    assert math.isfinite(c.predicted_cost_s) and c.predicted_cost_s > 0
+    t = choose_model(load_scene("trench_S17B1_4cm"))
+    assert (t.model, t.features["cavities"]) == ("1d", "trench")
+    # zones in sequence (not x-invariant) go to 2D time stepping
+    assert choose_model(load_scene("triangle_S13B6")).model == "2d"
