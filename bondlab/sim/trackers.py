@@ -199,7 +199,11 @@ class ProfileTracker(Tracker):
 
 
 class ProgressTracker(Tracker):
-    """A rich progress bar on a terminal (silent when stderr is not a TTY or quiet)."""
+    """A rich progress bar on a terminal (silent when stderr is not a TTY or quiet).
+
+    It shows the simulated time against ``t_end``, the front position and the wall time
+    spent (``--json`` runs it quiet: bondlab/cli.py passes ``progress=False``).
+    """
 
     def __init__(self, t_end: float, enabled: bool | None = None, interval: float = 0.02):
         super().__init__(interval)
@@ -210,17 +214,22 @@ class ProgressTracker(Tracker):
     def initialize(self, state):
         if not self.enabled:
             return
-        from rich.progress import Progress
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-        self._progress = Progress(transient=True)
+        self._progress = Progress(TextColumn("{task.description}"), BarColumn(),
+                                  TextColumn("wall"), TimeElapsedColumn(), transient=True)
         self._progress.start()
         self._task = self._progress.add_task("simulating", total=self.t_end)
 
     def handle(self, state):
         if self._progress is not None:
             self._progress.update(self._task, completed=state.t,
-                                  description=f"front {state.front * 1e3:7.2f} mm")
+                                  description=self.describe(state))
         return None
+
+    def describe(self, state) -> str:
+        """The line shown: simulated time of ``t_end`` and the front position."""
+        return (f"t {state.t:8.4f} / {self.t_end:g} s · front {state.front * 1e3:7.2f} mm")
 
     def finalize(self, state):
         if self._progress is not None:

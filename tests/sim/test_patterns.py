@@ -94,3 +94,18 @@ def test_fidelity_sends_stripes_to_the_wave_and_trenches_to_1d():
     assert (t.model, t.features["cavities"]) == ("1d", "trench")
     # zones in sequence (not x-invariant) go to 2D time stepping
     assert choose_model(load_scene("triangle_S13B6")).model == "2d"
+
+
+def test_progress_shows_simulated_time_front_and_wall_time():
+    from types import SimpleNamespace
+
+    from bondlab.sim.trackers import ProgressTracker
+
+    tr = ProgressTracker(5.0, enabled=True)
+    state = SimpleNamespace(t=1.25, front=0.0321)
+    assert tr.describe(state) == "t   1.2500 / 5 s · front   32.10 mm"
+    tr.initialize(state)
+    assert tr.handle(state) is None
+    tr.finalize(state)
+    assert tr._progress is None
+    assert ProgressTracker(5.0, enabled=False).handle(state) is None  # quiet (--json)
