@@ -75,23 +75,29 @@ def wave_rows(names=None) -> list[dict]:
     for name in names or [r["scene"] for r in rows()]:
         scene = load_scene(name)
         choice = choose_model(scene)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = predict(scene, "wave").raw
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         layout = res.diagnostics.get("stripes", {"layout": "flat"})["layout"]
         out.append({"scene": name, "model": choice.model, "velocity_m_s": res.velocity_m_s,
                     "error_estimate_rel": res.error_estimate_rel, "wall_s": wall,
+                    "cpu_s": cpu,
                     "predicted_cost_s": choice.predicted_cost_s,
                     "nodes": wave_nodes(scene), "layout": layout})
         print(f"  {name}: {res.velocity_m_s * 1e3:.3f} mm/s, ± "
-              f"{res.error_estimate_rel * 100:.2f} %, {wall:.1f} s", flush=True)
+              f"{res.error_estimate_rel * 100:.2f} %, {wall:.1f} s wall, {cpu:.1f} s CPU",
+              flush=True)
     return out
 
 
 def cost_fit(runs: list[dict]) -> tuple[float, float]:
-    """(WAVE_COST_S, WAVE_COST_EXPONENT): least squares of log wall on log(nodes / 1e4)."""
+    """(WAVE_COST_S, WAVE_COST_EXPONENT): least squares of log CPU time on log(nodes / 1e4).
+
+    The process's CPU time is its wall time on an idle machine (one process, one thread);
+    on a shared machine the wall time also counts the other processes' turns.
+    """
     n = np.log([r["nodes"] / 1e4 for r in runs])
-    w = np.log([r["wall_s"] for r in runs])
+    w = np.log([r["cpu_s"] for r in runs])
     b, a = np.polyfit(n, w, 1)
     return float(math.exp(a)), float(b)
 
@@ -144,15 +150,16 @@ def main() -> None:
     law = {r["scene"]: r["v_law_m_s"] for r in rows()}
     runs = wave_rows([*law, *FLAT_WAVES])
     print("\n| scene | model | layout | nodes | wave (mm/s) | error est. | 2D law (mm/s) | "
-          "wall (s) | predicted (s) | measured / predicted |")
+          "wall (s) | CPU (s) | predicted (s) | CPU / predicted |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in runs:
         print(f"| {r['scene']} | {r['model']} | {r['layout']} | {r['nodes']} | "
               f"{r['velocity_m_s'] * 1e3:.3f} | {r['error_estimate_rel'] * 100:.2f} % | "
               f"{law.get(r['scene'], math.nan) * 1e3:.2f} | {r['wall_s']:.1f} | "
-              f"{r['predicted_cost_s']:.1f} | {r['wall_s'] / r['predicted_cost_s']:.2f} |")
+              f"{r['cpu_s']:.1f} | {r['predicted_cost_s']:.1f} | "
+              f"{r['cpu_s'] / r['predicted_cost_s']:.2f} |")
     a, b = cost_fit(runs)
-    print(f"\ncost fit over these runs: wall = {a:.3g} s · (nodes / 1e4)^{b:.3f}")
+    print(f"\ncost fit over these runs: CPU = {a:.3g} s · (nodes / 1e4)^{b:.3f}")
 
 
 if __name__ == "__main__":

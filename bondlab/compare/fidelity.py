@@ -29,7 +29,15 @@ simulated at 0.6 % error), ``wave`` (one steady solve: 0.8 s in 1D at 0.2 % erro
 in 2D on the 2 cm beam at 0.3 %, within 1 % of 2D time stepping) and ``2d``
 (~46 s for 5 s simulated on the 2 cm thesis beam with its Richardson companion, 0.62 %
 error, 14.03 mm/s against the law's 13.85 mm/s); time-stepping costs scale with
-``run.t_end``.
+``run.t_end``. The wave's cost is predicted from the scene instead: its nodes (window
+length, cells per adhesive zone, the y nodes of the stripes or of one period of them)
+through the fitted cost model :func:`bondlab.sim.wave.predicted_wave_cost_s`.
+
+Patterns: cavity stripes over the whole length are x-invariant and go to the wave (one
+period in y where they repeat; error :data:`STRIPES_ERROR_REL`, the measured distance of
+one period from the full width); full-width trenches are a 1D pattern and go to the 1D
+model at any width (error :data:`TRENCH_WIDTH_ERROR_REL`, the width effect on the flat
+parts); zones in sequence, triangles and other masks go to 2D time stepping.
 
 When the chosen model fails on the scene (a :class:`~bondlab.errors.SolverError`, e.g. a
 travelling wave that does not converge, or an answer that is not physical),

@@ -109,3 +109,12 @@ def test_progress_shows_simulated_time_front_and_wall_time():
     tr.finalize(state)
     assert tr._progress is None
     assert ProgressTracker(5.0, enabled=False).handle(state) is None  # quiet (--json)
+
+
+def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone():
+    # tournament S3B1 zone 1, one period: 2D time stepping of that cell at 1.5 cells per
+    # adhesive zone (t_end 1.5 s; a 270 s run on the shared 2-core VM, so its figure is
+    # kept here, not rerun) reports 38.627 mm/s steady (38.25 mm/s while its front crosses
+    # 47-53 mm, still slowing); the wave, same x cells, y spacing one x cell: 38.637 mm/s
+    v = _wave(load_scene("tournament_S3B1_z1"), "period")
+    assert v == pytest.approx(38.627e-3, rel=0.01)
