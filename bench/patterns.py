@@ -74,12 +74,13 @@ def wave_rows(names=None) -> list[dict]:
     out = []
     for name in names or [r["scene"] for r in rows()]:
         scene = load_scene(name)
-        choice = choose_model(scene)
+        choice = choose_model(scene, "wave")  # the wave rule's predicted cost
         t0, c0 = time.perf_counter(), time.process_time()
         res = predict(scene, "wave").raw
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         layout = res.diagnostics.get("stripes", {"layout": "flat"})["layout"]
-        out.append({"scene": name, "model": choice.model, "velocity_m_s": res.velocity_m_s,
+        out.append({"scene": name, "model": choose_model(scene).model,
+                    "velocity_m_s": res.velocity_m_s,
                     "error_estimate_rel": res.error_estimate_rel, "wall_s": wall,
                     "cpu_s": cpu,
                     "predicted_cost_s": choice.predicted_cost_s,

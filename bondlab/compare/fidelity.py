@@ -33,11 +33,12 @@ error, 14.03 mm/s against the law's 13.85 mm/s); time-stepping costs scale with
 length, cells per adhesive zone, the y nodes of the stripes or of one period of them)
 through the fitted cost model :func:`bondlab.sim.wave.predicted_wave_cost_s`.
 
-Patterns: cavity stripes over the whole length are x-invariant and go to the wave (one
-period in y where they repeat; error :data:`STRIPES_ERROR_REL`, the measured distance of
-one period from the full width); full-width trenches are a 1D pattern and go to the 1D
-model at any width (error :data:`TRENCH_WIDTH_ERROR_REL`, the width effect on the flat
-parts); zones in sequence, triangles and other masks go to 2D time stepping.
+Patterns: cavity stripes over the whole length are x-invariant and go to the wave (the
+full width; error :data:`STRIPES_ERROR_REL`; one period in y on request, off the full
+width by up to :data:`bondlab.sim.stripes.PERIOD_ERROR_REL`); full-width trenches are a
+1D pattern and go to the 1D model at any width (error :data:`TRENCH_WIDTH_ERROR_REL`,
+the width effect on the flat parts); zones in sequence, triangles and other masks go to
+2D time stepping.
 
 When the chosen model fails on the scene (a :class:`~bondlab.errors.SolverError`, e.g. a
 travelling wave that does not converge, or an answer that is not physical),
@@ -68,7 +69,6 @@ from bondlab.errors import InputError, SolverError
 from bondlab.laws import VALIDITY, law_for_scene, law_parameters, reduction_distance
 from bondlab.params import Scene
 from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
-from bondlab.sim.stripes import PERIOD_ERROR_REL
 
 __all__ = [
     "CLOSED_FORM_RANGE_WEIGHT",
@@ -98,9 +98,11 @@ CLOSED_FORM_RANGE_WEIGHT = 5
 #: Error the 1D model makes on full-width trenches of a 2 cm beam: the flat parts run at
 #: v∞ (IV.2) instead of the 2D law (IV.6), 19 % slower at w/d = 5.6 (trench_S17B1_4cm).
 TRENCH_WIDTH_ERROR_REL = 0.2
-#: Error of the stripe wave (bondlab.sim.stripes.PERIOD_ERROR_REL: the one period against
-#: the full width, measured on the tournament zones, bench/patterns.py).
-STRIPES_ERROR_REL = PERIOD_ERROR_REL
+#: Error of the stripe wave on the full width (bondlab.sim.stripes.AUTO_LAYOUT): the
+#: largest Richardson estimate of the stripe waves measured (3.1 %, bench/patterns.py
+#: --waves); the one period agrees with 2D time stepping of its cell to 0.03 %. The one
+#: period (``stripes="period"``) is off the full width by up to PERIOD_ERROR_REL.
+STRIPES_ERROR_REL = 0.03
 #: Largest finite w/d: the 2D time stepper needs a beam of finite width.
 _FINITE = sys.float_info.max
 
@@ -250,7 +252,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         (0.0, math.inf), (1e-4, 10.0), 7.0, False, 0.01, True,
         "steady front on a flat uniform beam, or on cavity stripes over the whole length "
         "(x-invariant): one travelling-wave solve in the co-moving frame (1D for w = inf, "
-        "2D on half the beam otherwise, one period in y for repeating stripes; within 1 % "
+        "2D on half the beam otherwise, the stripes' cavities in the moving window; within 1 % "
         "of 2D time stepping, 0.3 % Richardson error on flat beams)",
         patterns=(("stripes", 0.0, math.inf, STRIPES_ERROR_REL),), cost_model="wave",
         # 2D wave against 2D time stepping (2 cm beam, 1.5 cells): within 0.8 % for z0 =

@@ -6,12 +6,20 @@ leave the scene uniform along x, so the front settles to a travelling wave
 window: inside a cavity the attraction Matt is 0 and the air gap is u − s + depth, as in
 the time stepper (:mod:`bondlab.sim.problem2d`).
 
-Where the stripes repeat at pitch P, the interior of the beam is one period repeated:
+Where the stripes repeat at pitch P, the interior of a wide beam is one period repeated:
 :func:`period_scene` is the cell of width P/2 from the centre of a bonded strip (a
 symmetry line) to the centre of a cavity (another), and :func:`stripe_wave` solves it
-instead of the full width (``layout="period"``). The two outer strips at the free long
-edges are left out of that cell; how far its speed is from the full-width wave's is
-measured (``PERIOD_ERROR_REL``, bench/patterns.py) and is the fidelity rule's error.
+with ``layout="period"``: the front of an infinitely wide striped plate, one node row in
+four to eight of the full width's, seconds per zone. It leaves out the two outer strips
+at the free long edges, and in a travelling wave every line moves at one speed c, so the
+full-width velocity is not assembled from strips: the free edges drag (speed up) the
+whole front. Measured (coarse cells ℓ/1.5, B1 zone-1 layout, Ea = 0.059 J/m², 4.8 µm):
+on an 8 mm beam with two stripes the full width runs at 86.0 mm/s, the one period at
+38.6 mm/s (:data:`PERIOD_ERROR_REL`); the one period agrees with 2D time stepping of the
+same cell to 0.03 % (tests/sim/test_patterns.py). The full width of a 2 cm tournament beam
+did not finish within 5 CPU minutes at coarse cells on the shared machine, so the
+distance there is not measured: ``layout="auto"`` (:data:`AUTO_LAYOUT`) solves the full
+width, the beam as it is, and the one period is an explicit choice.
 """
 
 from __future__ import annotations
@@ -27,9 +35,10 @@ from bondlab.params import Cavity, Scene
 __all__ = ["PERIOD_ERROR_REL", "period_scene", "stripe_nodes", "stripe_period",
            "stripe_wave", "x_invariant_stripes"]
 
-#: Largest relative distance measured between the one-period wave and the full-width wave
-#: of the same zone (bench/patterns.py, ``--compare``), the error the fidelity rule states.
-PERIOD_ERROR_REL = 0.05
+#: Relative distance of the one-period wave from the full-width wave, measured on an 8 mm
+#: beam with two B1 zone-1 stripes (38.6 against 86.0 mm/s, coarse cells): the one period
+#: is the interior of an infinitely wide striped plate, not a narrow beam.
+PERIOD_ERROR_REL = 0.55
 
 
 def x_invariant_stripes(scene: Scene) -> tuple[tuple[float, float, float], ...] | None:
@@ -164,6 +173,18 @@ def stripe_cross_nodes(scene: Scene, h_y: float):
     return stripe_nodes(edges, 0.0, w, h_y), False
 
 
+#: The layout ``stripe_wave(layout="auto")`` solves (see the module docstring): the full
+#: width until the one period's distance from it is measured small on the 2 cm beams.
+AUTO_LAYOUT = "full"
+
+
+def auto_layout(scene: Scene) -> str:
+    """``"period"`` when the stripes repeat and :data:`AUTO_LAYOUT` says so, else
+    ``"full"``."""
+    return "period" if AUTO_LAYOUT == "period" and stripe_period(scene) is not None \
+        else "full"
+
+
 def stripe_wave(scene: Scene, layout: str = "auto", **options):
     """The travelling wave of an x-invariant striped scene.
 
@@ -190,7 +211,7 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     if x_invariant_stripes(scene) is None:
         raise InputError(scene.source, "cavity", "cavity stripes over the whole length")
     if layout == "auto":
-        layout = "period" if stripe_period(scene) is not None else "full"
+        layout = auto_layout(scene)
     solved = period_scene(scene) if layout == "period" else scene
     res = travelling_wave(solved, **options)
     res.scene = scene

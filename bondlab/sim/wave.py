@@ -665,11 +665,15 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
 
 
 #: Cost model of one wave prediction (the solve, its Richardson companion on cells × 2 and
-#: the 1D start): wall ≈ WAVE_COST_S · (nodes / 10⁴)^WAVE_COST_EXPONENT, nodes those of the
-#: main solve (:func:`wave_nodes`). Fitted on the measured runs of bench/patterns.py
-#: (2-core VM, one process): flat 1D and 2D waves, one-period and full-width stripes.
-WAVE_COST_S = 10.0
-WAVE_COST_EXPONENT = 1.0
+#: the 1D start): CPU ≈ WAVE_COST_S · (nodes / 10⁴)^WAVE_COST_EXPONENT, nodes those of the
+#: main solve (:func:`wave_nodes`). Least squares of log CPU time on log nodes over 13 runs
+#: of bench/patterns.py --waves (2-core VM, one process; the 10 one-period tournament
+#: zones of pitch 2-8 mm, 2.4-7.1 s, and the flat 1D and 2D waves, 0.9 and 6.0 s): every
+#: one within 0.79-1.62× of it. Not captured: the 1 mm pitch zones (z3 of B1 and B6)
+#: need 15-47× more (slow pseudo-transient relaxation, 37-112 s), and the full width is
+#: an extrapolation beyond 8200 nodes.
+WAVE_COST_S = 5.91
+WAVE_COST_EXPONENT = 0.563
 
 
 def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
@@ -682,9 +686,9 @@ def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
     """
     from bondlab.sim.run2d import cross_nodes
     from bondlab.sim.stripes import (
+        auto_layout,
         period_scene,
         stripe_cross_nodes,
-        stripe_period,
         window_cavities,
     )
 
@@ -698,7 +702,7 @@ def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
     if p.is_1d:
         return int(nx)
     if scene.cavities:
-        solved = period_scene(scene) if stripe_period(scene) is not None else scene
+        solved = period_scene(scene) if auto_layout(scene) == "period" else scene
         win = replace(solved, cavities=window_cavities(solved, solved.plate.length),
                       source=scene.source)
         ny = stripe_cross_nodes(win, 2.0 * h)[0].size
