@@ -248,8 +248,8 @@ def demo_benchmark(seed: int = 2014) -> tuple[list[str], dict]:
     from pathlib import Path
 
     from bondlab.batch import run_batch
-    from bondlab.synth.campaign import render_campaign
     from bondlab.io import calibrate_disk_file
+    from bondlab.synth.campaign import render_campaign
 
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "campaign"
