@@ -1,7 +1,7 @@
 """Campaigns: a folder of experiments → one results table (``bondlab batch ROOT --out DIR``).
 
 Every folder under ROOT that holds an ``experiment.toml`` is one experiment: either a
-**sequence folder** (the lab camera's frames + timestamp file, DESIGN.md) of a bonding
+**sequence folder** (the lab camera's frames + timestamp file, docs/design.md) of a bonding
 wave, or a **stopped image** of a front on a blade (``image = ...``). Experiments run in
 parallel over a ``concurrent.futures`` executor (:func:`bondlab.compare.executor.
 open_executor`: a process pool by default, Dask with ``scheduler=``). A bad experiment is

@@ -184,7 +184,7 @@ def simulate(
                              "with bondlab[xarray], the fields (simulation.nc)."),
     as_json: bool = JsonOpt,
 ):
-    """Run a bonding-wave model of a scene (PHYSICS.md section 3)."""
+    """Run a bonding-wave model of a scene (docs/physics.md section 3)."""
     from bondlab.params import load_scene
     from bondlab.sim.models import AVAILABLE_MODELS, predict
     from bondlab.sim.run import Resolution
@@ -321,7 +321,7 @@ def track(
                               "--out fronts table and chronograph every N frames."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
 ):
-    """Track the bonding front on a sequence and measure its velocity (PHYSICS.md §1)."""
+    """Track the bonding front on a sequence and measure its velocity (docs/physics.md §1)."""
     from bondlab.io.calibration import calibrate_disk_file, manual_calibration
     from bondlab.io.sequence import open_sequence
     from bondlab.vision.track import front_velocity, track_fronts

@@ -1,4 +1,4 @@
-"""Closed-form laws of the bonding wave and the blade test (PHYSICS.md §2 and §4).
+"""Closed-form laws of the bonding wave and the blade test (docs/physics.md §2 and §4).
 
 All functions are vectorised over numpy arrays and take SI units. Equation numbers are the
 thesis's (D. Radisson, *Direct bonding of patterned surfaces*, Grenoble, 2014).
@@ -172,7 +172,7 @@ def spacer_elastic_energy(x, b, Rb, D):
 
 
 def apparent_energy(Ea, wc, w):
-    """Apparent adhesion energy of a beam with cavities, Eac = Ea · wc / w (PHYSICS.md §2)."""
+    """Apparent adhesion energy of a beam with cavities, Eac = Ea · wc / w (docs/physics.md §2)."""
     Ea, wc, w = map(np.asarray, (Ea, wc, w))
     return Ea * wc / w
 

@@ -2,7 +2,7 @@
 
 Used the same way for simulated fronts and for fronts tracked on IR sequences: the
 velocity is the slope of position against *time* (never frame index) over the steady
-window, after the initiation transient (PHYSICS.md §1: the thesis fits 2 s – 4.5 s).
+window, after the initiation transient (docs/physics.md §1: the thesis fits 2 s – 4.5 s).
 
 Examples
 --------
@@ -27,7 +27,7 @@ __all__ = ["DRIFT_NOISE_DEGREE", "HEAVY_TAIL_RATIO", "THESIS_WINDOW_S", "SteadyF
            "heteroscedastic_slope_u", "local_velocity", "residual_autocorrelation",
            "rho_estimable", "student_factor"]
 
-#: The thesis's fit window for simulated fronts (PHYSICS.md §3).
+#: The thesis's fit window for simulated fronts (docs/physics.md §3).
 THESIS_WINDOW_S = (2.0, 4.5)
 
 #: Degree of the polynomial whose residuals give the position noise of a drifting window.

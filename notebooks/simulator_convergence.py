@@ -15,7 +15,7 @@
 # # Simulator convergence (1D, infinitely wide plate)
 #
 # The adhesive zone at the front is only ~0.3 mm long: coarse grids pin the front
-# (PHYSICS.md §5). Here a short run (1 s simulated) at three resolutions, each halving
+# (docs/physics.md §5). Here a short run (1 s simulated) at three resolutions, each halving
 # the cell size near the front, and the Richardson estimate of the converged velocity.
 # (Short and coarse so that it runs in seconds; BENCHMARKS.md has the full study. At 1 s
 # the front is still leaving its initiation transient, so its mean velocity over the fit

@@ -1,4 +1,4 @@
-"""Closed-form laws against the thesis's numbers (PHYSICS.md §2, §4), each to 0.5 %."""
+"""Closed-form laws against the thesis's numbers (docs/physics.md §2, §4), each to 0.5 %."""
 
 import numpy as np
 import pytest
@@ -34,7 +34,7 @@ def test_reduction_distance_and_dimensionless_law():
     v = laws.velocity_2d(Ea, z0, eta, D, w)
     v0 = laws.velocity_2d_v0(Ea, z0, eta, D)
     np.testing.assert_allclose(v / v0, laws.velocity_2d_dimensionless(w / d), rtol=1e-12)
-    # d ≈ 3.4 L_static with tb -> z0 (PHYSICS.md §4)
+    # d ≈ 3.4 L_static with tb -> z0 (docs/physics.md §4)
     assert d / laws.static_unbonded_length(z0, D, Ea) == pytest.approx(3.4, rel=0.02)
 
 

@@ -1,7 +1,7 @@
 """Fit declared free parameters of the model to a set of measured velocities.
 
 The example is the thesis's: the 2D law (IV.6) fits the measured v(w) and v(Ea) only with
-**Ea + 24 mJ/m²** (PHYSICS.md §4) — an offset specific to one setup, a fitted parameter of
+**Ea + 24 mJ/m²** (docs/physics.md §4) — an offset specific to one setup, a fitted parameter of
 the comparison. :func:`calibrate` minimises the weighted residuals
 ``r_i = (v_model,i(θ) − v_i) / u_i`` with :func:`scipy.optimize.least_squares` and returns
 the parameters with their standard uncertainties from the fit covariance

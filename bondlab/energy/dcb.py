@@ -83,7 +83,7 @@ __all__ = [
     "unbonded_length",
 ]
 
-#: Cubic elastic constants of silicon (Pa), as given in PHYSICS.md §2.
+#: Cubic elastic constants of silicon (Pa), as given in docs/physics.md §2.
 SI_C11 = 165.7e9
 SI_C12 = 63.9e9
 SI_C44 = 79.6e9

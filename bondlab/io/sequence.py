@@ -4,7 +4,7 @@ A :class:`Sequence` holds frame numbers, times (s, from the first kept frame), t
 timestamp report, and a reader that loads **one frame at a time** on request: a
 1000-frame 2448 × 2058 16-bit sequence (10 GB) is never in memory at once.
 
-Sources (DESIGN.md, "Sequence folder"):
+Sources (docs/design.md, "Sequence folder"):
 
 * a folder of ``<name>NNNNNN.<ext>`` frames (tif, tiff, png, bmp, jpg; 8- or 16-bit
   grayscale), numbered from 000001, plus ``<name>.txt`` timestamps (or a fixed ``fps``);

@@ -1,7 +1,7 @@
 """Timestamp files of the lab camera: parsing, pairing with frames, drop detection.
 
 The camera writes ``<name>.txt`` next to the frames, one line per *recorded* frame
-(DESIGN.md, "Sequence folder"). Accepted line layouts::
+(docs/design.md, "Sequence folder"). Accepted line layouts::
 
     index seconds               1  0.000
     filename seconds            img000001.tif  0.000
@@ -84,7 +84,7 @@ _LETTER = re.compile(r"[A-Za-z]")
 _DAY_S = 86400.0
 #: Largest frame number accepted (7 digits; the camera writes 6).
 MAX_FRAME_NUMBER = 9_999_999
-_LONG_INTERVAL_FACTOR = 1.5  # "intervals > 1.5 × median" (issue, DESIGN.md)
+_LONG_INTERVAL_FACTOR = 1.5  # "intervals > 1.5 × median" (issue, docs/design.md)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Following a sequence folder while the camera writes it (``bondlab track --watch``).
 
-:class:`FolderWatch` polls a lab folder (DESIGN.md, "Sequence folder": numbered
+:class:`FolderWatch` polls a lab folder (docs/design.md, "Sequence folder": numbered
 ``<name>NNNNNN.<ext>`` frames and a ``<name>.txt`` timestamp file that grows line by line)
 and :meth:`FolderWatch.frames` yields every frame once it is complete, in frame-number
 order, with its timestamp. Rules (documented in docs/formats.md, "Live tracking"):

@@ -1,4 +1,4 @@
-"""Where the bonding front is: the contact line of a gap profile (PHYSICS.md §3)."""
+"""Where the bonding front is: the contact line of a gap profile (docs/physics.md §3)."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 The adhesive zone at the front is only ``ℓ = (D β² / (2 Ea))^(1/4)`` long (≈ 0.29 mm for
 table II.2) and cells must be well below it there, or the front pins on the grid
-(PHYSICS.md §5). Elsewhere the plate is smooth and cells can be millimetres long. A
+(docs/physics.md §5). Elsewhere the plate is smooth and cells can be millimetres long. A
 :class:`Grid1D` is a uniform fine zone ``[0, x_fine]`` followed by a geometrically growing
 coarse zone up to the far edge, and a :class:`FineZonePolicy` says where the fine zone of a
 time run goes and when it moves.

@@ -165,7 +165,7 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
                 error_estimate: bool = True, progress: bool = False,
                 snapshot_interval: float | None = None, solver_options: dict | None = None,
                 y_edge_cells: float = 2.0) -> SimulationResult:
-    """Front propagation on a beam of finite width (PHYSICS.md §3, table II.1 edges).
+    """Front propagation on a beam of finite width (docs/physics.md §3, table II.1 edges).
 
     Parameters
     ----------

@@ -3,7 +3,7 @@
 For a uniform flat beam the front settles to a shape that translates at a constant speed
 c. In the moving frame u_t = −c u_x, and the model of :mod:`bondlab.sim.problem` (or
 :mod:`bondlab.sim.problem2d` for a beam of finite width) becomes a steady problem with one
-more unknown, c, and one more equation that pins the front (|g − z0| = tol, PHYSICS.md §3)
+more unknown, c, and one more equation that pins the front (|g − z0| = tol, docs/physics.md §3)
 at a chosen position x_f on the centre line. A pseudo-transient continuation ending in
 plain Newton gives the velocity; only its initial guess comes from a coarse, short 1D time
 run (in 2D: the 1D wave on every row, and the 2D law's speed).
@@ -518,7 +518,7 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     """Velocity of the steady travelling front on a flat uniform plate, 1D or 2D.
 
     In the frame moving with the front, u_t = −c u_x and the model becomes one steady
-    problem in (state, c), pinned at the front (PHYSICS.md §3). An infinitely wide plate
+    problem in (state, c), pinned at the front (docs/physics.md §3). An infinitely wide plate
     (``plate.width = inf``) is solved in 1D over the whole remaining plate; a beam of
     finite width in 2D (half the beam with the symmetry line, free long edges with ν).
 

@@ -41,7 +41,7 @@ from bondlab.synth.sequence import render_sequence
 
 __all__ = ["DEFAULT_SAMPLES", "THESIS_OFFSET_J_M2", "energy_at_time", "render_campaign"]
 
-#: The thesis's systematic Ea offset of the comparison (PHYSICS.md §4), J/m².
+#: The thesis's systematic Ea offset of the comparison (docs/physics.md §4), J/m².
 THESIS_OFFSET_J_M2 = 0.024
 #: (beam width m, nominal Ea J/m²): v vs w at 40 mJ/m² and v vs Ea at 2 cm.
 DEFAULT_SAMPLES = ((0.01, 0.04), (0.02, 0.04), (0.04, 0.04), (0.02, 0.025), (0.02, 0.06))
@@ -50,7 +50,7 @@ _DISK_MM = 8.0
 
 
 def energy_at_time(t_s, E0=0.040, E1=0.080, t_half_s=1000.0, width_decades=0.6):
-    """Ea(t): an S-curve in log t from E0 to E1 (PHYSICS.md §2: ~40 → 80 mJ/m² over ~10 ks).
+    """Ea(t): an S-curve in log t from E0 to E1 (docs/physics.md §2: ~40 → 80 mJ/m² over ~10 ks).
 
     Examples
     --------

@@ -1,9 +1,9 @@
-"""Physically based IR transmission pictures from an air-gap field (PHYSICS.md §1).
+"""Physically based IR transmission pictures from an air-gap field (docs/physics.md §1).
 
 Light at normal incidence crosses the two silicon wafers and the air gap g between them.
 The gap is a Fabry–Perot cavity between two Si/air surfaces of reflectance R::
 
-    T_coh(g) = 1 / (1 + F sin²(2π g / λ)),   F = 4R / (1 − R)²       (PHYSICS.md §1)
+    T_coh(g) = 1 / (1 + F sin²(2π g / λ)),   F = 4R / (1 − R)²       (docs/physics.md §1)
 
 Bonded (g = 0) is bright (T = 1); the first dark fringe is at g = λ/4; one fringe period is
 λ/2 of gap. A finite source bandwidth washes the fringes out at large gaps. We model that
@@ -46,9 +46,9 @@ __all__ = [
     "transmission",
 ]
 
-#: Reflectance of a Si/air surface at normal incidence (n_Si ≈ 3.5), PHYSICS.md §1.
+#: Reflectance of a Si/air surface at normal incidence (n_Si ≈ 3.5), docs/physics.md §1.
 REFLECTANCE_SI = 0.31
-#: Default IR wavelength, PHYSICS.md §1 (λ ≈ 1–1.1 µm).
+#: Default IR wavelength, docs/physics.md §1 (λ ≈ 1–1.1 µm).
 WAVELENGTH_M = 1.1e-6
 #: Intensity (relative to bonded, unit illumination) of the opaque blade.
 OPAQUE_LEVEL = 0.03
@@ -60,7 +60,7 @@ _MAX_EXPONENT = 50.0  # exp(-50) ≈ 2e-22: beyond, the fringe visibility is tak
 
 
 def finesse_coefficient(reflectance: float = REFLECTANCE_SI) -> float:
-    """Coefficient of finesse F = 4R/(1 − R)² (PHYSICS.md §1).
+    """Coefficient of finesse F = 4R/(1 − R)² (docs/physics.md §1).
 
     Examples
     --------
@@ -194,7 +194,7 @@ def render_gap_image(
     rng=None,
     supersample: int = 1,
 ) -> np.ndarray:
-    """IR camera picture of an air-gap field (PHYSICS.md §1).
+    """IR camera picture of an air-gap field (docs/physics.md §1).
 
     Parameters
     ----------

@@ -6,7 +6,7 @@ y = row / (px_mm_y · 1e3). The front runs along +x; bonded (gap 0) is behind it
 
 * ``"power"``: g(s) = cushion · min(1, s / ramp)^{3/2};
 * ``"cubic"``: g(s) = (cushion / 2) · (3 ŝ² − ŝ³), ŝ = min(s / ramp, 1) — the clamped-arm
-  profile of PHYSICS.md §2 / eq. II.9 with the cushion as the opening;
+  profile of docs/physics.md §2 / eq. II.9 with the cushion as the opening;
 * a callable ``g(s_m)`` or a pair of arrays ``(s_m, g_m)`` (a simulator profile, linearly
   interpolated, constant beyond its last point).
 
@@ -206,7 +206,7 @@ def gap_profile(spec: WaveSpec) -> Callable[[np.ndarray], np.ndarray]:
     if isinstance(profile, str):
         if profile == "power":
             return lambda s: cushion * np.clip(s / ramp, 0.0, 1.0) ** 1.5
-        if profile == "cubic":  # eq. II.9 / PHYSICS.md §2, g = (tb/2)(3ŝ² − ŝ³)
+        if profile == "cubic":  # eq. II.9 / docs/physics.md §2, g = (tb/2)(3ŝ² − ŝ³)
             def cubic(s):
                 sh = np.clip(s / ramp, 0.0, 1.0)
                 return 0.5 * cushion * (3.0 * sh**2 - sh**3)
@@ -228,7 +228,7 @@ def gap_profile(spec: WaveSpec) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def truth_lines_px(spec: WaveSpec) -> list[int]:
-    """Rows of the measuring lines at w/4, w/2 and 3w/4 of the beam (PHYSICS.md §1)."""
+    """Rows of the measuring lines at w/4, w/2 and 3w/4 of the beam (docs/physics.md §1)."""
     top, bottom = spec.beam_edges
     width = bottom - top
     return [int(top + round(width * f)) for f in (0.25, 0.5, 0.75)]

@@ -1,6 +1,6 @@
 """Write a synthetic recording in the lab folder format, with its ground truth.
 
-``render_sequence(spec, folder)`` writes (DESIGN.md, "Sequence folder"):
+``render_sequence(spec, folder)`` writes (docs/design.md, "Sequence folder"):
 
 * ``<name>NNNNNN.<ext>`` for every frame the camera kept (dropped frames really missing);
 * ``<name>.txt``: one timestamp line per kept frame (recorded time = true time + jitter);

@@ -1,4 +1,4 @@
-"""Sub-pixel position of a bonding front on one IR frame (PHYSICS.md §1).
+"""Sub-pixel position of a bonding front on one IR frame (docs/physics.md §1).
 
 The bonded area is bright; the unbonded gap ahead of the contact line shows interference
 fringes of equal thickness that fade into the mean transmission of the air cushion. Along a
@@ -234,7 +234,7 @@ def front_position(
         ``"peak"``: parabola through the derivative minimum (default); ``"erf"``: refined
         by a blurred-step fit. On rendered IR fronts ``"peak"`` is the more accurate: the
         fringes just ahead of the edge are not a blurred step, and the fit's result
-        wanders with the vignetting (see ``bench/track_results.md``).
+        wanders with the vignetting (see BENCHMARKS.md, "Front tracking").
     min_snr : float, optional
         A candidate's derivative must exceed this many derivative-noise sigmas.
     rel_strength : float, optional

@@ -1,4 +1,4 @@
-"""Bonding-front tracking on an IR sequence, and the front velocity (PHYSICS.md §1).
+"""Bonding-front tracking on an IR sequence, and the front velocity (docs/physics.md §1).
 
 Two stages, like trackpy's locate → link → analyse, each a plain function:
 

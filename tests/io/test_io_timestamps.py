@@ -1,4 +1,4 @@
-"""Timestamp files: every layout of DESIGN.md, pairing, drops, duplicates, errors."""
+"""Timestamp files: every layout of docs/design.md, pairing, drops, duplicates, errors."""
 
 import numpy as np
 import pytest

@@ -1,6 +1,6 @@
 """The 1D bonding-wave simulator against the thesis's laws, and its hard cases.
 
-Reference values (PHYSICS.md §4-5): Rieutord v1D = 8.09 mm/s, the thesis's infinite-width
+Reference values (docs/physics.md §4-5): Rieutord v1D = 8.09 mm/s, the thesis's infinite-width
 simulation v_inf = sqrt(2) v1D = 11.45 mm/s. Our converged value (BENCHMARKS.md) is
 11.33 mm/s, 1 % below the (not mesh-converged) COMSOL figure.
 """

@@ -1,4 +1,4 @@
-"""IR transmission and the gap-image renderer against PHYSICS.md §1 closed forms."""
+"""IR transmission and the gap-image renderer against docs/physics.md §1 closed forms."""
 
 import inspect
 import math
