@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 
 from bondlab.laws import VALIDITY
 from bondlab.params import Scene
-from bondlab.sim.models import AVAILABLE_MODELS
+from bondlab.sim.models import AVAILABLE_MODELS, WAVE_2D_Z0_RANGE_M
 
 __all__ = [
     "CLOSED_FORM_RANGE_WEIGHT",
@@ -200,7 +200,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         # 2D wave against 2D time stepping (2 cm beam, 1.5 cells): within 0.8 % for z0 =
         # 25-100 nm, beta = 2-10 nm, Ea = 0.04-0.2 J/m²; at z0 = 5 nm 26 % off (gravity)
         # or no convergence (no gravity)
-        ranges=(("z0_m", 2.5e-8, 1e-7),)),
+        ranges=(("z0_m", *WAVE_2D_Z0_RANGE_M),)),
     FidelityRule(
         "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
         (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,

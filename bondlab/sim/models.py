@@ -173,6 +173,24 @@ def predict(scene: Scene, model: str = "1d", **options) -> Prediction:
     return _check_physical(_predict(scene, model, **options))
 
 
+#: z0 range (m) where the 2D travelling wave was checked against 2D time stepping: at
+#: z0 = 5 nm on the 2 cm beam it converges to 5.45 mm/s where time stepping gives
+#: 4.34 mm/s (+26 %), and without gravity it does not converge (tests/sim/test_wave_2d.py,
+#: BENCHMARKS.md "Travelling wave on the hard cases").
+WAVE_2D_Z0_RANGE_M = (2.5e-8, 1e-7)
+
+
+def _check_wave_range(scene: Scene) -> None:
+    """Refuse the 2D travelling wave where it is known to give a wrong answer."""
+    lo, hi = WAVE_2D_Z0_RANGE_M
+    z0 = scene.adhesion.z0
+    if not scene.plate.is_1d and not lo <= z0 <= hi:
+        raise SolverError(f"the 2D travelling wave is not validated at z0 = {z0:g} m (checked "
+                          f"against 2D time stepping for z0 in [{lo:g}, {hi:g}] m; at 5 nm it "
+                          f"is 26 % off): use --model 2d or --model auto",
+                          {"z0_m": z0})
+
+
 #: Options that only the travelling-wave model takes (dropped for the time steppers).
 _WAVE_OPTIONS = ("front_m", "h_fine", "error_estimate", "ahead_m", "cushion",
                  "far_curvature", "stripes")
@@ -200,6 +218,7 @@ def _predict(scene: Scene, model: str, **options) -> Prediction:
                 w = stripe_wave(scene, layout, **opts)
                 return Prediction("wave", "steady", w.velocity_m_s, w.wall_s,
                                   w.error_estimate_rel, details=w.to_dict(), raw=w)
+        _check_wave_range(scene)
         w = travelling_wave(scene, **opts)
         return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
                           details=w.to_dict(), raw=w)
