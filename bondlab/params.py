@@ -49,6 +49,7 @@ __all__ = [
 
 SCENARIOS = ("wave", "blade")
 PROFILES = ("parabolic", "cubic")
+PLATE_STARTS = ("straight", "conformed")
 SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
 MECH_EDGES = ("pivot", "clamped", "free", "symmetry", "blade")
 FLUID_EDGES = ("reservoir", "watertight", "symmetry")
@@ -191,12 +192,26 @@ class Blade:
 
 @dataclass(frozen=True)
 class Initial:
-    """Initial shape of the plate: ``parabolic`` (eq. II.8) or ``cubic`` (eq. II.9)."""
+    """Initial shape of the plate.
+
+    Parameters
+    ----------
+    profile : str
+        ``parabolic`` (the retracting blade's opening, eq. II.8) or ``cubic`` (the blade
+        equilibrium, eq. II.9).
+    plate : str
+        On a shaped substrate, what the ``parabolic`` opening is added to: ``straight``,
+        the stress-free straight plate through the start edge that clears the substrate,
+        or ``conformed``, the plate that follows the substrate (docs/physics.md §3). The
+        two are the same plate on a flat substrate.
+    """
 
     profile: str = "parabolic"
+    plate: str = "straight"
 
     def validate(self, where: str) -> None:
         _choice(where, "initial.profile", self.profile, PROFILES)
+        _choice(where, "initial.plate", self.plate, PLATE_STARTS)
 
 
 @dataclass(frozen=True)

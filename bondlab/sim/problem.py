@@ -135,7 +135,11 @@ class BondingProblem1D(AdhesionWell):
         shaped substrate the stress-free plate is the straight line from the start edge
         that clears the substrate (slope = the steepest chord s(x) − s(0) over x, the
         tangent s_x(0) for a dome), plus the same opening: the front then has to bend the
-        plate onto the substrate, which is what costs El (IV.16).
+        plate onto the substrate, which is what costs El (IV.16). With ``[initial] plate =
+        "conformed"`` the plate follows the substrate instead, u = s + z0 + tb x²/(4R²)
+        (the thesis's "profile subtracted from the altitude", II.3.3, read as the start):
+        the bending cost of the dome is then stored in the start state. On a flat
+        substrate both are the same plate.
         ``cubic`` (II.9): the equilibrium on a blade of thickness tb at the far edge, the
         plate following the substrate up to the contact point.
         """
@@ -148,8 +152,12 @@ class BondingProblem1D(AdhesionWell):
             opening = np.where(sigma < 1.0, 0.5 * tb * (2.0 - 3.0 * sigma + sigma**3), 0.0)
             y[:, 0] = self.s + z0 + opening
             return y.ravel()
+        opening = z0 + tb * x**2 / (4.0 * R**2)
+        if self.scene.initial.plate == "conformed":
+            y[:, 0] = self.s + opening
+            return y.ravel()
         slope = max(self.s_x[0], float(np.max((self.s[1:] - self.s[0]) / x[1:])))
-        y[:, 0] = self.s[0] + slope * x + z0 + tb * x**2 / (4.0 * R**2)
+        y[:, 0] = self.s[0] + slope * x + opening
         return y.ravel()
 
     # -- the discrete system -----------------------------------------------------------
