@@ -80,3 +80,49 @@ def test_steady_front_on_a_bow_forgets_its_start(g, spans):
         v_s = _speed_at(fronts["straight"], x0, x1)
         v_c = _speed_at(fronts["conformed"], x0, x1)
         assert v_c == pytest.approx(v_s, rel=2e-3)
+
+
+def _wavy(amplitude, **extra):
+    over = ["gravity.g=0", "substrate.shape=sinusoid", f"substrate.amplitude={amplitude}",
+            "substrate.periods=2", "initial.plate=conformed"]
+    return BASE.with_overrides(over + [f"{k}={v}" for k, v in extra.items()])
+
+
+def _first_el_above_ea(scene):
+    """Closed form: the first x where El = D a² k⁴ sin²(kx − π)/2 reaches Ea (II.18)."""
+    a, D, Ea = scene.substrate.amplitude, scene.plate.D, scene.adhesion.Ea
+    k = scene.substrate.periods * np.pi / scene.plate.R
+    return float(np.arcsin(np.sqrt(2.0 * Ea / (D * a**2 * k**4))) / k)
+
+
+@pytest.mark.parametrize("amplitude", [35e-6, 45e-6])
+def test_waviness_whose_el_exceeds_ea_stops_the_front_before_the_energy_bound(amplitude):
+    """El_max = D a² k⁴/2 is 1.33 Ea (35 µm) and 2.2 Ea (45 µm): the front stops, and the
+    run says where. The energy argument (IV.4.4) is an upper bound: the front cannot bond
+    where El > Ea, so it stops before the first such x. Measured: 0.61 x* and 0.68 x*
+    (El there ≈ Ea/2: the conformed plate springs back and rests on the next hump on an
+    air cushion, which holds it off the valley)."""
+    from bondlab.design.screen import screen
+    from bondlab.design.substrate import substrate_of
+
+    scene = _wavy(amplitude)
+    x_star = _first_el_above_ea(scene)
+    assert screen(scene, substrate_of(scene)).verdict.stop_x == pytest.approx(x_star, rel=1e-6)
+    stops = []
+    for cells in (1.5, 3.0):
+        r = simulate_1d(scene, Resolution.for_scene(scene, cells), error_estimate=False)
+        assert r.status == "stopped" and r.velocity_m_s is None
+        assert r.stopped_at_m == pytest.approx(r.front["x_front_m"].iloc[-1], abs=1e-12)
+        assert r.front["t_s"].iloc[-1] < scene.run.t_end  # stopped early, no divergence
+        stops.append(r.stopped_at_m)
+    assert stops[1] == pytest.approx(stops[0], rel=0.01)  # converged in resolution
+    assert 0.5 * x_star < stops[1] < x_star
+
+
+def test_waviness_below_ea_does_not_stop_the_front():
+    scene = _wavy(25e-6)  # El_max = 0.68 Ea: the energy argument never stops it
+    el_max = scene.plate.D * (25e-6) ** 2 * (2 * np.pi / scene.plate.R) ** 4 / 2
+    assert el_max < scene.adhesion.Ea
+    r = simulate_1d(scene, Resolution.for_scene(scene, 1.5), error_estimate=False)
+    assert r.status != "stopped"
+    assert r.front["x_front_m"].iloc[-1] > 0.025  # past the valley (El = El_max at R/4)
