@@ -1,4 +1,4 @@
-"""Energy audit of a 1D time run: where the adhesion work goes (docs/physics.md §3).
+"""Energy audit of a 1D or 2D time run: where the adhesion work goes (docs/physics.md §3).
 
 The plate equation of eq. II.7 is the variation of the potential energy
 
@@ -21,6 +21,15 @@ The discrete sums use the dual-cell widths of the grid (the weights under which 
 three-point operators are symmetric) and the face mobilities of the Reynolds rows, so the
 semi-discrete balance is exact in the interior; the residual that remains measures the
 time stepping, the far-edge half cell and the regrids, and vanishes with resolution.
+
+In 2D (J, the whole beam: a half beam's sums are doubled) the same balance holds with
+Π = ∫∫ [B(u) − G u − W(g)] dA. The plate rows of :class:`BondingProblem2D`, with the
+curvature unknown eliminated through its own rows, are an affine force ``E u + f0`` per
+unit area; weighted by the dual-cell areas, K = A E is symmetric (the free edges'
+moment and shear closure included, see :mod:`bondlab.sim.problem2d`), so it is the
+Hessian of the discrete bending energy ½ uᵀK u + uᵀ(A f0), which the audit sums. The
+dissipation is summed over the faces, each with its mobility, pressure gradient, length
+and transverse width.
 """
 
 from __future__ import annotations
@@ -28,16 +37,83 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
 from bondlab.sim.grid import dual_cell_widths
 from bondlab.sim.problem import BondingProblem1D
+from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.trackers import SimState, Tracker
 
-__all__ = ["EnergyAudit", "EnergyTracker", "plate_energy", "power_balance"]
+__all__ = ["EnergyAudit", "EnergyTracker", "cell_areas", "elastic_form", "plate_energy",
+           "power_balance"]
 
 
-def plate_energy(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float, float]:
-    """Bending energy, gravitational potential and well depth of a state, J/m.
+def cell_areas(problem: BondingProblem2D) -> np.ndarray:
+    """Dual-cell area of every node, m² (doubled on a half beam: whole-beam sums)."""
+    area = np.kron(dual_cell_widths(problem.y), dual_cell_widths(problem.grid.x))
+    return 2.0 * area if problem.symmetric else area
+
+
+def elastic_form(problem: BondingProblem2D):
+    """The 2D plate's bending energy as a quadratic form of the free altitudes (cached).
+
+    Returns
+    -------
+    plate : ndarray of bool
+        The nodes with a plate row (altitude not imposed).
+    K_pp, K_pf : sparse matrix
+        Area-weighted elastic stiffness, plate × plate (symmetric) and plate × imposed.
+    c : ndarray
+        Area-weighted constant force of the plate rows (a given edge moment, a clamp).
+    """
+    cached = getattr(problem, "_elastic_form_cache", None)
+    if cached is not None:
+        return cached
+    n, A = problem.n, problem._A.tocsr()
+    iu, iw, ip = 3 * np.arange(n), 3 * np.arange(n) + 1, 3 * np.arange(n) + 2
+    inv_cw = sp.diags(1.0 / A[iw][:, iw].diagonal())
+    Pw = A[ip][:, iw]
+    E = A[ip][:, iu] - Pw @ inv_cw @ A[iw][:, iu]  # plate force per area: E u + f0
+    f0 = -(Pw @ (inv_cw @ problem._b[iw]))
+    plate = problem._plate_rows
+    weights = sp.diags(cell_areas(problem)[plate])
+    K = (weights @ E[plate]).tocsc()
+    cached = (plate, K[:, np.nonzero(plate)[0]].tocsr(), K[:, np.nonzero(~plate)[0]].tocsr(),
+              weights @ f0[plate])
+    problem._elastic_form_cache = cached
+    return cached
+
+
+def _plate_energy_2d(problem: BondingProblem2D, y: np.ndarray) -> tuple[float, float, float]:
+    u = y.reshape(problem.n, 3)[:, 0]
+    plate, K_pp, K_pf, c = elastic_form(problem)
+    d = u - (problem.s[0] + problem.z0)  # from the start edge's altitude (K kills constants)
+    up, uf = d[plate], d[~plate]
+    bending = float(0.5 * up @ (K_pp @ up) + up @ (K_pf @ uf + c))
+    area = cell_areas(problem)
+    gravity = -problem.G * float(np.sum(area * u))
+    well = float(np.sum(area * problem.adhesion_depth(u - problem.s)))
+    return bending, gravity, well
+
+
+def _power_balance_2d(problem: BondingProblem2D, y: np.ndarray) -> tuple[float, float]:
+    Y = y.reshape(problem.n, 3)
+    u, v = Y[:, 0], Y[:, 2]
+    _, mf, grad = problem._reynolds(u, v)
+    area = cell_areas(problem)
+    across = area[problem.fa] / problem.fdca  # each face's width across it
+    k = 12.0 * problem.eta
+    dissipation = float(np.sum(mf * grad**2 * problem.fh * across)) / k
+    out = np.zeros(problem.n)  # air flux into every node's cell from its faces
+    np.add.at(out, problem.fa, mf * grad * across)
+    np.add.at(out, problem.fb, -mf * grad * across)
+    fixed = problem.v_fixed  # the only cells whose flux balance is not a Reynolds row
+    return dissipation, float(np.sum(v[fixed] * out[fixed])) / k
+
+
+def plate_energy(problem: BondingProblem1D | BondingProblem2D,
+                 y: np.ndarray) -> tuple[float, float, float]:
+    """Bending energy, gravitational potential and well depth of a state, J/m (1D), J (2D).
 
     Parameters
     ----------
@@ -48,12 +124,15 @@ def plate_energy(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float
     Returns
     -------
     bending : float
-        ∫ D/2 u_xx² (the three-point u_xx inside, the boundary condition's w at the ends).
+        ∫ D/2 u_xx² (the three-point u_xx inside, the boundary condition's w at the ends);
+        in 2D the quadratic form of :func:`elastic_form`.
     gravity : float
         ∫ −G u.
     well : float
         ∫ W(g), W = Ea exp(−z²): the adhesion work is its increase.
     """
+    if isinstance(problem, BondingProblem2D):
+        return _plate_energy_2d(problem, y)
     Y = y.reshape(problem.n, 3)
     u = Y[:, 0]
     curv = Y[:, 1].copy()
@@ -66,16 +145,20 @@ def plate_energy(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float
     return bending, gravity, well
 
 
-def power_balance(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, float]:
-    """Viscous dissipation rate and pressure power at the edges of a state, W/m.
+def power_balance(problem: BondingProblem1D | BondingProblem2D,
+                  y: np.ndarray) -> tuple[float, float]:
+    """Viscous dissipation rate and pressure power at the edges of a state, W/m (1D), W (2D).
 
     Returns
     -------
     dissipation : float
         ∫ m v_x² / (12 η), summed over the faces with the Reynolds rows' mobilities.
     edge_power : float
-        [v m v_x / (12 η)] from the start edge to the far edge.
+        [v m v_x / (12 η)] from the start edge to the far edge (2D: the power of the
+        pressure at the reservoir edges' cells).
     """
+    if isinstance(problem, BondingProblem2D):
+        return _power_balance_2d(problem, y)
     Y = y.reshape(problem.n, 3)
     u, v = Y[:, 0], Y[:, 2]
     m = problem.air_gap(u) ** 3
@@ -90,7 +173,7 @@ def power_balance(problem: BondingProblem1D, y: np.ndarray) -> tuple[float, floa
 
 @dataclass(frozen=True)
 class EnergyAudit:
-    """The energy balance of a run, J per metre of width (1D).
+    """The energy balance of a run, J per metre of width (1D) or J (2D, ``unit = "J"``).
 
     Attributes
     ----------
@@ -116,6 +199,7 @@ class EnergyAudit:
     pressure_work: float
     t_start_s: float = 0.0
     t_end_s: float = 0.0
+    unit: str = "J_per_m"
 
     @property
     def residual(self) -> float:
@@ -129,12 +213,12 @@ class EnergyAudit:
         return abs(self.residual) / abs(self.adhesion_work) if self.adhesion_work else np.inf
 
     def to_dict(self) -> dict:
-        """JSON-ready: every term in J/m, the residual and ``residual_rel``."""
+        """JSON-ready: every term in J/m (1D) or J (2D), the residual and ``residual_rel``."""
         terms = {"adhesion_work": self.adhesion_work, "bending_energy": self.bending_energy,
                  "gravitational_potential": self.gravitational_potential,
                  "viscous_dissipation": self.viscous_dissipation,
                  "pressure_work": self.pressure_work, "residual": self.residual}
-        out = {f"{k}_J_per_m": float(v) for k, v in terms.items()}
+        out = {f"{k}_{self.unit}": float(v) for k, v in terms.items()}
         rel = self.residual_rel
         out["residual_rel"] = float(rel) if np.isfinite(rel) else None
         out.update(t_start_s=float(self.t_start_s), t_end_s=float(self.t_end_s))
@@ -159,7 +243,8 @@ def _step_integral(t1: float, t2: float, r1: float, r2: float) -> float:
 
 
 class EnergyTracker(Tracker):
-    """Keeps the energy balance of a 1D run at every accepted step (:class:`EnergyAudit`).
+    """Keeps the energy balance of a run (1D or 2D) at every accepted step
+    (:class:`EnergyAudit`).
 
     The audit runs from the end of the stepper's start-up (its first two steps, 0.3 µs,
     which it accepts without an error estimate) to the last step: the start state is not
@@ -179,9 +264,11 @@ class EnergyTracker(Tracker):
         self._t = self._t_start = 0.0
         self._rates = (0.0, 0.0)
         self._dissipated = self._edge_work = 0.0
+        self._unit = "J_per_m"
 
     def initialize(self, state: SimState) -> None:
         self._seen = 0
+        self._unit = "J" if isinstance(state.problem, BondingProblem2D) else "J_per_m"
 
     def handle(self, state: SimState):
         self._seen += 1
@@ -202,4 +289,4 @@ class EnergyTracker(Tracker):
         """The balance from the first state to the last one handled."""
         (b0, g0, w0), (b1, g1, w1) = self._start, self._last
         return EnergyAudit(w1 - w0, b1 - b0, g1 - g0, self._dissipated, self._edge_work,
-                           self._t_start, self._t)
+                           self._t_start, self._t, self._unit)

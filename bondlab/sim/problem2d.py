@@ -13,7 +13,10 @@ condition (symmetry line, watertight edges). Free edges (table II.1) take the Ki
 conditions with Poisson's ratio: zero bending moment, ``u_nn + ν u_tt = 0``, written
 ``w = (1 − ν) u_tt`` (u_tt is a tangential difference along the edge), and zero effective
 shear, ``∂n(u_nn + (2 − ν) u_tt) = 0``, which enters the plate equation's boundary flux
-as ``∂n w = −(1 − ν) ∂n u_tt``. At a free–free corner both moments vanish: w = 0. A far
+as ``∂n w = −(1 − ν) ∂n u_tt``. At a free–free corner both moments vanish: w = 0, and
+the tangential differences end on half-cell rows there (no corner force, u_xy = 0), so
+that the plate operator, weighted by the cell areas, is symmetric: the gradient of a
+discrete bending energy, which the energy audit sums (:mod:`bondlab.sim.energy`). A far
 edge may also carry a given moment (``far_curvature``), the outer plate's, when the
 travelling-wave solver cuts the plate ahead of the front.
 
@@ -47,23 +50,25 @@ def _rows(mask: np.ndarray, M: sp.spmatrix) -> sp.csr_matrix:
     return sp.diags(mask.astype(float)) @ M
 
 
-def _second_difference_1d(z: np.ndarray, mirror_first: bool) -> sp.csr_matrix:
-    """Three-point f'' on nodes z; end rows copy their neighbour's stencil (one-sided),
-    or mirror (f'(z0) = 0) on the first node when ``mirror_first``."""
+def _second_difference_1d(z: np.ndarray) -> sp.csr_matrix:
+    """Three-point f'' on nodes z, and the half-cell rows 2 (f₁ − f₀)/h₀² at both ends.
+
+    The end rows are the finite-volume second difference of the end node's half cell with
+    no flux through its outer side, so the operator is symmetric under the dual-cell
+    widths (d_i T_ij = d_j T_ji). They enter the free edges' shear only at a free–free
+    corner, where the corner condition u_xy = 0 (no corner force) makes them consistent,
+    and on a symmetry line (f'(z₀) = 0); with them the plate operator is the gradient of a
+    discrete bending energy (:mod:`bondlab.sim.energy`).
+    """
     n = z.size
     h = np.diff(z)
-    rows, cols, vals = [], [], []
-    for i in range(n):
-        c = min(max(i, 1), n - 2)
-        hm, hp = h[c - 1], h[c]
+    rows, cols, vals = [0, 0, n - 1, n - 1], [0, 1, n - 1, n - 2], [
+        -2.0 / h[0] ** 2, 2.0 / h[0] ** 2, -2.0 / h[-1] ** 2, 2.0 / h[-1] ** 2]
+    for i in range(1, n - 1):
+        hm, hp = h[i - 1], h[i]
         a, cc = 2.0 / (hm * (hm + hp)), 2.0 / (hp * (hm + hp))
-        if i == 0 and mirror_first:
-            rows += [0, 0]
-            cols += [0, 1]
-            vals += [-2.0 / h[0] ** 2, 2.0 / h[0] ** 2]
-            continue
         rows += [i, i, i]
-        cols += [c - 1, c, c + 1]
+        cols += [i - 1, i, i + 1]
         vals += [a, -(a + cc), cc]
     return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
 
@@ -166,9 +171,8 @@ class BondingProblem2D(AdhesionWell):
 
     def _tangential(self):
         """u_xx along x (for edges parallel to x) and u_yy along y, at every node."""
-        Txx1 = _second_difference_1d(self.grid.x, mirror_first=False)
-        Tyy1 = _second_difference_1d(self.y, mirror_first=self.symmetric or
-                                     self.scene.edges.sides == "symmetry")
+        Txx1 = _second_difference_1d(self.grid.x)
+        Tyy1 = _second_difference_1d(self.y)
         Txx = sp.kron(sp.identity(self.ny), Txx1, format="csr")
         Tyy = sp.kron(Tyy1, sp.identity(self.nx), format="csr")
         return Txx, Tyy

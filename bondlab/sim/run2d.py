@@ -18,6 +18,7 @@ from bondlab.masks import cavity_depth
 from bondlab.params import Scene
 from bondlab.sim.blade import blade_window, clamped_length, without_gravity
 from bondlab.sim.driver import Resolution, WaveRun, companion_error, outcome, run_wave
+from bondlab.sim.energy import EnergyTracker
 from bondlab.sim.grid import graded_offsets
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.result import BladeResult, SimulationResult
@@ -131,12 +132,15 @@ class Run2D:
         The rows across the beam, m.
     symmetric : bool
         Half beam (the first row is the centre line) or full width.
+    energy_audit : dict or None
+        The run's energy balance (:meth:`bondlab.sim.energy.EnergyAudit.to_dict`, J).
     """
 
     run: WaveRun
     lines: pd.DataFrame
     y: np.ndarray
     symmetric: bool
+    energy_audit: dict | None = None
 
     @property
     def y_center(self) -> float:
@@ -152,13 +156,13 @@ class Run2D:
 def _run(scene, res, *, progress=False, snapshot_interval=None, solver_options=None,
          y_edge_cells=2.0) -> Run2D:
     y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
-    lines = LinesTracker()
+    lines, energy = LinesTracker(), EnergyTracker()
     run = run_wave(scene, res, progress=progress, snapshot_interval=snapshot_interval,
                    t_end=scene.run.t_end, solver_options=solver_options,
                    make_problem=lambda g: BondingProblem2D(scene, g, y, symmetric),
-                   extra_trackers=(lines,))
+                   extra_trackers=(lines, energy))
     run.diagnostics.update({"ny": int(y.size), "symmetric": symmetric})
-    return Run2D(run, _lines_table(lines, y), y, symmetric)
+    return Run2D(run, _lines_table(lines, y), y, symmetric, energy.audit.to_dict())
 
 
 def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="auto",
@@ -206,7 +210,8 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
         extra["velocity_edge_m_s"] = efit.velocity_m_s
     result = SimulationResult(scene, "2d", out.status, out.velocity_m_s, out.velocity_u_m_s,
                               out.window_s, centre, run.profiles, run.wall_s,
-                              run.diagnostics, stopped_at_m=out.stopped_at_m)
+                              run.diagnostics, stopped_at_m=out.stopped_at_m,
+                              energy_audit=r.energy_audit)
     result.lines, result.extra = r.lines, extra
     if error_estimate and out.velocity_m_s is not None:
         coarse = res.coarser()
