@@ -258,8 +258,11 @@ class EnergyTracker(Tracker):
     #: The audit starts after this many accepted steps (see the class notes).
     start_step = 2
 
-    def __init__(self, interval: float | None = None):
+    def __init__(self, interval: float | None = None, t_from: float = 0.0):
         super().__init__(interval)
+        #: The audit starts at the first accepted step at or after this time, s (0: the
+        #: end of the start-up; later: the balance of the steady part of a run alone).
+        self.t_from = float(t_from)
         self._start = self._last = (0.0, 0.0, 0.0)
         self._t = self._t_start = 0.0
         self._rates = (0.0, 0.0)
@@ -268,15 +271,17 @@ class EnergyTracker(Tracker):
 
     def initialize(self, state: SimState) -> None:
         self._seen = 0
+        self._started = False
         self._unit = "J" if isinstance(state.problem, BondingProblem2D) else "J_per_m"
 
     def handle(self, state: SimState):
         self._seen += 1
-        if self._seen < self.start_step:
+        if self._seen < self.start_step or state.t < self.t_from:
             return None
         rates = power_balance(state.problem, state.y)
         energies = plate_energy(state.problem, state.y)
-        if self._seen == self.start_step:
+        if not self._started:
+            self._started = True
             self._start, self._t_start = energies, state.t
         else:
             self._dissipated += _step_integral(self._t, state.t, self._rates[0], rates[0])

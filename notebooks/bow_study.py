@@ -1,0 +1,77 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Bonding over a bow: why the front is faster or slower (1D)
+#
+# The thesis says the elastic cost of bending the plate onto a bowed bottom wafer,
+# El = 2 D b²/R⁴ (IV.16), is paid out of the adhesion energy, so the front should go as
+# a flat one with Ea − El: v/v_flat = ((Ea − El)/Ea)^(5/4) (v ∝ Ea^(5/4), IV.1). The
+# simulator's energy audit (docs/physics.md §3) says where the adhesion work of each run
+# really goes: the bending energy stored, the plate's weight coming down, and the air's
+# viscous dissipation, which is what drives the front. Short and coarse runs here (1D,
+# 1.5 cells per adhesive zone, 3 s) so that the notebook runs in seconds; the full table
+# (3 cells, 5 s, both starts, 2D) is `python bench/bow.py --2d --markdown`.
+
+# %%
+import numpy as np
+import pandas as pd
+from IPython.display import display
+
+from bondlab.laws import bow_elastic_energy
+from bondlab.params import load_scene
+from bondlab.sim.run import Resolution, simulate_1d
+
+np.seterr(all="raise")  # floating-point trouble is an error, as in the tests
+
+base = load_scene("thesis_beam_1d", ["run.t_end=3.0"])
+rows = []
+for g in (9.81, 0.0):
+    for b in (0.0, 200e-6, 400e-6):
+        s = base.with_overrides([f"gravity.g={g}", "substrate.shape=bow", f"substrate.bow={b}"])
+        r = simulate_1d(s, Resolution.for_scene(s, 1.5), error_estimate=False)
+        a = r.energy_audit
+        x = r.front["x_front_m"].to_numpy()
+        t = r.front["t_s"].to_numpy()
+        bonded = float(x[-1] - np.interp(a["t_start_s"], t, x))  # m of bonded length
+        El = float(bow_elastic_energy(b, s.plate.R, s.plate.D))
+        rows.append({"g": g, "b_um": b * 1e6, "v_mm_s": r.velocity_m_s * 1e3,
+                     "law": ((s.adhesion.Ea - El) / s.adhesion.Ea) ** 1.25,
+                     "bending_per_area": a["bending_energy_J_per_m"] / bonded,
+                     "weight_per_area": -a["gravitational_potential_J_per_m"] / bonded,
+                     "drive_per_area": a["viscous_dissipation_J_per_m"] / bonded,
+                     "residual_rel": a["residual_rel"]})
+table = pd.DataFrame(rows)
+flat = table[table.b_um == 0].set_index("g")
+table["v_ratio"] = table.v_mm_s / table.g.map(flat.v_mm_s)
+table["drive_law"] = (table.drive_per_area / table.g.map(flat.drive_per_area)) ** 1.25
+table["channel"] = table.v_ratio / table.drive_law
+display(table.round(4))
+
+# %% [markdown]
+# Reading the table (energies in J/m² of bonded plate, Ea = 0.04):
+#
+# * Without gravity the bending cost is El (0.0178 J/m² at 400 µm, 44 % of Ea) and the
+#   drive left for the air follows the Ea − El law (`drive_law` ≈ `law`); the front is
+#   nevertheless faster than the law (`channel` > 1): over the dome the gap ahead of the
+#   front opens faster, so the same drive pushes the air out at a higher velocity.
+# * With gravity the plate's weight coming down onto the dome pays back more than the
+#   bending cost (`weight_per_area`), and the front is faster than on a flat wafer. (This
+#   audit covers the whole run, start included, where the straight plate first falls onto
+#   the dome; `bench/bow.py` audits the steady part alone.)
+# * The audit closes (`residual_rel` under 1 % even at these coarse cells), so these are
+#   the run's own numbers, not a fit.
+
+# %%
+worst = table.residual_rel.max()
+print(f"largest audit residual: {worst:.2e} of the adhesion work")
