@@ -103,3 +103,24 @@ def test_trench_run_balance_closes():
                     "depth": 10e-6} for x0, w in ((0.008, 100e-6), (0.016, 300e-6))]
     scene = Scene.from_dict(d, name="trenches")
     _check_closes(["run.t_end=3.0"], scene)
+
+
+def test_steady_part_audit_pays_ea_and_el_per_bonded_area():
+    """Audited from t = 1 s (EnergyTracker(t_from)), per metre bonded: the adhesion work
+    is Ea and, without gravity on a 400 µm bow, the bending stored is El = 2 D b²/R⁴
+    (IV.16) — the steady front bends the plate onto the dome as it goes."""
+    from bondlab.sim.driver import run_wave
+    from bondlab.sim.energy import EnergyTracker
+
+    s = BASE.with_overrides(["gravity.g=0", "substrate.shape=bow", "substrate.bow=400e-6",
+                             "run.t_end=3.0"])
+    steady = EnergyTracker(t_from=1.0)
+    run = run_wave(s, Resolution.for_scene(s), t_end=3.0, extra_trackers=(steady,))
+    a = steady.audit
+    assert a.t_start_s >= 1.0
+    t, x = run.front["t_s"].to_numpy(), run.front["x_front_m"].to_numpy()
+    bonded = np.interp(a.t_end_s, t, x) - np.interp(a.t_start_s, t, x)
+    D, b, R = s.plate.D, 400e-6, s.plate.R
+    assert a.adhesion_work / bonded == pytest.approx(s.adhesion.Ea, rel=0.005)
+    assert a.bending_energy / bonded == pytest.approx(2 * D * b**2 / R**4, rel=0.01)
+    assert a.residual_rel < 0.005
