@@ -50,6 +50,7 @@ __all__ = [
 SCENARIOS = ("wave", "blade")
 PROFILES = ("parabolic", "cubic")
 PLATE_STARTS = ("straight", "conformed")
+SUPPORTS = ("clamped", "spacer", "free")
 SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
 MECH_EDGES = ("pivot", "clamped", "free", "symmetry", "blade")
 FLUID_EDGES = ("reservoir", "watertight", "symmetry")
@@ -230,6 +231,20 @@ class Substrate:
         Sinusoid n (number of half periods per half length).
     spacer_length : float
         Rb, distance from the start edge to the spacer, m (``spacer``).
+    deformable : bool
+        The bottom wafer bends (the two-plate model, 1D time runs): the gap is
+        u_top − u_bottom and the bottom wafer feels −p, −Matt and its own weight. Its
+        natural shape is ``shape``.
+    thickness, E : float
+        The deformable bottom wafer's thickness (m) and Young's modulus (Pa); its ν and
+        density are the plate's.
+    support : str
+        The deformable bottom wafer's support: ``clamped`` at both ends; ``spacer``,
+        clamped at both ends and held at ``spacer_height`` at ``spacer_x`` (Fig. IV.31);
+        ``free``, held with the top wafer at the start edge and free elsewhere (two
+        identical free wafers: the symmetric pair).
+    spacer_height, spacer_x : float
+        H and the spacer's position for ``support = "spacer"``, m.
     """
 
     shape: str = "flat"
@@ -237,6 +252,12 @@ class Substrate:
     amplitude: float = 0.0
     periods: int = 2
     spacer_length: float = 0.09
+    deformable: bool = False
+    thickness: float = 725e-6
+    E: float = 160e9
+    support: str = "clamped"
+    spacer_height: float = 0.0
+    spacer_x: float = 0.085
 
     def validate(self, where: str) -> None:
         _choice(where, "substrate.shape", self.shape, SUBSTRATES)
@@ -245,6 +266,13 @@ class Substrate:
         if self.periods < 1:
             raise InputError(where, "substrate.periods", "an integer >= 1", self.periods)
         _finite_positive(where, "substrate.spacer_length", self.spacer_length)
+        if not isinstance(self.deformable, bool):
+            raise InputError(where, "substrate.deformable", "true or false", self.deformable)
+        _finite_positive(where, "substrate.thickness", self.thickness)
+        _finite_positive(where, "substrate.E", self.E)
+        _choice(where, "substrate.support", self.support, SUPPORTS)
+        _finite_non_negative(where, "substrate.spacer_height", self.spacer_height)
+        _finite_positive(where, "substrate.spacer_x", self.spacer_x)
 
 
 @dataclass(frozen=True)

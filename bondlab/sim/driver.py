@@ -29,7 +29,7 @@ from bondlab.sim.controller import Controller
 from bondlab.sim.discrete import DiscreteProblem
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import FineZonePolicy, Grid1D, adhesive_zone_length, front_zone_grid
-from bondlab.sim.problem import BondingProblem1D
+from bondlab.sim.problem import BondingPair1D, BondingProblem1D
 from bondlab.sim.result import SimulationResult
 from bondlab.sim.richardson import richardson
 from bondlab.sim.solvers import BDF2Stepper, StepperOptions
@@ -131,7 +131,8 @@ def fine_zone_policy(scene: Scene, h_fine: float, t_end: float) -> FineZonePolic
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
     margin = max(10 * ell, 2e-3)
-    moving = scene.substrate.shape == "flat" and not scene.cavities
+    sub = scene.substrate
+    moving = sub.shape == "flat" and not scene.cavities and not sub.deformable
     return FineZonePolicy(p.length, h_fine, margin, moving, behind=margin + 10 * ell,
                           ahead=max(50 * ell, 15e-3), v_scale=_law_speed(scene), t_end=t_end)
 
@@ -176,7 +177,11 @@ def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = Fa
     -------
     WaveRun
     """
-    make_problem = make_problem or (lambda g: BondingProblem1D(scene, g))
+    if make_problem is None:
+        kind = BondingPair1D if scene.substrate.deformable else BondingProblem1D
+
+        def make_problem(g):
+            return kind(scene, g)
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
     zone = fine_zone_policy(scene, res.h_fine, t_end)

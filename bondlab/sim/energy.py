@@ -40,7 +40,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from bondlab.sim.grid import dual_cell_widths
-from bondlab.sim.problem import BondingProblem1D
+from bondlab.sim.problem import BondingPair1D, BondingProblem1D
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.trackers import SimState, Tracker
 
@@ -96,6 +96,26 @@ def _plate_energy_2d(problem: BondingProblem2D, y: np.ndarray) -> tuple[float, f
     return bending, gravity, well
 
 
+def _bending_1d(problem, u: np.ndarray, w_ends: np.ndarray, D: float) -> float:
+    """∫ D/2 u_xx² on the 1D grid (three-point inside, the given w at the two ends)."""
+    curv = w_ends.copy()
+    a, b, c = problem.a[1:-1], problem.b[1:-1], problem.c[1:-1]
+    curv[1:-1] = a * u[:-2] + b * u[1:-1] + c * u[2:]
+    return 0.5 * D * float(np.sum(dual_cell_widths(problem.grid.x) * curv**2))
+
+
+def _pair_energy(problem: BondingPair1D, y: np.ndarray) -> tuple[float, float, float]:
+    """Both plates' bending energy and weight, and the well, of a two-plate state, J/m."""
+    g, w, _, ub, wb = problem.split(y)
+    u_top = g + problem.s_nat + ub
+    d = dual_cell_widths(problem.grid.x)
+    bending = (_bending_1d(problem, u_top, w, problem.D)
+               + _bending_1d(problem, ub, wb, problem.D_b))
+    gravity = -float(np.sum(d * (problem.G * u_top + problem.G_b * ub)))
+    well = float(np.sum(d * problem.adhesion_depth(g)))
+    return bending, gravity, well
+
+
 def _power_balance_2d(problem: BondingProblem2D, y: np.ndarray) -> tuple[float, float]:
     Y = y.reshape(problem.n, 3)
     u, v = Y[:, 0], Y[:, 2]
@@ -133,6 +153,8 @@ def plate_energy(problem: BondingProblem1D | BondingProblem2D,
     """
     if isinstance(problem, BondingProblem2D):
         return _plate_energy_2d(problem, y)
+    if isinstance(problem, BondingPair1D):
+        return _pair_energy(problem, y)
     Y = y.reshape(problem.n, 3)
     u = Y[:, 0]
     curv = Y[:, 1].copy()
@@ -159,9 +181,9 @@ def power_balance(problem: BondingProblem1D | BondingProblem2D,
     """
     if isinstance(problem, BondingProblem2D):
         return _power_balance_2d(problem, y)
-    Y = y.reshape(problem.n, 3)
+    Y = y.reshape(-1, 3)[: problem.nx]
     u, v = Y[:, 0], Y[:, 2]
-    m = problem.air_gap(u) ** 3
+    m = problem.air_gap(u) ** 3  # a pair's slot 0 is the gap, and air_gap takes it
     mf = 0.5 * (m[:-1] + m[1:])
     dv = np.diff(v)
     flux = mf * dv / problem.grid.h
