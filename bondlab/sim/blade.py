@@ -20,7 +20,7 @@ from bondlab.params import Scene
 from bondlab.sim.driver import Resolution, versions
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D, adhesive_zone_length, zone_grid
-from bondlab.sim.problem import BondingProblem1D, check_1d
+from bondlab.sim.problem import BondingProblem1D, check_1d, check_rigid_bottom
 from bondlab.sim.result import BladeResult
 from bondlab.sim.richardson import richardson
 from bondlab.sim.solvers import solve_static
@@ -86,6 +86,7 @@ def blade_equilibrium_1d(scene: Scene, resolution: Resolution | None = None, *,
     BladeResult
     """
     check_1d(scene)
+    check_rigid_bottom(scene, "static blade")
     if not gravity:
         scene = without_gravity(scene)
     res = resolution or Resolution.for_scene(scene)

@@ -36,7 +36,8 @@ from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.linalg import BAND, banded_solve
 
-__all__ = ["BondingPair1D", "BondingProblem1D", "check_1d", "substrate_profile"]
+__all__ = ["BondingPair1D", "BondingProblem1D", "check_1d", "check_rigid_bottom",
+           "substrate_profile"]
 
 
 def substrate_profile(scene: Scene, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -79,6 +80,19 @@ def check_1d(scene: Scene) -> None:
             raise InputError(scene.source, f"cavity[{i}]", "only full-width trenches "
                              "(y0 = -inf, y1 = inf) in the 1D model; use the 2d model for "
                              "other cavities")
+
+
+def check_rigid_bottom(scene: Scene, model: str) -> None:
+    """Refuse a deformable bottom wafer where only the fixed one is modelled.
+
+    Raises
+    ------
+    InputError
+        ``substrate.deformable`` is true: the two-plate model is 1D time stepping only.
+    """
+    if scene.substrate.deformable:
+        raise InputError(scene.source, "substrate.deformable", f"false for the {model} "
+                         "(the two-plate model is 1D time stepping: --model 1d)", True)
 
 
 class BondingProblem1D(AdhesionWell):

@@ -20,6 +20,7 @@ from bondlab.sim.blade import blade_window, clamped_length, without_gravity
 from bondlab.sim.driver import Resolution, WaveRun, companion_error, outcome, run_wave
 from bondlab.sim.energy import EnergyTracker
 from bondlab.sim.grid import graded_offsets
+from bondlab.sim.problem import check_rigid_bottom
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.result import BladeResult, SimulationResult
 from bondlab.sim.solvers import solve_static
@@ -193,6 +194,7 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
     if scene.plate.is_1d:
         raise InputError(scene.source, "plate.width", "a finite width for the 2D model "
                          "(use the 1d model for width = inf)", scene.plate.width)
+    check_rigid_bottom(scene, "2d model")
     res = resolution or Resolution.for_scene(scene)
     r = _run(scene, res, progress=progress, snapshot_interval=snapshot_interval,
              solver_options=solver_options, y_edge_cells=y_edge_cells)
@@ -241,6 +243,7 @@ def blade_equilibrium_2d(scene: Scene, resolution: Resolution | None = None, *,
     if not gravity:
         scene = without_gravity(scene)
     p, a = scene.plate, scene.adhesion
+    check_rigid_bottom(scene, "2d model")
     res = resolution or Resolution.for_scene(scene)
     grid, L_law = blade_window(scene, res.h_fine)
     symmetric = is_symmetric(scene)
