@@ -18,7 +18,7 @@ energies per bonded area (J/m²) by the front's advance over that span:
 The spacer experiment (Tab. IV.4) is listed beside it: H = 0, 350, 450, 600 µm, b ≈ H/3
 (plastic support) and b = H, Rb = 9 cm, Ea = 56 mJ/m², measured 32–43 mm/s throughout.
 
-    python bench/bow.py [--2d] [--cells 3] [--markdown]
+    python bench/bow.py [--2d | --deformable] [--cells 3] [--markdown]
 """
 
 from __future__ import annotations
@@ -73,18 +73,27 @@ def run_row(scene: Scene, model: str, cells: float, t_steady: float) -> dict:
 
 
 def study(models=("1d",), cells=3.0, cells_2d=1.5, t_end=5.0, t_steady=1.0,
-          bows=BOWS_M) -> pd.DataFrame:
-    """The v(b) table: one row per model, gravity, start and bow."""
+          bows=BOWS_M, starts=("straight", "conformed")) -> pd.DataFrame:
+    """The v(b) table: one row per model, gravity, start and bow.
+
+    ``models``: ``1d``, ``2d`` (fixed bottom wafer) and ``1d-deformable`` (the two-plate
+    model: a bottom wafer as thick as the top one, bowed by nature and clamped at both
+    ends in its natural shape).
+    """
     rows = []
     for model in models:
-        base = load_scene("thesis_beam_1d" if model == "1d" else "thesis_beam",
+        base = load_scene("thesis_beam" if model == "2d" else "thesis_beam_1d",
                           [f"run.t_end={t_end}"])
+        if model == "1d-deformable":
+            base = base.with_overrides(["substrate.deformable=true",
+                                        "substrate.support=clamped"])
         for g in (9.81, 0.0):
-            for start in ("straight", "conformed"):
+            for start in starts:
                 for b in bows:
                     s = base.with_overrides([f"gravity.g={g}", "substrate.shape=bow",
                                              f"substrate.bow={b}", f"initial.plate={start}"])
-                    row = run_row(s, model, cells if model == "1d" else cells_2d, t_steady)
+                    row = run_row(s, "2d" if model == "2d" else "1d",
+                                  cells_2d if model == "2d" else cells, t_steady)
                     El = float(bow_elastic_energy(b, s.plate.R, s.plate.D))
                     Ea = s.adhesion.Ea
                     law = ((Ea - El) / Ea) ** 1.25 if El < Ea else 0.0
@@ -139,11 +148,16 @@ def markdown(df: pd.DataFrame) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--2d", dest="two_d", action="store_true", help="also 2D, 1.5 cells")
+    ap.add_argument("--deformable", action="store_true",
+                    help="only the two-plate rows (1D, b = 0 and 400 µm, straight start)")
     ap.add_argument("--cells", type=float, default=3.0)
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
-    models = ("1d", "2d") if args.two_d else ("1d",)
-    df = study(models, cells=args.cells)
+    if args.deformable:
+        df = study(("1d-deformable",), cells=args.cells, bows=(0.0, 400e-6),
+                   starts=("straight",))
+    else:
+        df = study(("1d", "2d") if args.two_d else ("1d",), cells=args.cells)
     cols = ["model", "g", "start", "b_um", "v_mm_s", "v_ratio", "law", "A", "dB", "dG", "V",
             "drive", "channel", "residual_rel", "wall_s"]
     sp = spacer_table(load_scene("thesis_beam").plate.D)
