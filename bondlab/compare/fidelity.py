@@ -131,7 +131,7 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
     d = float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 else math.inf
     return {
         "scenario": scene.scenario,
-        "substrate": scene.substrate.shape,
+        "substrate": "deformable" if scene.substrate.deformable else scene.substrate.shape,
         "cavities": _cavity_kind(scene),
         "question": question,
         **values,

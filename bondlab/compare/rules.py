@@ -32,9 +32,10 @@ _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 
 #: How much a misfit weighs when a fallback must be chosen: a model that cannot answer the
 #: question (scenario, transient) is worst; ignoring cavities is worse than ignoring the
-#: width or a bow (which the law and the 1D model both approximate).
-MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "substrate": 1,
-                  "w_over_d": 1, "Ea_J_m2": 1}
+#: width or a bow (which the law and the 1D model both approximate); ignoring a deformable
+#: bottom wafer (only the 1D model has it) weighs as much as ignoring cavities.
+MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "deformable": 3,
+                  "substrate": 1, "w_over_d": 1, "Ea_J_m2": 1}
 #: Weight of each validated range of a closed form the scene leaves (w/d, Ea, z0, ...).
 CLOSED_FORM_RANGE_WEIGHT = 5
 #: Error the 1D model makes on full-width trenches of a 2 cm beam: the flat parts run at
@@ -151,7 +152,9 @@ class FidelityRule:
         for m in self.misfits(features):
             key = m.split(" ", 1)[0].replace("w/d", "w_over_d")
             key = "Ea_J_m2" if key == "Ea" else key
-            if key in MISFIT_WEIGHTS and key not in ("w_over_d", "Ea_J_m2"):
+            if m == "substrate = deformable":  # the bottom wafer left out entirely
+                total += MISFIT_WEIGHTS["deformable"]
+            elif key in MISFIT_WEIGHTS and key not in ("w_over_d", "Ea_J_m2"):
                 total += MISFIT_WEIGHTS[key]
             elif self.closed_form:
                 total += CLOSED_FORM_RANGE_WEIGHT
@@ -181,11 +184,13 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "bondlab.laws.VALIDITY); error = the law's tolerance there against the converged "
         "simulators, not a discretisation error", closed_form=True),
     FidelityRule(
-        "1d", ("wave", "blade"), _ALL_SUBSTRATES, ("none", "trench"), ("steady", "transient"),
+        "1d", ("wave", "blade"), (*_ALL_SUBSTRATES, "deformable"), ("none", "trench"),
+        ("steady", "transient"),
         (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
         "1D simulator resolves shaped substrates, trenches and transients; full-width "
-        "trenches are a 1D pattern at any width",
+        "trenches are a 1D pattern at any width; a deformable bottom wafer (the two-plate "
+        "model) is 1D time stepping only",
         # full-width trenches: the pattern is 1D; the width only scales the flat parts'
         # speed, by the 2D law over v∞ (eq. IV.6 / IV.2): 1.19 at w/d = 5.6 (2 cm beam)
         patterns=(("trench", 0.0, math.inf, TRENCH_WIDTH_ERROR_REL),)),

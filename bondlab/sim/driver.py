@@ -29,7 +29,8 @@ from bondlab.sim.controller import Controller
 from bondlab.sim.discrete import DiscreteProblem
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import FineZonePolicy, Grid1D, adhesive_zone_length, front_zone_grid
-from bondlab.sim.problem import BondingPair1D, BondingProblem1D
+from bondlab.sim.pair import BondingPair1D
+from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.result import SimulationResult
 from bondlab.sim.richardson import richardson
 from bondlab.sim.solvers import BDF2Stepper, StepperOptions

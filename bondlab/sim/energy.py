@@ -40,7 +40,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from bondlab.sim.grid import dual_cell_widths
-from bondlab.sim.problem import BondingPair1D, BondingProblem1D
+from bondlab.sim.pair import BondingPair1D
+from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.trackers import SimState, Tracker
 

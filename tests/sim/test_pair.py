@@ -8,7 +8,7 @@ from bondlab.errors import InputError
 from bondlab.params import load_scene
 from bondlab.sim.driver import Resolution, run_wave
 from bondlab.sim.grid import front_zone_grid
-from bondlab.sim.problem import BondingPair1D
+from bondlab.sim.pair import BondingPair1D
 from bondlab.sim.run import simulate_1d
 from bondlab.sim.trackers import Tracker
 
