@@ -192,9 +192,25 @@ UNBONDED = {
 }
 
 
+def band_truth(per_row: np.ndarray, rows: int, lines: int = 3) -> float:
+    """Truth for what measure_unbonded measures: the mean over its bands of rows.
+
+    Each of its ``lines`` lines reads the profile averaged over the rows
+    ``yc − h … yc + h`` (``h = rows // (4 lines)``, its default ``band_px``); on a bowed
+    front those rows differ, so the truth is their mean, not the centre row's value.
+    """
+    half = max(1, rows // (4 * lines))
+    bands = []
+    for i in range(lines):
+        yc = round((i + 1) * rows / (lines + 1))
+        bands.append(float(np.mean(per_row[max(0, yc - half):min(rows, yc + half + 1)])))
+    return float(np.mean(bands))
+
+
 def unbonded_pull(name: str, seed: int) -> dict:
     """Measure L on one rendered stopped front; pulls of L, Lc and the DCB energy."""
     from bondlab.energy import adhesion_energy, energy_budget
+    from bondlab.errors import InputError
     from bondlab.synth.blade import render_stopped_front
     from bondlab.vision import measure_unbonded
 
@@ -205,13 +221,15 @@ def unbonded_pull(name: str, seed: int) -> dict:
     tb, b, tw = 310e-6, 1e-3, 725e-6
     sf = render_stopped_front(L, tb_m=tb, b_m=b, px_mm=px_mm, rows=60, supersample=2,
                               rng=int(rng.integers(1 << 31)), **over)
-    c = sf.image.shape[0] // 2
-    res = measure_unbonded(sf.image, px_mm=px_mm, tb=tb, b_mm=b * 1e3, b_u_mm=0.0)
-    L_true = float(np.mean([sf.L_m[round((i + 1) * sf.image.shape[0] / 4)]
-                            for i in range(3)]))
-    Lc_true = float(np.mean([sf.Lc_m[round((i + 1) * sf.image.shape[0] / 4)]
-                             for i in range(3)]))
-    out = {"L_true_m": L_true, "L_m": res.L, "L_u_m": res.L_u,
+    rows = sf.image.shape[0]
+    c = rows // 2
+    try:
+        res = measure_unbonded(sf.image, px_mm=px_mm, tb=tb, b_mm=b * 1e3, b_u_mm=0.0)
+    except InputError as exc:  # refused (e.g. fringes not resolved): no pull, counted
+        return {"status": "refused", "reason": str(exc), "L_true_m": float(sf.L_m[c]),
+                "pull_L": None, "pull_Lc": None, "pull_E": None}
+    L_true, Lc_true = band_truth(sf.L_m, rows), band_truth(sf.Lc_m, rows)
+    out = {"status": "ok", "L_true_m": L_true, "L_m": res.L, "L_u_m": res.L_u,
            "pull_L": (res.L - L_true) / res.L_u if res.L_u > 0 else None,
            "pull_Lc": (res.Lc - Lc_true) / res.Lc_u if res.Lc_u > 0 else None,
            "centre_L_m": float(sf.L_m[c])}
@@ -226,18 +244,21 @@ def unbonded_pull(name: str, seed: int) -> dict:
 def unbonded_benchmark(seeds: int) -> tuple[list[str], dict]:
     """Pull tables of L, Lc and E on rendered stopped fronts."""
     head = ["| condition | n | L: mean | std | beyond 2 | Lc: mean | std | beyond 2 | "
-            "E: std |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+            "E: std | refused |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     lines = ["", "## Stopped fronts: pulls of L, Lc (and E = E(L)) per condition", "", *head]
     records = {}
     for name in UNBONDED:
+        if ONLY and not any(o in name for o in ONLY):
+            continue
         recs = [unbonded_pull(name, seed) for seed in range(seeds)]
         records[name] = recs
-        sl = summarise([r["pull_L"] for r in recs], [])
+        sl = summarise([r["pull_L"] for r in recs], [r["status"] for r in recs])
         sc = summarise([r["pull_Lc"] for r in recs], [])
         se = summarise([r["pull_E"] for r in recs], [])
         lines.append(f"| {name} | {sl['n']} | {sl['mean']:+.2f} | {sl['std']:.2f} | "
                      f"{100 * sl['beyond_2']:.1f} % | {sc['mean']:+.2f} | {sc['std']:.2f} | "
-                     f"{100 * sc['beyond_2']:.1f} % | {se['std']:.2f} |")
+                     f"{100 * sc['beyond_2']:.1f} % | {se['std']:.2f} | "
+                     f"{sl['statuses'].get('refused', 0)} |")
         print(lines[-1], flush=True)
     return lines, records
 

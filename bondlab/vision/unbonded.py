@@ -46,6 +46,15 @@ __all__ = [
     "read_image",
 ]
 
+#: Coefficient of finesse ``4R/(1 − R)²`` of a Si/air surface, R = 0.31 (docs/physics.md §1).
+FINESSE_SI = 4.0 * 0.31 / (1.0 - 0.31) ** 2
+
+#: Shortest half period (px) of the first fringes, ``L (u₂ − u₁)``, that is measured.
+#: Below it the fringes are sampled by fewer than ~4.5 pixels a period and the sequence
+#: found is their beat with the pixel grid (rendered fronts at 0.1 mm/px: L off by up to
+#: 1.9 mm at half periods 1.9–2.2 px, right from 2.4 px on). Empirical, not a theorem.
+_MIN_HALF_PERIOD_PX = 2.3
+
 _IMAGE_SUFFIXES = (".tif", ".tiff", ".png", ".bmp", ".jpg", ".jpeg")
 
 
@@ -206,11 +215,16 @@ def _edge_by_area(p: np.ndarray, j: int, level_front: float, opaque: float, nois
     return x_edge, math.sqrt(u2)
 
 
-def _edge_variance(p: np.ndarray, j: int, half_width: int = 6) -> float:
-    """Variance (px²) of the blade edge's spread: optical blur σ² plus the pixel's 1/12.
+def _edge_variance(p: np.ndarray, j: int, x_edge: float, half_width: int = 6) -> float:
+    """Variance (px²) of the fringes' smoothing: optical blur σ² plus the pixel's 1/12.
 
-    The edge is a step convolved with the pixel box and the blur; its derivative's second
-    moment is their total variance, the same smoothing every fringe went through.
+    The blade edge is a step integrated over the pixels and blurred, the same smoothing
+    every fringe went through. The first difference ``p_k − p_{k+1}`` of the pixels of a
+    sharp step at ``x_edge`` is a two-point distribution (weights ``f``, ``1 − f``, ``f``
+    the edge's sub-pixel phase) of variance ``f (1 − f)``; blurred, the blur's variance adds
+    to it. So ``σ² = M₂ − f (1 − f)`` from the difference's second moment ``M₂`` (taking
+    off the phase-averaged 1/6 instead would be biased by up to 1/12 px² with the phase),
+    and the fringes, integrated over the pixel box, are smoothed by ``σ² + 1/12``.
     """
     k0 = max(0, j - half_width)
     k1 = min(p.size - 1, j + 1 + half_width)
@@ -219,7 +233,9 @@ def _edge_variance(p: np.ndarray, j: int, half_width: int = 6) -> float:
         return 1.0 / 12.0
     x = np.arange(k0, k1) + 0.5
     m = float(np.sum(x * dp) / dp.sum())
-    return float(max(np.sum((x - m) ** 2 * dp) / dp.sum(), 1.0 / 12.0))
+    second_moment = float(np.sum((x - m) ** 2 * dp) / dp.sum())
+    f = (x_edge + 0.5) - math.floor(x_edge + 0.5)  # pixel ⌊x_e + ½⌋ is covered over 1 − f
+    return max(second_moment - f * (1.0 - f), 0.0) + 1.0 / 12.0
 
 
 def _chirp_shift(beta: np.ndarray, ufrac: np.ndarray, L_px: float) -> np.ndarray:
@@ -238,6 +254,46 @@ def _chirp_shift(beta: np.ndarray, ufrac: np.ndarray, L_px: float) -> np.ndarray
     """
     u = np.asarray(ufrac, dtype=float)
     return beta * (1.0 - u) / (L_px * u * (2.0 - u))
+
+
+def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
+                  L_px: float, *, tb: float, wavelength: float, blur_var: float,
+                  finesse: float = FINESSE_SI, subsamples: int = 16) -> np.ndarray:
+    """Bias of the extremum locator on each fringe (px): located − true position.
+
+    The locator is run on a model of the line: the Fabry–Perot fringes of the air gap
+    between the two Si surfaces (docs/physics.md §1) ``T = 1/(1 + F sin²(2π g/λ))``,
+    ``F = 4R/(1 − R)²``, of the opening profile (eq. II.9) ``g = (tb/2)(3u² − u³)``,
+    ``u = (x − x_c)/L``, integrated over each pixel ``[k − ½, k + ½]`` and blurred by the
+    optical blur measured on the blade edge (``blur_var`` − the pixel's 1/12), with the
+    same parabola windows as the data. The true extremum ``m`` is at ``x_c + L u_m``. The
+    chirp of the fringes makes both the blur and the parabola fit move the vertices towards
+    the contact point; this is that shift to all orders in (blur, window)/fringe spacing
+    (the first-order :func:`_chirp_shift` underestimates it on narrow fringes). The
+    vertex of a parabola does not depend on the profile's offset or scale, so the model
+    needs no intensities. To first order the shift does not depend on the fringe shape;
+    beyond, the Airy shape matters (its dark fringes are broader than a cosine's, its
+    bright ones narrower: a cosine model leaves ∓0.05 px on them).
+    """
+    lo_all = min(lo for lo, _ in windows) - 8
+    hi_all = max(hi for _, hi in windows) + 8
+    k = np.arange(lo_all, hi_all, dtype=float)
+    sub = (np.arange(subsamples) + 0.5) / subsamples - 0.5
+    u = np.clip((k[:, None] + sub[None, :] - x_c) / L_px, 0.0, 1.0)
+    half_phase = (math.pi * tb / wavelength) * (3.0 * u**2 - u**3)  # 2π g/λ
+    model = (1.0 / (1.0 + finesse * np.sin(half_phase) ** 2)).mean(axis=1)
+    optical = blur_var - 1.0 / 12.0
+    if optical > 1e-6:
+        model = gaussian_filter1d(model, math.sqrt(optical), mode="nearest")
+    bias = np.zeros(len(windows))
+    for i, ((lo, hi), um) in enumerate(zip(windows, ufrac, strict=True)):
+        if hi - lo < 3:
+            continue
+        v, _ = _quadratic_vertex(np.arange(lo, hi, dtype=float),
+                                 model[lo - lo_all:hi - lo_all])
+        if math.isfinite(v):
+            bias[i] = v - (x_c + L_px * um)
+    return bias
 
 
 def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
@@ -272,7 +328,7 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     if not slope > 0:
         raise InputError(source, "blade", "a sharp blade edge")
     x_edge, u_edge = _edge_by_area(p, j, level_front, opaque, noise, front.size)
-    blur2 = _edge_variance(p, j)
+    blur2 = _edge_variance(p, j, x_edge)
 
     # --- fringe extrema between the bonded area and the blade
     stop = math.floor(x_edge) - 3
@@ -305,23 +361,21 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
             break
 
     # sub-pixel positions
-    xs, us, betas = [], [], []
+    xs, us, windows = [], [], []
     for i, pos in enumerate(seq):
         left = pos - seq[i - 1] if i > 0 else seq[1] - pos if len(seq) > 1 else 8
         right = seq[i + 1] - pos if i + 1 < len(seq) else left
         hw = int(np.clip(round(min(left, right) / 3.0), 1, 8))
         lo, hi = max(0, pos - hw), min(n, pos + hw + 1)
         xv, uv = _quadratic_vertex(np.arange(lo, hi, dtype=float), p[lo:hi])
-        d = np.arange(lo, hi, dtype=float) - xv
-        betas.append(float(np.sum(d**4) / np.sum(d**2)) if math.isfinite(xv) else 0.0)
+        windows.append((lo, hi))
         if not (math.isfinite(xv) and abs(xv - pos) <= hw):
             xv, uv = float(pos), 0.5
-            betas[-1] = 0.0
+            windows[-1] = (pos, pos)  # no parabola: no locator bias to take off
         xs.append(xv)
         us.append(max(uv, 0.05))
     xs = np.asarray(xs)
     us = np.asarray(us)
-    betas = np.asarray(betas)
     orders = np.arange(1, xs.size + 1)
     if np.any(orders * wavelength / 4.0 >= tb):
         raise InputError(source, "wavelength", "fringe gaps m·λ/4 below the blade thickness",
@@ -333,15 +387,25 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     w = 1.0 / us**2
     c = 1.0 - ufrac
     raw = xs
-    for _ in range(3):  # the chirp shift depends on L = x_load − x_c: iterate
+    for _ in range(3):  # the locator bias depends on x_c and L = x_load − x_c: iterate
         x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
-        xs = raw + _chirp_shift(betas + 3.0 * blur2, ufrac, max(x_load - x_c, 1.0))
+        xs = raw - _locator_bias(windows, ufrac, x_c, max(x_load - x_c, 1.0), tb=tb,
+                                 wavelength=wavelength, blur_var=blur2)
+    # the first fringes are the widest: half period L (u₂ − u₁), tested against
+    # _MIN_HALF_PERIOD_PX on the whole picture (in measure_unbonded: one line's wrong fit
+    # must not keep its own wrong fringes while the others are refused)
+    half_period = max(x_load - x_c, 1.0) * (_cubic_fraction(wavelength / tb)
+                                            - _cubic_fraction(wavelength / (2.0 * tb)))
+    if np.any(np.diff(raw) <= 0.0):
+        raise InputError(source, "fringe", "resolved fringes (their sub-pixel extrema in "
+                         "order); the pixel may be too coarse for this unbonded length")
     x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
-    # the smoothing term is first order in σ²φ″/φ′: half of what it moved is left as a
-    # systematic uncertainty (common to the lines: same fringes, same blur)
-    blur_shift = _chirp_shift(np.full(xs.size, 3.0 * blur2), ufrac, max(x_load - x_c, 1.0))
-    sys_contact = 0.5 * abs(float(np.sum(w * c * blur_shift) / np.sum(w * c * c)))
-    sys_fringe = 0.5 * float(blur_shift[0])
+    # the locator bias is modelled to all orders; what is left (blur measured on a noisy
+    # edge, the real fringe shape) is taken as 10 % of the shift it made — noise-free the
+    # residual is ≤ 5 % of it (common to the lines: same fringes, same blur)
+    shift = xs - raw
+    sys_contact = 0.25 * abs(float(np.sum(w * c * shift) / np.sum(w * c * c)))
+    sys_fringe = 0.25 * abs(float(shift[0]))
     model = x_c + (x_load - x_c) * ufrac
     resid = xs - model
     rms = float(math.sqrt(np.mean(resid**2)))
@@ -362,7 +426,7 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         "u_fringe": float(us[0]) * math.sqrt(chi2),  # wrong fringe orders show in χ²
         "x_contact": x_c, "u_contact": u_c, "x_load": x_load, "extrema": xs,
         "sys_contact": sys_contact, "sys_fringe": sys_fringe, "blur_var": blur2,
-        "rms": rms, "L_fit": L_fit, "n": int(xs.size),
+        "rms": rms, "L_fit": L_fit, "n": int(xs.size), "half_period": half_period,
     }
 
 
@@ -488,11 +552,17 @@ def measure_unbonded(
             "Lc_sys_u_m": m["sys_fringe"] * px, "L_sys_u_m": m["sys_contact"] * px,
             "L_fit_m": m["L_fit"] * px if math.isfinite(m["L_fit"]) else None,
             "n_extrema": m["n"], "profile_rms_m": m["rms"] * px,
+            "_half_period": m["half_period"],
         })
         extrema[i] = np.array([to_img(x) for x in m["extrema"]])
     if not records:
         raise failures[0]
     df = pd.DataFrame(records)
+    half_period = float(df.pop("_half_period").median())
+    if half_period < _MIN_HALF_PERIOD_PX:
+        raise InputError(source, "fringe", "fringes resolved by the pixels (first half "
+                         f"period {half_period:.1f} px, at least {_MIN_HALF_PERIOD_PX} "
+                         "px); the pixel is too coarse for this unbonded length")
     nl = len(df)
 
     def mean_u(col, ucol):
