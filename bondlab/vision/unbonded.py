@@ -9,7 +9,9 @@ the band-averaged intensity profile is read from the blade towards the bonded ar
 2. **fringe sequence** — starting from the bonded (bright) side, the alternating dark and
    bright fringes are the extrema of the transmission: extremum ``m = 1, 2, 3, ...`` sits at
    the gap ``m λ/4`` (odd ``m``: dark fringe ``k = (m−1)/2`` at ``(2k+1) λ/4``; even: bright).
-   Each is located to sub-pixel precision by a local quadratic fit;
+   Each is located to sub-pixel precision by a local quadratic fit, less that fit's bias on
+   chirped, blurred fringes (the locator run on a model of the line, :func:`_locator_bias`;
+   fringes with a first half period under ``_MIN_HALF_PERIOD_PX`` are refused);
 3. **contact point** — the extrema positions are fitted with the DCB opening profile
    (eq. II.9) ``g(s) = (tb/2)(3 (s/L)² − (s/L)³)``, ``s = x − x_c``, ``L = x_load − x_c``,
    ``x_load = x_blade + b``: linear least squares for ``x_c`` given the exact cubic roots.
@@ -238,24 +240,6 @@ def _edge_variance(p: np.ndarray, j: int, x_edge: float, half_width: int = 6) ->
     return max(second_moment - f * (1.0 - f), 0.0) + 1.0 / 12.0
 
 
-def _chirp_shift(beta: np.ndarray, ufrac: np.ndarray, L_px: float) -> np.ndarray:
-    """Shift of parabola vertices on chirped fringes (px), to be added to them.
-
-    Near an extremum the profile is an even function of the fringe phase φ ∝ g(x) (the
-    gap, eq. II.9: ``g = (tb/2)(3u² − u³)``, u = s/L). With ``φ − φ_m ≈ φ′d + φ″d²/2`` the
-    profile has a cubic term ``(φ″/φ′)`` times its quadratic one, which a parabola fitted
-    on points ``d`` (symmetric about the extremum) turns into a vertex shift
-    ``−β φ″/(2φ′)``, ``β = Σd⁴/Σd²``. The smoothing of the fringes (pixel box and optical
-    blur, total variance σ², measured on the blade edge) moves the extremum itself by
-    ``−(3/2) σ² φ″/φ′`` (``p_σ ≈ p + σ² p″/2``). Here
-    ``φ″/φ′ = g″/g′ = 2(1 − u)/(L u (2 − u))``: the vertices lag towards the contact point
-    by ``(β + 3σ²)(1 − u)/(L u (2 − u))`` px — a quarter of a pixel on the first dark
-    fringe at 0.05 mm/px. ``beta`` here is ``β + 3σ²``.
-    """
-    u = np.asarray(ufrac, dtype=float)
-    return beta * (1.0 - u) / (L_px * u * (2.0 - u))
-
-
 def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
                   L_px: float, *, tb: float, wavelength: float, blur_var: float,
                   finesse: float = FINESSE_SI, subsamples: int = 16) -> np.ndarray:
@@ -269,7 +253,8 @@ def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
     same parabola windows as the data. The true extremum ``m`` is at ``x_c + L u_m``. The
     chirp of the fringes makes both the blur and the parabola fit move the vertices towards
     the contact point; this is that shift to all orders in (blur, window)/fringe spacing
-    (the first-order :func:`_chirp_shift` underestimates it on narrow fringes). The
+    (to first order ``(β + 3σ²) φ″/(2φ′)`` with ``φ″/φ′ = g″/g′``, ``β = Σd⁴/Σd²`` over
+    the window; that first order missed ~0.05–0.1 px on narrow fringes). The
     vertex of a parabola does not depend on the profile's offset or scale, so the model
     needs no intensities. To first order the shift does not depend on the fringe shape;
     beyond, the Airy shape matters (its dark fringes are broader than a cosine's, its
