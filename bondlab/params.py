@@ -375,7 +375,7 @@ _SECTIONS = {
 
 @dataclass(frozen=True)
 class Scene:
-    """A whole bonding scene (the scene TOML of DESIGN.md), validated on construction.
+    """A whole bonding scene (the scene TOML of docs/design.md), validated on construction.
 
     Parameters
     ----------

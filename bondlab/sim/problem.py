@@ -39,7 +39,7 @@ __all__ = ["BondingProblem1D", "check_1d", "check_rigid_bottom",
 
 
 def substrate_profile(scene: Scene, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Altitude ``s(x)`` of the bottom wafer and its slope (PHYSICS.md §3, "Variations").
+    """Altitude ``s(x)`` of the bottom wafer and its slope (docs/physics.md §3, "Variations").
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Synthetic IR picture of a stopped bonding front on a blade (DCB test, PHYSICS.md §2).
+"""Synthetic IR picture of a stopped bonding front on a blade (DCB test, docs/physics.md §2).
 
 The blade enters from one end of the beam (the right-hand side by default). Its load point
 (full thickness ``tb``) is at ``x_load``; its visible, opaque edge is ``b`` closer to the
