@@ -75,7 +75,10 @@ class UnbondedLength:
     b, b_u : float
         Bevel length, as given (m).
     L, L_u : float
-        ``Lc + a + b`` and its standard uncertainty (line scatter / fit, and ``b_u``) (m).
+        ``Lc + a + b`` and its standard uncertainty (m): the lines' own uncertainties
+        combined as that of their mean (scaled by their χ² where they disagree beyond
+        them, about a bow across the beam where that explains them), the fringe-shape
+        systematic common to the lines, and ``b_u``.
     blade_side : str
         ``"right"`` or ``"left"``.
     lines : pandas.DataFrame
@@ -172,8 +175,15 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
 # ---------------------------------------------------------------------------------------
 
 
-def _quadratic_vertex(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
-    """Vertex of a least-squares parabola and its standard uncertainty (px)."""
+def _quadratic_vertex(x: np.ndarray, y: np.ndarray,
+                      noise: float = 0.0) -> tuple[float, float]:
+    """Vertex of a least-squares parabola and its standard uncertainty (px).
+
+    With the pixel noise σ known (``noise`` > 0) the coefficients' covariance is
+    ``σ² (AᵀA)⁻¹``; otherwise σ² is taken from the residuals, which on a window of 4–5
+    pixels is an estimate on 1–2 degrees of freedom (and none on 3 pixels, where
+    0.25 px is returned): too often far too small or too large.
+    """
     xm = x.mean()
     A = np.vstack([(x - xm) ** 2, x - xm, np.ones_like(x)]).T
     coef, res, rank, _ = np.linalg.lstsq(A, y, rcond=None)
@@ -182,8 +192,8 @@ def _quadratic_vertex(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
         return float("nan"), float("nan")
     v = xm - c1 / (2.0 * c2)
     dof = x.size - 3
-    if dof > 0 and res.size:
-        s2 = float(res[0]) / dof
+    if noise > 0 or (dof > 0 and res.size):
+        s2 = noise**2 if noise > 0 else float(res[0]) / dof
         cov = s2 * np.linalg.inv(A.T @ A)
         # v = xm − c1/(2 c2): gradient w.r.t. (c2, c1)
         g = np.array([c1 / (2.0 * c2**2), -1.0 / (2.0 * c2), 0.0])
@@ -238,6 +248,29 @@ def _edge_variance(p: np.ndarray, j: int, x_edge: float, half_width: int = 6) ->
     second_moment = float(np.sum((x - m) ** 2 * dp) / dp.sum())
     f = (x_edge + 0.5) - math.floor(x_edge + 0.5)  # pixel ⌊x_e + ½⌋ is covered over 1 − f
     return max(second_moment - f * (1.0 - f), 0.0) + 1.0 / 12.0
+
+
+def _edge_variance_u(p: np.ndarray, j: int, x_edge: float, noise: float, u_edge: float,
+                     half_width: int = 6) -> float:
+    """Standard uncertainty (px²) of :func:`_edge_variance` from the pixel noise.
+
+    ``M₂ = Σ (x_k − m)² d_k / C`` with ``d_k = p_k − p_{k+1}`` and the step ``C = Σ d_k``
+    is, to first order (``∂M₂/∂m = 0``), linear in the pixels: with
+    ``ã_k = (x_k − m)² − M₂``, ``∂M₂/∂p_k = (ã_k − ã_{k−1})/C``. Each pixel carries the
+    noise σ; the phase term ``f (1 − f)`` moves by ``(1 − 2f) u(x_edge)``.
+    """
+    k0 = max(0, j - half_width)
+    k1 = min(p.size - 1, j + 1 + half_width)
+    dp = -np.diff(p[k0:k1 + 1])
+    contrast = float(dp.sum())
+    if not contrast > 0:
+        return 0.0
+    x = np.arange(k0, k1) + 0.5
+    m = float(np.sum(x * dp) / contrast)
+    a = (x - m) ** 2 - float(np.sum((x - m) ** 2 * dp) / contrast)
+    grad = (np.r_[a, 0.0] - np.r_[0.0, a]) / contrast
+    f = (x_edge + 0.5) - math.floor(x_edge + 0.5)
+    return math.hypot(noise * float(np.sqrt(np.sum(grad**2))), (1.0 - 2.0 * f) * u_edge)
 
 
 def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
@@ -328,6 +361,12 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     if ps[:first].max() < 0.8 * bonded:
         raise InputError(source, "fringe", "a bonded (bright) area before the first dark "
                          "fringe")
+    # the pixel noise for the uncertainties, from more pixels than the detection's tail
+    # estimate: second differences (slopes cancel) of the bonded plateau and of the
+    # blade's tail, pooled by their median absolute deviation
+    d2 = np.concatenate([np.diff(p[:first // 2], 2), np.diff(p[-tail * 3:], 2)])
+    noise_u = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / math.sqrt(6.0)
+    _, u_edge = _edge_by_area(p, j, level_front, opaque, noise_u, front.size)
     seq = [first]
     kinds = [0]  # 0 = minimum, 1 = maximum
     cand = sorted([(int(m), 0) for m in mins if m > first] + [(int(m), 1) for m in maxs
@@ -352,7 +391,7 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         right = seq[i + 1] - pos if i + 1 < len(seq) else left
         hw = int(np.clip(round(min(left, right) / 3.0), 1, 8))
         lo, hi = max(0, pos - hw), min(n, pos + hw + 1)
-        xv, uv = _quadratic_vertex(np.arange(lo, hi, dtype=float), p[lo:hi])
+        xv, uv = _quadratic_vertex(np.arange(lo, hi, dtype=float), p[lo:hi], noise_u)
         windows.append((lo, hi))
         if not (math.isfinite(xv) and abs(xv - pos) <= hw):
             xv, uv = float(pos), 0.5
@@ -385,12 +424,25 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         raise InputError(source, "fringe", "resolved fringes (their sub-pixel extrema in "
                          "order); the pixel may be too coarse for this unbonded length")
     x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
-    # the locator bias is modelled to all orders; what is left (blur measured on a noisy
-    # edge, the real fringe shape) is taken as 10 % of the shift it made — noise-free the
-    # residual is ≤ 5 % of it (common to the lines: same fringes, same blur)
-    shift = xs - raw
-    sys_contact = 0.25 * abs(float(np.sum(w * c * shift) / np.sum(w * c * c)))
-    sys_fringe = 0.25 * abs(float(shift[0]))
+    # what the locator-bias correction leaves, propagated to x_c through its linear fit
+    # (δx_c = Σ K_m δx_m, K_m = w_m c_m / Σ w c²) and to the first dark fringe x_1:
+    # * the blur σ² measured on this line's own edge, with its noise (independent per line);
+    # * the fringe shape: the Airy fringes of the model against the two-beam cosine that
+    #   partially coherent light tends to at larger gaps (common to the lines; the true
+    #   shape is anywhere between, a uniform spread of that difference: /√12)
+    K = w * c / float(np.sum(w * c * c))
+    L_now = max(x_load - x_c, 1.0)
+    bias = raw - xs
+    d_var = 0.05
+    dbias = (_locator_bias(windows, ufrac, x_c, L_now, tb=tb, wavelength=wavelength,
+                           blur_var=blur2 + d_var) - bias) / d_var
+    u_var = _edge_variance_u(p, j, x_edge, noise_u, u_edge)
+    u_blur_contact = abs(float(K @ dbias)) * u_var
+    u_blur_fringe = abs(float(dbias[0])) * u_var
+    shape = _locator_bias(windows, ufrac, x_c, L_now, tb=tb, wavelength=wavelength,
+                          blur_var=blur2, finesse=1e-3 * FINESSE_SI) - bias
+    sys_contact = abs(float(K @ shape)) / math.sqrt(12.0)
+    sys_fringe = abs(float(shape[0])) / math.sqrt(12.0)
     model = x_c + (x_load - x_c) * ufrac
     resid = xs - model
     rms = float(math.sqrt(np.mean(resid**2)))
@@ -400,7 +452,7 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         chi2 = max(float(np.sum(w * resid**2)) / (xs.size - 1), 1.0)
         var_c *= chi2
     dxc_dload = -float(np.sum(w * c * ufrac) / np.sum(w * c * c))
-    u_c = math.sqrt(var_c + (dxc_dload * u_edge) ** 2)
+    u_c = math.sqrt(var_c + (dxc_dload * u_edge) ** 2 + u_blur_contact**2)
     L_fit = math.nan
     if xs.size >= 3:
         A = np.vstack([np.ones_like(ufrac), ufrac]).T * np.sqrt(w)[:, None]
@@ -408,7 +460,8 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         L_fit = float(sol[1])
     return {
         "x_edge": x_edge, "u_edge": u_edge, "x_fringe": float(xs[0]),
-        "u_fringe": float(us[0]) * math.sqrt(chi2),  # wrong fringe orders show in χ²
+        # wrong fringe orders show in χ²
+        "u_fringe": math.hypot(float(us[0]) * math.sqrt(chi2), u_blur_fringe),
         "x_contact": x_c, "u_contact": u_c, "x_load": x_load, "extrema": xs,
         "sys_contact": sys_contact, "sys_fringe": sys_fringe, "blur_var": blur2,
         "rms": rms, "L_fit": L_fit, "n": int(xs.size), "half_period": half_period,
@@ -418,6 +471,44 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
 # ---------------------------------------------------------------------------------------
 # Whole picture
 # ---------------------------------------------------------------------------------------
+
+
+#: Probability below which the lines' χ² says they disagree beyond their uncertainties.
+_LINES_ALPHA = 0.01
+
+
+def _chi2_about(values: np.ndarray, u: np.ndarray, design: np.ndarray) -> tuple[float, int]:
+    """χ² of ``values`` (uncertainties ``u``) about their weighted fit by ``design``."""
+    w = 1.0 / u**2
+    sol = np.linalg.lstsq(design * np.sqrt(w)[:, None], values * np.sqrt(w), rcond=None)[0]
+    return float(np.sum(w * (values - design @ sol) ** 2)), values.size - design.shape[1]
+
+
+def _combine_lines(values: np.ndarray, u: np.ndarray, bow: np.ndarray) -> tuple[float, float]:
+    """Mean over the lines and its uncertainty (statistical part).
+
+    Each line has its own noise, so the mean's uncertainty is ``√(Σ u_i²)/n``. The lines
+    also test their ``u_i``: their χ² about the mean (``n − 1`` degrees of freedom) scales
+    it by ``√(χ²/dof)`` where above 1 (Birge ratio). A front bowed across the beam
+    (symmetric about its mid-line) makes the lines differ for real: the mean still
+    measures the mean over the bands, and that scatter is shape, not uncertainty. So where
+    the lines disagree about their mean (χ² probability under ``_LINES_ALPHA``), the bow
+    ``c₀ + c₂ (y − y₀)²`` (``bow``: the band's mean of ``(y − y₀)²``) is fitted, and if it
+    explains them, the scatter about the bow (``n − 2`` dof) scales ``u`` instead.
+    """
+    from scipy.stats import chi2 as chi2_dist
+
+    n = values.size
+    mean = float(values.mean())
+    u_mean = float(np.sqrt(np.sum(u**2))) / n
+    if n < 2:
+        return mean, u_mean
+    chi2, dof = _chi2_about(values, u, np.ones((n, 1)))
+    if n >= 3 and chi2_dist.sf(chi2, dof) < _LINES_ALPHA and np.ptp(bow) > 0:
+        chi2_b, dof_b = _chi2_about(values, u, np.vstack([np.ones(n), bow]).T)
+        if chi2_dist.sf(chi2_b, dof_b) >= _LINES_ALPHA:
+            chi2, dof = chi2_b, dof_b
+    return mean, u_mean * math.sqrt(max(chi2 / dof, 1.0))
 
 
 def measure_unbonded(
@@ -538,6 +629,8 @@ def measure_unbonded(
             "L_fit_m": m["L_fit"] * px if math.isfinite(m["L_fit"]) else None,
             "n_extrema": m["n"], "profile_rms_m": m["rms"] * px,
             "_half_period": m["half_period"],
+            # (y − y₀)² over the band, y₀ the beam's mid-line (image centre), for the bow
+            "_bow": float(np.mean((np.arange(lo, hi) - 0.5 * (rows - 1)) ** 2)),
         })
         extrema[i] = np.array([to_img(x) for x in m["extrema"]])
     if not records:
@@ -548,17 +641,10 @@ def measure_unbonded(
         raise InputError(source, "fringe", "fringes resolved by the pixels (first half "
                          f"period {half_period:.1f} px, at least {_MIN_HALF_PERIOD_PX} "
                          "px); the pixel is too coarse for this unbonded length")
-    nl = len(df)
-
-    def mean_u(col, ucol):
-        mean = float(df[col].mean())
-        u_fit = float(np.sqrt(np.mean(df[ucol] ** 2)) / math.sqrt(nl))
-        u_scatter = float(df[col].std(ddof=1) / math.sqrt(nl)) if nl > 1 else 0.0
-        return mean, max(u_fit, u_scatter)
-
-    Lc, Lc_u = mean_u("Lc_m", "Lc_u_m")
-    L_meas, L_stat = mean_u("L_m", "L_u_m")
-    # locator systematics common to the lines (not averaged down)
+    bow = df.pop("_bow").to_numpy()
+    Lc, Lc_u = _combine_lines(df["Lc_m"].to_numpy(), df["Lc_u_m"].to_numpy(), bow)
+    L_meas, L_stat = _combine_lines(df["L_m"].to_numpy(), df["L_u_m"].to_numpy(), bow)
+    # the fringe-shape systematic is common to the lines (same fringes): not averaged down
     Lc_u = math.hypot(Lc_u, float(df["Lc_sys_u_m"].mean()))
     L_stat = math.hypot(L_stat, float(df["L_sys_u_m"].mean()))
     a = float(df["a_m"].mean())
