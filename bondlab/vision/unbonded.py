@@ -204,16 +204,19 @@ def _quadratic_vertex(x: np.ndarray, y: np.ndarray,
 
 
 def _edge_by_area(p: np.ndarray, j: int, level_front: float, opaque: float, noise: float,
-                  n_front: int, half_width: int = 6) -> tuple[float, float]:
+                  n_front: int, half_width: int = 6,
+                  n_opaque: int = 0) -> tuple[float, float]:
     """Sub-pixel blade edge by the area of the step, and its standard uncertainty (px).
 
     Pixel k integrates ``[k − ½, k + ½]``; a step from ``level_front`` to the blade's
     ``opaque`` level at ``x_e`` gives, over pixels ``k0 … k1`` spanning the transition,
     ``Σ (p_k − opaque) / (level_front − opaque) = x_e − (k0 − ½)`` exactly, whatever the
     (mass-preserving) blur and wherever the edge falls between pixels (a 50 %-crossing
-    interpolation is biased with the sub-pixel phase). ``u² = σ² N / C² + (x_e − k0 + ½)²
-    (π/2) σ² / (n_front C²)``: the noise σ of the N summed pixels and that of the front
-    level (a median of ``n_front`` pixels), C the step.
+    interpolation is biased with the sub-pixel phase). ``u² = σ² N / C² + W² (π/2) σ² /
+    (n_front C²) + (N − W)² (π/2) σ² / (n_opaque C²)``, ``W = x_e − k0 + ½``: the noise σ
+    of the N summed pixels, that of the front level (a median of ``n_front`` pixels) and
+    that of the blade level (a median of ``n_opaque`` pixels; 0: taken as exact), C the
+    step (``∂x_e/∂opaque = −(N − W)/C``).
     """
     n = p.size
     k0 = max(0, j - half_width)
@@ -224,6 +227,8 @@ def _edge_by_area(p: np.ndarray, j: int, level_front: float, opaque: float, nois
     width = x_edge - (k0 - 0.5)
     u2 = noise**2 * frac.size / contrast**2
     u2 += (width * noise / contrast) ** 2 * (math.pi / 2) / max(n_front, 1)
+    if n_opaque > 0:
+        u2 += ((frac.size - width) * noise / contrast) ** 2 * (math.pi / 2) / n_opaque
     return x_edge, math.sqrt(u2)
 
 
@@ -366,7 +371,8 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     # blade's tail, pooled by their median absolute deviation
     d2 = np.concatenate([np.diff(p[:first // 2], 2), np.diff(p[-tail * 3:], 2)])
     noise_u = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / math.sqrt(6.0)
-    _, u_edge = _edge_by_area(p, j, level_front, opaque, noise_u, front.size)
+    _, u_edge = _edge_by_area(p, j, level_front, opaque, noise_u, front.size,
+                              n_opaque=tail)
     seq = [first]
     kinds = [0]  # 0 = minimum, 1 = maximum
     cand = sorted([(int(m), 0) for m in mins if m > first] + [(int(m), 1) for m in maxs
