@@ -24,7 +24,6 @@ MAX_FUNCTION_LINES = 60
 
 #: Modules over 500 lines, and why they are not split (yet).
 LONG_MODULES = {
-    "cli.py": "one Typer app with every command; commands → bondlab/cli/ planned",
     "energy/dcb.py": "being split by the energy budget redesign (issue 16 §4)",
     "io/sequence.py": "every reader (TIFF folder, multipage, video) and the Sequence type",
     "io/timestamps.py": "every timestamp dialect and the frame pairing",
@@ -75,7 +74,7 @@ def _layer_of(name: str) -> str | None:
 
 def test_imports_are_parsed():
     # the parser sees absolute, relative and function-level imports
-    found = _imported(PACKAGE / "cli.py")
+    found = _imported(PACKAGE / "cli" / "campaign.py")
     assert "bondlab.errors" in found and "bondlab.demo" in found
 
 
