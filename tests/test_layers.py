@@ -25,8 +25,6 @@ MAX_FUNCTION_LINES = 60
 #: Modules over 500 lines, and why they are not split (yet).
 LONG_MODULES = {
     "energy/dcb.py": "being split by the energy budget redesign (issue 16 §4)",
-    "io/sequence.py": "every reader (TIFF folder, multipage, video) and the Sequence type",
-    "io/timestamps.py": "every timestamp dialect and the frame pairing",
     "params.py": "the scene schema: one dataclass per section with its checks",
     "sim/wave.py": "being split by the simulation driver redesign (issue 16 §3)",
     "vision/track.py": "being split into geometry/locate/track/velocity (issue 16 §4)",

@@ -53,8 +53,9 @@ import numpy as np
 
 from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
-from bondlab.io.sequence import _FRAME_NAME, _native_stderr, read_image
-from bondlab.io.timestamps import parse_timestamps
+from bondlab.io.dialects import parse_timestamps
+from bondlab.io.images import _native_stderr, read_image
+from bondlab.io.sequence import _FRAME_NAME
 
 logger = logging.getLogger(__name__)
 
