@@ -24,7 +24,6 @@ MAX_FUNCTION_LINES = 60
 
 #: Modules over 500 lines, and why they are not split (yet).
 LONG_MODULES = {
-    "energy/dcb.py": "being split by the energy budget redesign (issue 16 §4)",
     "params.py": "the scene schema: one dataclass per section with its checks",
     "sim/wave.py": "being split by the simulation driver redesign (issue 16 §3)",
     "vision/track.py": "being split into geometry/locate/track/velocity (issue 16 §4)",
@@ -33,7 +32,6 @@ LONG_MODULES = {
 
 #: Functions over 60 body lines (module: function), and why.
 LONG_FUNCTIONS = {
-    "energy/budget.py:energy_budget": "being split (issue 16 §4)",
     "vision/front.py:front_position": "being made named steps (issue 16 §4)",
     "vision/track.py:track_fronts": "being split (issue 16 §4)",
     "vision/track.py:_line_velocity": "being split (issue 16 §4)",

@@ -89,17 +89,19 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
-def command(func=None, *, keep_written: bool = False):
+def command(func=None, *, keep_written: bool = False, flags: dict[str, str] | None = None):
     """Wrap a command: one stderr line and an exit code for every way it can stop.
 
     InputError → exit 2, SolverError → exit 3, Ctrl-C → exit 130, SIGTERM/SIGHUP →
     128 + the signal. A command that fails leaves no output behind: the files it wrote
     and the folders it created are removed (:func:`bondlab._files.output_session`;
     ``keep_written``: a batch keeps its per-experiment results, they are what a resumed
-    batch starts from).
+    batch starts from). ``flags``: this command's own argument → flag names, added to
+    :data:`_FLAGS` (a field such as ``b`` is a different option in each command).
     """
     if func is None:
-        return functools.partial(command, keep_written=keep_written)
+        return functools.partial(command, keep_written=keep_written, flags=flags)
+    known = {**_FLAGS, **(flags or {})}
     kept = ("the results saved so far are kept; run the same command again to resume"
             if keep_written else "the outputs of this run were removed")
 
@@ -111,7 +113,7 @@ def command(func=None, *, keep_written: bool = False):
             with signals_raise(), output_session(keep_written=keep_written):
                 return func(*args, **kwargs)
         except InputError as exc:
-            typer.echo(f"error: {_one_line(flag_error(exc, _FLAGS))}", err=True)
+            typer.echo(f"error: {_one_line(flag_error(exc, known))}", err=True)
             raise typer.Exit(code=2) from None
         except SolverError as exc:
             typer.echo(f"solver error: {_one_line(exc)}", err=True)
@@ -127,7 +129,6 @@ def command(func=None, *, keep_written: bool = False):
             raise typer.Exit(code=128 + exc.signum) from None
 
     return wrapper
-
 
 
 SceneArg = typer.Argument(..., help="Scene TOML file, or a bundled scene name (thesis_beam).")

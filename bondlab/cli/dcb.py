@@ -10,8 +10,16 @@ from bondlab._validate import finite_number
 from bondlab.cli._app import command, emit
 from bondlab.errors import InputError
 
+#: The library's fields (bondlab.energy) → this module's flags.
+_ENERGY_FLAGS = {
+    "method": "--budget", "material": "--material", "L": "--L", "Lc": "--Lc", "a": "--a",
+    "b": "--b", "tw": "--tw", "wavelength": "--wavelength", "tb_u": "--tb-u",
+    "tw_u": "--tw-u", "L_u": "--L-u", "Lc_u": "--Lc-u", "a_u": "--a-u", "b_u": "--b-u",
+}
+_LC_FLAGS = {"material": "--material", "tw": "--tw"}
 
-@command
+
+@command(flags=_ENERGY_FLAGS)
 def energy(
     tb: float = typer.Option(..., "--tb", help="Blade thickness (m)."),
     L: float | None = typer.Option(None, "--L", help="Unbonded length L (m)."),
@@ -86,7 +94,7 @@ _LC_IMAGE_ARG = typer.Argument(..., help="Stopped-front IR picture (tif, png, bm
 _LC_OUT_OPT = typer.Option(None, "--out", help="Folder for the annotated PNG and CSV.")
 
 
-@command
+@command(flags=_LC_FLAGS)
 def lc(
     image: Path = _LC_IMAGE_ARG,
     px_mm: float = typer.Option(..., "--px-mm", help="Pixel size (mm)."),

@@ -1,8 +1,10 @@
 """bondlab.energy: DCB (blade) adhesion energies and their uncertainty budgets.
 
-See :mod:`bondlab.energy.dcb` (beam formulas, orthotropic silicon, crack-length
-correction, fringe offset ``a``, ``L = Lc + a + b``) and :mod:`bondlab.energy.budget`
-(linear worst case, GUM root-sum-square, Monte Carlo).
+See :mod:`bondlab.energy.dcb` (the DCB model: beam formulas in ``beams``, orthotropic
+silicon and the crack-length correction in ``materials``, fringe offset ``a`` and
+``L = Lc + a + b`` in ``profile``, one measurement in ``measurement``) and
+:mod:`bondlab.energy.budget` (linear worst case, GUM root-sum-square, Monte Carlo, for the
+symmetric pair, two wafers or a rigid one).
 """
 
 from bondlab.energy.budget import BUDGET_METHODS, BudgetResult, energy_budget
@@ -17,6 +19,7 @@ from bondlab.energy.dcb import (
     adhesion_energy,
     apparent_energy,
     crack_length_correction,
+    dcb_energy,
     energy_from_fringes,
     energy_series,
     fringe_offset,
@@ -40,6 +43,7 @@ __all__ = [
     "adhesion_energy",
     "apparent_energy",
     "crack_length_correction",
+    "dcb_energy",
     "energy_budget",
     "energy_from_fringes",
     "energy_series",
