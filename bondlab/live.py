@@ -274,9 +274,10 @@ def follow(folder, tracker: LiveTracker, *, fps: float | None = None,
         The numbering restarted in the folder (see :mod:`bondlab.io.watch`).
     """
     if int(every) < 1:
+        from bondlab._validate import ARGUMENT
         from bondlab.errors import InputError
 
-        raise InputError("--every", "every", "an integer >= 1", got=every)
+        raise InputError(ARGUMENT, "every", "an integer >= 1", got=every)
     watch = FolderWatch(folder, fps=fps, idle_s=idle_s, poll_s=poll_s)
     run = LiveRun(events=watch.events)
     result = None
