@@ -22,12 +22,13 @@ class _OneLineErrors(typer.core.TyperGroup):
     code 2 for every bad input.
     """
 
-    def main(self, *args, standalone_mode: bool = True, **kwargs):
+    def main(self, *args, **kwargs):
+        standalone_mode = kwargs.pop("standalone_mode", True)
         try:
-            rv = super().main(*args, standalone_mode=False, **kwargs)
+            rv = super().main(*args, **{**kwargs, "standalone_mode": False})
         except typer.TyperException as exc:  # Click's usage errors derive from it
             if type(exc).__name__ == "NoArgsIsHelpError":  # bare `bondlab`: the help page
-                return super().main(*args, standalone_mode=standalone_mode, **kwargs)
+                return super().main(*args, **{**kwargs, "standalone_mode": standalone_mode})
             ctx = getattr(exc, "ctx", None)
             where = ctx.command_path if ctx is not None else "bondlab"
             typer.echo(f"error: {where}: {_one_line(exc.format_message())} "

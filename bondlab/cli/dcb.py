@@ -58,6 +58,7 @@ def energy(
                          "both" if L is not None else "neither")
     finite_number(wavelength, "--wavelength", "wavelength", positive=True,
                   expected="a positive wavelength in m")
+    mat: str | Material
     if material == "custom":
         if E_custom is None or nu_custom is None:
             raise InputError("--material", "custom", "--E and --nu with --material custom")

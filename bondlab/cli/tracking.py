@@ -56,9 +56,9 @@ def track(
             raise InputError("--diameter-mm", "diameter_mm", "the disk diameter with --calib")
         cal = calibrate_disk_file(calib, diameter_mm)
     else:
-        finite_number(px_mm, "--px-mm", "px_mm", positive=True,
-                      expected="a positive pixel size in mm")
-        cal = manual_calibration(1.0 / px_mm, source="--px-mm")
+        mm_per_px = finite_number(px_mm, "--px-mm", "px_mm", positive=True,
+                                  expected="a positive pixel size in mm")
+        cal = manual_calibration(1.0 / mm_per_px, source="--px-mm")
     velocity_window = parse_window(window)  # refused before any tracking
     roi_box = None
     if roi is not None:
