@@ -116,7 +116,8 @@ class Sequence:
         self.times_s = np.asarray(times_s, dtype=np.float64)
         self.report = report
         self._positions = np.asarray(positions, dtype=np.int64)
-        self.raw_shape = tuple(int(v) for v in raw_shape)
+        rows, cols = (int(v) for v in raw_shape)
+        self.raw_shape = (rows, cols)
         self.dtype = np.dtype(dtype)
         self.source = str(source)
         self.kind = kind

@@ -1,0 +1,5 @@
+"""``python -m bondlab``: the ``bondlab`` command."""
+
+from bondlab.cli import main
+
+main()
