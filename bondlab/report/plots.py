@@ -52,6 +52,32 @@ def _law_legend(ax, offset_J_m2: float) -> None:
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
 
+def _measured_with_law(ax, x, grp, label: str, xx, law, offset_J_m2: float) -> None:
+    """Measured velocities against ``x`` (SI) with the law ``law(offset)`` over ``xx``, one colour.
+
+    The law is drawn dotted at the measured Ea (``law(0.0)``) and solid at Ea + offset.
+    """
+    (h,) = ax.plot([], [])
+    color = h.get_color()
+    ax.errorbar(x * 1e3, grp["velocity_m_s"] * 1e3, yerr=grp["velocity_u_m_s"] * 1e3,
+                fmt="o", color=color, capsize=3, label=label)
+    ax.plot(xx * 1e3, law(0.0) * 1e3, ":", color=color, lw=1)
+    if offset_J_m2:
+        ax.plot(xx * 1e3, law(offset_J_m2) * 1e3, "-", color=color, lw=1.2)
+
+
+def _finish_law_axes(fig, ax, own: bool, xlabel: str, title: str, offset_J_m2: float):
+    """Labels, law legend and grid of a velocity-vs-x figure; its Figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("front velocity (mm/s)")
+    ax.set_title(title)
+    _law_legend(ax, offset_J_m2)
+    ax.grid(alpha=0.3)
+    if own:
+        fig.tight_layout()
+    return fig
+
+
 def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
                            sweep: pd.DataFrame | None = None, ax=None):
     """Measured v(w) per nominal Ea, with the 2D law (IV.6) at Ea and at Ea + offset.
@@ -78,15 +104,9 @@ def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: f
     s = _wave_samples(samples)
     for Ea, grp in s.groupby("Ea_scene_J_m2"):
         w = grp["width_m"].to_numpy(float)
-        (h,) = ax.plot([], [])
-        color = h.get_color()
-        ax.errorbar(w * 1e3, grp["velocity_m_s"] * 1e3, yerr=grp["velocity_u_m_s"] * 1e3,
-                    fmt="o", color=color, capsize=3, label=f"measured, Ea = {Ea * 1e3:.0f} mJ/m²")
         ww = np.linspace(0.6 * w.min(), 1.3 * w.max(), 100)
-        ax.plot(ww * 1e3, _law_curve(base, Ea, ww) * 1e3, ":", color=color, lw=1)
-        if offset_J_m2:
-            ax.plot(ww * 1e3, _law_curve(base, Ea + offset_J_m2, ww) * 1e3, "-", color=color,
-                    lw=1.2)
+        _measured_with_law(ax, w, grp, f"measured, Ea = {Ea * 1e3:.0f} mJ/m²", ww,
+                           lambda off, Ea=Ea, ww=ww: _law_curve(base, Ea + off, ww), offset_J_m2)
     if sweep is not None and len(sweep):
         for model, grp in sweep.groupby("model"):
             w = grp["value"].to_numpy(float)
@@ -97,14 +117,7 @@ def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: f
             if (~finite).any():
                 ax.axhline(float(grp["velocity_m_s"][~finite].iloc[0]) * 1e3, ls="--", lw=0.8,
                            color="gray", label=f"model {model}, w = ∞")
-    ax.set_xlabel("beam width w (mm)")
-    ax.set_ylabel("front velocity (mm/s)")
-    ax.set_title("velocity vs width")
-    _law_legend(ax, offset_J_m2)
-    ax.grid(alpha=0.3)
-    if own:
-        fig.tight_layout()
-    return fig
+    return _finish_law_axes(fig, ax, own, "beam width w (mm)", "velocity vs width", offset_J_m2)
 
 
 def plot_velocity_vs_energy(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
@@ -129,23 +142,11 @@ def plot_velocity_vs_energy(samples: pd.DataFrame, base: Scene, *, offset_J_m2: 
         if grp["Ea_scene_J_m2"].nunique() < 2:
             continue
         Ea = grp["Ea_scene_J_m2"].to_numpy(float)
-        (h,) = ax.plot([], [])
-        color = h.get_color()
-        ax.errorbar(Ea * 1e3, grp["velocity_m_s"] * 1e3, yerr=grp["velocity_u_m_s"] * 1e3,
-                    fmt="o", color=color, capsize=3, label=f"measured, w = {w * 1e3:.0f} mm")
         ee = np.linspace(0.7 * Ea.min(), 1.3 * Ea.max(), 100)
-        ax.plot(ee * 1e3, _law_curve(base, ee, w) * 1e3, ":", color=color, lw=1)
-        if offset_J_m2:
-            ax.plot(ee * 1e3, _law_curve(base, ee + offset_J_m2, w) * 1e3, "-", color=color,
-                    lw=1.2)
-    ax.set_xlabel("measured Ea (mJ/m²)")
-    ax.set_ylabel("front velocity (mm/s)")
-    ax.set_title("velocity vs adhesion energy")
-    _law_legend(ax, offset_J_m2)
-    ax.grid(alpha=0.3)
-    if own:
-        fig.tight_layout()
-    return fig
+        _measured_with_law(ax, Ea, grp, f"measured, w = {w * 1e3:.0f} mm", ee,
+                           lambda off, w=w, ee=ee: _law_curve(base, ee + off, w), offset_J_m2)
+    return _finish_law_axes(fig, ax, own, "measured Ea (mJ/m²)", "velocity vs adhesion energy",
+                            offset_J_m2)
 
 
 def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
