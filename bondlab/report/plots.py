@@ -52,6 +52,13 @@ def _law_legend(ax, offset_J_m2: float) -> None:
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
 
+def _laid_out(fig, own: bool):
+    """The Figure, laid out tightly when this module made it (the caller's stays as it is)."""
+    if own:
+        fig.tight_layout()
+    return fig
+
+
 def _measured_with_law(ax, x, grp, label: str, xx, law, offset_J_m2: float) -> None:
     """Measured velocities against ``x`` (SI) with the law ``law(offset)`` over ``xx``, one colour.
 
@@ -73,9 +80,7 @@ def _finish_law_axes(fig, ax, own: bool, xlabel: str, title: str, offset_J_m2: f
     ax.set_title(title)
     _law_legend(ax, offset_J_m2)
     ax.grid(alpha=0.3)
-    if own:
-        fig.tight_layout()
-    return fig
+    return _laid_out(fig, own)
 
 
 def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float = 0.0,
@@ -98,6 +103,8 @@ def plot_velocity_vs_width(samples: pd.DataFrame, base: Scene, *, offset_J_m2: f
     Returns
     -------
     Figure
+        One colour per nominal Ea: the measured points and that energy's law lines; the
+        sweep's points as hollow squares.
     """
     own = ax is None
     fig, ax = axes_or_new(ax, figsize=(8.4, 4.2))
@@ -127,13 +134,14 @@ def plot_velocity_vs_energy(samples: pd.DataFrame, base: Scene, *, offset_J_m2: 
     Parameters
     ----------
     samples, base, offset_J_m2
-        As for :func:`plot_velocity_vs_width`.
+        As for :func:`plot_velocity_vs_width`; widths with a single Ea are left out.
     ax : Axes, optional
         Axes to draw into (a new figure when omitted).
 
     Returns
     -------
     Figure
+        One colour per beam width: the measured points and that width's law lines.
     """
     own = ax is None
     fig, ax = axes_or_new(ax, figsize=(8.4, 4.2))
@@ -156,13 +164,15 @@ def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float
     Parameters
     ----------
     samples, base, offset_J_m2
-        As for :func:`plot_velocity_vs_width`.
+        As for :func:`plot_velocity_vs_width`; every sample's own scene (its
+        ``scene_set`` over ``base``) gives its d and v0.
     ax : Axes, optional
         Axes to draw into (a new figure when omitted).
 
     Returns
     -------
     Figure
+        All samples on one master curve 1 + d/w + (d/w)² when the law holds.
     """
     from bondlab.laws import velocity_2d_v0
 
@@ -189,9 +199,7 @@ def plot_dimensionless(samples: pd.DataFrame, base: Scene, *, offset_J_m2: float
     if xs:
         ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    if own:
-        fig.tight_layout()
-    return fig
+    return _laid_out(fig, own)
 
 
 def plot_budgets(budgets: pd.DataFrame, ax=None):
@@ -207,6 +215,7 @@ def plot_budgets(budgets: pd.DataFrame, ax=None):
     Returns
     -------
     Figure
+        One group of bars per input, one bar per experiment (in %).
     """
     own = ax is None
     fig, ax = axes_or_new(ax, figsize=(6.4, 3.6))
@@ -224,9 +233,7 @@ def plot_budgets(budgets: pd.DataFrame, ax=None):
     ax.set_ylabel("contribution to u(E)/E (%)")
     ax.set_title("energy budgets")
     ax.grid(alpha=0.3, axis="y")
-    if own:
-        fig.tight_layout()
-    return fig
+    return _laid_out(fig, own)
 
 
 def plot_energy_time(series: pd.DataFrame, ax=None):
@@ -259,6 +266,4 @@ def plot_energy_time(series: pd.DataFrame, ax=None):
     ax1.set_title("L(t)")
     ax1.grid(alpha=0.3)
     ax2.set_title("Ea(t)")
-    if own:
-        fig.tight_layout()
-    return fig
+    return _laid_out(fig, own)
