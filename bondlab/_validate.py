@@ -56,7 +56,8 @@ def is_number(value: Any) -> bool:
 
 
 def finite_number(value: Any, source: str, field: str, *, positive: bool = False,
-                  non_negative: bool = False, expected: str | None = None) -> float:
+                  non_negative: bool = False, expected: str | None = None,
+                  coerce: bool = False) -> float:
     """``value`` as a finite float, optionally > 0 (``positive``) or >= 0 (``non_negative``).
 
     Parameters
@@ -69,6 +70,9 @@ def finite_number(value: Any, source: str, field: str, *, positive: bool = False
         The sign the value must have.
     expected : str, optional
         The "expected ..." text of the error line (default: from the sign).
+    coerce : bool
+        Take whatever ``float()`` reads (``"0.5"``, ``True``) instead of refusing
+        non-numbers; the error line still shows the value as given.
 
     Returns
     -------
@@ -82,11 +86,17 @@ def finite_number(value: Any, source: str, field: str, *, positive: bool = False
     if expected is None:
         expected = ("a finite number > 0" if positive else
                     "a finite number >= 0" if non_negative else "a finite number")
-    if not is_number(value) or not math.isfinite(value):
+    number = value
+    if coerce:
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            number = math.nan
+    if not is_number(number) or not math.isfinite(number):
         raise InputError(source, field, expected, value)
-    if (positive and value <= 0) or (non_negative and value < 0):
+    if (positive and number <= 0) or (non_negative and number < 0):
         raise InputError(source, field, expected, value)
-    return float(value)
+    return float(number)
 
 
 def in_range(value: Any, source: str, field: str, low: float, high: float, *,

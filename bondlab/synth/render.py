@@ -30,6 +30,7 @@ import math
 import numpy as np
 from scipy import ndimage
 
+from bondlab._validate import finite_number
 from bondlab.errors import InputError
 
 __all__ = [
@@ -104,8 +105,8 @@ def transmission(
     >>> round(float(t), 4) == round(1 / (1 + finesse_coefficient(0.31)), 4)
     True
     """
-    if not (wavelength_m > 0 and math.isfinite(wavelength_m)):
-        raise InputError("transmission", "wavelength_m", "a positive wavelength", got=wavelength_m)
+    finite_number(wavelength_m, "transmission", "wavelength_m", positive=True,
+                  expected="a positive wavelength")
     if not coherence_gap_m > 0:
         raise InputError("transmission", "coherence_gap_m", "> 0", got=coherence_gap_m)
     gap = np.asarray(gap_m, dtype=np.float64)
@@ -128,6 +129,13 @@ def _full_scale(bit_depth: int) -> tuple[int, type]:
     if bit_depth in (12, 16):
         return (1 << bit_depth) - 1, np.uint16
     raise InputError("render", "bit_depth", "8, 12 or 16", got=bit_depth)
+
+
+def _check_camera(source: str, bit_depth: int, noise_rel: float, blur_px: float) -> None:
+    """Refuse a bad camera (depth, noise, blur) before any pixel is computed."""
+    finite_number(blur_px, source, "blur_px", non_negative=True)
+    finite_number(noise_rel, source, "noise_rel", non_negative=True)
+    _full_scale(bit_depth)
 
 
 def _as_rng(rng) -> np.random.Generator:
@@ -160,8 +168,7 @@ def quantize(intensity, *, bit_depth: int = 16, noise_rel: float = 0.01, rng=Non
     array([[217, 217]], dtype=uint8)
     """
     full, dtype = _full_scale(bit_depth)
-    if not (noise_rel >= 0 and math.isfinite(noise_rel)):
-        raise InputError("render", "noise_rel", "a finite number >= 0", got=noise_rel)
+    finite_number(noise_rel, "render", "noise_rel", non_negative=True)
     signal = np.asarray(intensity, dtype=np.float64)
     if noise_rel > 0:
         signal = signal + noise_rel * _as_rng(rng).standard_normal(signal.shape)
@@ -242,9 +249,7 @@ def render_gap_image(
     if gap.ndim != 2:
         raise InputError("render_gap_image", "gap_m", "a 2D array (rows = y, cols = x)",
                          got=f"shape {gap.shape}")
-    if not (blur_px >= 0 and math.isfinite(blur_px)):
-        raise InputError("render_gap_image", "blur_px", "a finite number >= 0", got=blur_px)
-    _full_scale(bit_depth)
+    _check_camera("render_gap_image", bit_depth, noise_rel, blur_px)
     k = int(supersample)
     if k < 1 or gap.shape[0] % k or gap.shape[1] % k:
         raise InputError("render_gap_image", "supersample",
@@ -304,6 +309,7 @@ def expose(
     >>> expose(np.ones((2, 2)), bit_depth=8, noise_rel=0.0, blur_px=0.0)[0, 0]
     np.uint8(217)
     """
+    _check_camera("expose", bit_depth, noise_rel, blur_px)
     intensity = np.asarray(intensity, dtype=np.float64)
     if illumination is not None:
         intensity = intensity * np.asarray(illumination, dtype=np.float64)
