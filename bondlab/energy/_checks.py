@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import math
-
-from bondlab.errors import InputError
+from bondlab._validate import finite_number
 
 
 def checked(value, source: str, field: str, unit: str = "m", *, zero: bool = False,
@@ -22,10 +20,5 @@ def checked(value, source: str, field: str, unit: str = "m", *, zero: bool = Fal
     bondlab.errors.InputError: adhesion_energy: b: expected a non-negative number in m, got -1.0
     """
     expected = f"a {'non-negative' if zero else 'positive'} {what} in {unit}"
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(source, field, expected, value) from None
-    if not (math.isfinite(x) and (x >= 0 if zero else x > 0)):
-        raise InputError(source, field, expected, value)
-    return x
+    return finite_number(value, source, field, positive=not zero, non_negative=zero,
+                         expected=expected, coerce=True)

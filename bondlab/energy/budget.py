@@ -41,7 +41,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import norm
 
-from bondlab._validate import ARGUMENT
+from bondlab._validate import ARGUMENT, finite_number
 from bondlab.energy._checks import checked
 from bondlab.energy.beams import dcb_energy
 from bondlab.energy.materials import Material, crack_length_correction, get_material
@@ -141,13 +141,8 @@ def _with_u(value, u, name: str, *, zero: bool = False) -> tuple[float, float]:
 
 
 def _relative(value, name: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        x = math.nan
-    if not (math.isfinite(x) and x >= 0):
-        raise InputError(ARGUMENT, name, "a relative uncertainty ≥ 0", value)
-    return x
+    return finite_number(value, ARGUMENT, name, non_negative=True,
+                         expected="a relative uncertainty ≥ 0", coerce=True)
 
 
 def _lengths(L, L_u, Lc, Lc_u, a, a_u, b, b_u) -> list[tuple[str, float, float]]:

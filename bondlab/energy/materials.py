@@ -12,7 +12,7 @@ from typing import cast
 
 import numpy as np
 
-from bondlab._validate import ARGUMENT
+from bondlab._validate import ARGUMENT, finite_number
 from bondlab.errors import InputError
 
 __all__ = ["MATERIALS", "SI_C11", "SI_C12", "SI_C44", "Material", "OrthotropicConstants",
@@ -64,9 +64,9 @@ class Material:
     def __post_init__(self):
         for field, value in (("E", self.E), ("E_thickness", self.E_thickness),
                              ("G13", self.G13)):
-            if value is not None and not (math.isfinite(value) and value > 0):
-                raise InputError(f"material {self.name!r}", field, "a positive modulus in Pa",
-                                 value)
+            if value is not None:
+                finite_number(value, f"material {self.name!r}", field, positive=True,
+                              expected="a positive modulus in Pa")
         if not (math.isfinite(self.nu) and -1.0 < self.nu < 0.5):
             raise InputError(f"material {self.name!r}", "nu", "a Poisson ratio in (-1, 0.5)",
                              self.nu)
@@ -157,8 +157,8 @@ def orthotropic_constants(
     (169.1, 0.062, 130.1, 79.6)
     """
     for name, value in (("C11", C11), ("C12", C12), ("C44", C44)):
-        if not (math.isfinite(value) and value > 0):
-            raise InputError("orthotropic_constants", name, "a positive stiffness in Pa", value)
+        finite_number(value, "orthotropic_constants", name, positive=True,
+                      expected="a positive stiffness in Pa")
     if not C11 > C12:
         raise InputError("orthotropic_constants", "C11", "C11 > C12 (stable cubic crystal)",
                          (C11, C12))

@@ -44,6 +44,7 @@ from scipy.special import ndtr
 from skimage.filters import threshold_otsu
 from skimage.measure import EllipseModel
 
+from bondlab._validate import finite_number
 from bondlab.errors import InputError
 
 __all__ = [
@@ -113,14 +114,12 @@ class Calibration:
 
 def _positive(value, source: str, name: str, allow_zero: bool = False) -> float:
     try:
-        number = float(value)
+        float(value)
     except (TypeError, ValueError):
         raise InputError(source, name, "a number", got=value) from None
-    ok = number >= 0 if allow_zero else number > 0
-    if not (math.isfinite(number) and ok):
-        expected = "a finite number >= 0" if allow_zero else "a positive finite number"
-        raise InputError(source, name, expected, got=value)
-    return number
+    expected = "a finite number >= 0" if allow_zero else "a positive finite number"
+    return finite_number(value, source, name, positive=not allow_zero, non_negative=allow_zero,
+                         expected=expected, coerce=True)
 
 
 def manual_calibration(

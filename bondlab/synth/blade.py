@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bondlab._validate import finite_number
 from bondlab.energy.dcb import fringe_offset, opening_profile
 from bondlab.errors import InputError
 from bondlab.synth.render import OPAQUE_LEVEL, REFLECTANCE_SI, expose, pixel_transmission
@@ -136,12 +137,12 @@ def render_stopped_front(
     """
     for name, value in (("L_m", L_m), ("tb_m", tb_m), ("px_mm", px_mm),
                         ("wavelength_m", wavelength_m)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise InputError("render_stopped_front", name, "a positive number", value)
+        finite_number(value, "render_stopped_front", name, positive=True,
+                      expected="a positive number")
     for name, value in (("b_m", b_m), ("bonded_margin_m", bonded_margin_m),
                         ("blade_margin_m", blade_margin_m), ("front_sag_m", front_sag_m)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-            raise InputError("render_stopped_front", name, "a non-negative number", value)
+        finite_number(value, "render_stopped_front", name, non_negative=True,
+                      expected="a non-negative number")
     if b_m >= L_m:
         raise InputError("render_stopped_front", "b_m", "a bevel shorter than L", b_m)
     if blade_side not in ("right", "left"):

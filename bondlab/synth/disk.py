@@ -8,12 +8,10 @@ then Gaussian blur, noise and quantisation as in :mod:`bondlab.synth.render`.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import ndimage
 
-from bondlab.errors import InputError
+from bondlab._validate import finite_number
 from bondlab.synth.render import quantize
 
 __all__ = ["render_disk"]
@@ -70,8 +68,7 @@ def render_disk(
     px_mm_y = px_mm_x if px_mm_y is None else px_mm_y
     for name, value in (("diameter_mm", diameter_mm), ("px_mm_x", px_mm_x),
                         ("px_mm_y", px_mm_y)):
-        if not (math.isfinite(value) and value > 0):
-            raise InputError("render_disk", name, "a positive number", got=value)
+        finite_number(value, "render_disk", name, positive=True, expected="a positive number")
     xc, yc = center_px if center_px is not None else (cols / 2 - 0.37, rows / 2 + 0.21)
     r_x = 0.5 * diameter_mm * px_mm_x
     r_y = 0.5 * diameter_mm * px_mm_y
