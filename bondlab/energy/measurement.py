@@ -215,7 +215,8 @@ def plot_energy_series(df: pd.DataFrame, ax=None, *, logx: bool = True, label: s
     df : pandas.DataFrame
         Output of :func:`energy_series` (columns ``t_s``, ``energy_J_m2``).
     ax : matplotlib.axes.Axes, optional
-        Axes to draw into; a new figure is made when omitted.
+        Axes to draw into; a new pyplot-free :class:`~matplotlib.figure.Figure` is made when
+        omitted (no backend chosen, no pyplot state: show it with ``display(ax.figure)``).
     logx : bool
         Logarithmic time axis.
     label : str, optional
@@ -224,20 +225,20 @@ def plot_energy_series(df: pd.DataFrame, ax=None, *, logx: bool = True, label: s
     Returns
     -------
     matplotlib.axes.Axes
+        The axes drawn on (``ax.figure`` is their Figure).
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
     >>> ax = plot_energy_series(energy_series([1.0, 10.0], [0.07, 0.06], 310e-6))
+    >>> ax.lines[0].get_ydata().round(1).tolist()  # mJ/m², L = 70 and 60 mm
+    [50.0, 92.6]
     """
-    import matplotlib.pyplot as plt
+    from bondlab._figures import axes_or_new
 
     for col in ("t_s", "energy_J_m2"):
         if col not in df.columns:
             raise InputError("plot_energy_series", col, "a column of the energy table")
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6, 4))
+    _, ax = axes_or_new(ax, figsize=(6, 4))
     kind = str(df["kind"].iloc[0]) if "kind" in df.columns and len(df) else "E"
     ax.plot(df["t_s"], df["energy_J_m2"] * 1e3, "o-", label=label)
     if logx:

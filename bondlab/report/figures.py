@@ -1,72 +1,21 @@
 """Figure plumbing (no pyplot state) and the figure of a model run.
 
-bondlab never selects a matplotlib backend: figures are :class:`matplotlib.figure.Figure`
-objects made directly (they render to PNG without any GUI backend), so importing bondlab in
-a notebook leaves the user's backend alone. Every plotting function of bondlab takes
-``ax=`` (draw into the caller's axes) and returns the Figure it drew on.
-
-Examples
---------
->>> fig, ax = axes_or_new(None, figsize=(3, 2))
->>> _ = ax.plot([0, 1], [0, 1])
->>> axes_or_new(ax)[0] is fig
-True
+The plumbing (:func:`axes_or_new`, :func:`save_figure`, :func:`close_figure`) lives in
+:mod:`bondlab._figures`, below the layers, and is re-exported here. bondlab never selects
+a matplotlib backend; every plotting function takes ``ax=`` (draw into the caller's axes)
+and returns the Figure it drew on.
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from bondlab._files import atomic_write
+from bondlab._figures import axes_or_new, close_figure, save_figure
 
 __all__ = ["axes_or_new", "close_figure", "plot_simulation", "save_figure",
            "save_simulation_figure"]
-
-
-def axes_or_new(ax=None, *, figsize=(6.4, 4.2), ncols: int = 1):
-    """The figure and axes to draw on: the caller's ``ax``, or a new pyplot-free Figure.
-
-    Parameters
-    ----------
-    ax : Axes or sequence of Axes, optional
-        Axes to draw into (``ncols`` of them for a multi-panel figure).
-    figsize : (float, float)
-        Size in inches of a new figure.
-    ncols : int
-        Panels side by side in a new figure.
-
-    Returns
-    -------
-    (Figure, Axes or ndarray of Axes)
-    """
-    if ax is None:
-        fig = Figure(figsize=figsize)
-        axes = fig.subplots(1, ncols)
-        return fig, axes
-    if ncols > 1:
-        axes = np.asarray(ax, dtype=object).ravel()
-        if axes.size != ncols:
-            raise ValueError(f"ax: expected {ncols} Axes, got {axes.size}")
-        return axes[0].figure, axes
-    return ax.figure, ax
-
-
-def close_figure(fig) -> None:
-    """Release a figure that pyplot may be holding (a no-op for plain Figures)."""
-    pyplot = sys.modules.get("matplotlib.pyplot")
-    if pyplot is not None:
-        pyplot.close(fig)
-
-
-def save_figure(fig, path: str | Path, dpi: int = 120) -> Path:
-    """Save a figure to PNG through a temp file (atomic), then release it."""
-    out = atomic_write(Path(path), lambda p: fig.savefig(p, dpi=dpi, format="png"))
-    close_figure(fig)
-    return out
 
 
 def plot_simulation(result, ax=None):

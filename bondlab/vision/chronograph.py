@@ -5,8 +5,10 @@ time (the whole contour when it was tracked, else the points on the measuring li
 :func:`plot_velocity` plots the front position against the timestamps with the steady fit
 of every line, and the local velocity (sliding linear fits over the fitted points) against
 time; the points the steady fit left out are drawn hollow and get no local velocity.
-Matplotlib is imported on first use; the figures are plain ``Figure`` objects (no pyplot
-state, no backend chosen).
+Both take ``ax=`` (the caller's axes: one for the chronograph, a pair for x(t) and v(t))
+and return the Figure they drew on, or the written path when ``path`` is given.
+Matplotlib is imported on first use; a new figure is a plain ``Figure`` (no pyplot state,
+no backend chosen).
 """
 
 from __future__ import annotations
@@ -15,25 +17,25 @@ from pathlib import Path
 
 import numpy as np
 
-from bondlab._files import atomic_write
 from bondlab.steady import local_velocity
 
 __all__ = ["plot_chronograph", "plot_velocity"]
 
 
-def _pyplot():
-    import matplotlib
-    from matplotlib.figure import Figure
+def _done(fig, own: bool, path):
+    """Lay out a figure made here; the figure, or the PNG written (atomically) to ``path``.
 
-    return Figure, matplotlib, _save_png
+    The caller's figure is neither laid out nor closed: saving it leaves it as it was.
+    """
+    from bondlab._figures import write_png
+
+    if own:
+        fig.tight_layout()
+    return fig if path is None else write_png(fig, path)
 
 
-def _save_png(fig, path) -> Path:
-    """Write a figure to PNG through a temp file (a plain Figure needs no closing)."""
-    return atomic_write(Path(path), lambda p: fig.savefig(p, dpi=120, format="png"))
-
-
-def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int = 60):
+def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int = 60,
+                     ax=None):
     """The front at every time drawn over the first frame (thesis Fig. III.5).
 
     Parameters
@@ -42,14 +44,18 @@ def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int =
         From :func:`bondlab.vision.track.track_fronts` (with ``contour=True`` for whole
         fronts).
     path : str or Path, optional
-        PNG to write (atomically); the figure is closed then.
+        PNG to write (atomically).
     max_fronts : int, optional
         At most this many fronts drawn (evenly spread in time).
+    ax : Axes, optional
+        Axes to draw into (a new figure when omitted); the time colour bar takes its room
+        from them.
 
     Returns
     -------
     Figure or Path
-        The figure, or the written path when ``path`` is given.
+        The figure drawn on (the one ``ax`` belongs to), or the written path when ``path``
+        is given.
 
     Examples
     --------
@@ -63,14 +69,17 @@ def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int =
     >>> plot_chronograph(tr, d / "chrono.png").name
     'chrono.png'
     """
-    Figure, mpl, save_figure = _pyplot()
+    import matplotlib as mpl
+
+    from bondlab._figures import axes_or_new
+
     img = np.asarray(track.reference_frame, dtype=np.float64)
     rows, cols = img.shape
     px_x, px_y = track.px_per_m
     extent = (-0.5 / px_x * 1e3, (cols - 0.5) / px_x * 1e3,
               (rows - 0.5) / px_y * 1e3, -0.5 / px_y * 1e3)
-    fig = Figure(figsize=(8, max(2.5, 8 * rows / cols + 1)))
-    ax = fig.subplots()
+    own = ax is None
+    fig, ax = axes_or_new(ax, figsize=(8, max(2.5, 8 * rows / cols + 1)))
     lo, hi = np.percentile(img, (1, 99.5))
     ax.imshow(img, cmap="gray", extent=extent, vmin=lo, vmax=hi if hi > lo else lo + 1,
               aspect="equal")
@@ -96,13 +105,10 @@ def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int =
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title("bonding front chronograph")
-    fig.tight_layout()
-    if path is None:
-        return fig
-    return save_figure(fig, path)
+    return _done(fig, own, path)
 
 
-def plot_velocity(track, velocity, path: str | Path | None = None):
+def plot_velocity(track, velocity, path: str | Path | None = None, *, ax=None):
     """Front position x(t) with the steady fits, and local velocity v(t), per line.
 
     Parameters
@@ -112,10 +118,13 @@ def plot_velocity(track, velocity, path: str | Path | None = None):
         From :func:`bondlab.vision.track.front_velocity`.
     path : str or Path, optional
         PNG to write (atomically).
+    ax : pair of Axes, optional
+        Axes for x(t) and for v(t) (a new two-panel figure when omitted).
 
     Returns
     -------
     Figure or Path
+        The figure drawn on, or the written path when ``path`` is given.
 
     Examples
     --------
@@ -129,9 +138,10 @@ def plot_velocity(track, velocity, path: str | Path | None = None):
     >>> plot_velocity(tr, front_velocity(tr), d / "v.png").name
     'v.png'
     """
-    Figure, _, save_figure = _pyplot()
-    fig = Figure(figsize=(11, 4))
-    ax1, ax2 = fig.subplots(1, 2)
+    from bondlab._figures import axes_or_new
+
+    own = ax is None
+    fig, (ax1, ax2) = axes_or_new(ax, figsize=(11, 4), ncols=2)
     by_line = {ln.line: ln for ln in velocity.lines}
     for line, grp in track.fronts.groupby("line"):
         grp = grp[np.isfinite(grp["x_m"])].sort_values("t_s")
@@ -172,7 +182,4 @@ def plot_velocity(track, velocity, path: str | Path | None = None):
         ax1.legend(fontsize=7)
     if ax2.lines:
         ax2.legend(fontsize=7)
-    fig.tight_layout()
-    if path is None:
-        return fig
-    return save_figure(fig, path)
+    return _done(fig, own, path)

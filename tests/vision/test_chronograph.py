@@ -69,3 +69,40 @@ def test_velocity_plot_of_a_too_fast_front(tmp_path):
     res = front_velocity(tr)
     assert res.status == "too_fast"
     assert plot_velocity(tr, res, tmp_path / "v.png").is_file()
+
+
+def test_chronograph_draws_into_the_given_axes(tracked, tmp_path):
+    from matplotlib.figure import Figure
+
+    tr, _ = tracked
+    fig = Figure()
+    ax = fig.subplots()
+    out = plot_chronograph(tr, ax=ax, max_fronts=4)
+    assert out is fig
+    assert len(ax.lines) == 4 + len(tr.lines) and len(ax.images) == 1
+    guides = sorted(ln.get_ydata()[0] for ln in ax.lines[-len(tr.lines):])
+    assert np.allclose(guides, np.sort(tr.lines["y_m"]) * 1e3, rtol=0, atol=1e-12)  # mm
+    path = plot_chronograph(tr, tmp_path / "c.png", ax=fig.add_subplot(2, 1, 2))
+    assert path.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_velocity_draws_into_the_given_pair(tracked, tmp_path):
+    from matplotlib.figure import Figure
+
+    tr, res = tracked
+    fig = Figure()
+    ax_x, ax_v = fig.subplots(1, 2)
+    assert plot_velocity(tr, res, ax=(ax_x, ax_v)) is fig
+    assert len(ax_x.lines) == 2 * len(tr.lines)
+    assert np.allclose(ax_v.lines[-1].get_ydata(), res.velocity_m_s * 1e3, rtol=1e-12, atol=0)
+    first = tr.fronts[tr.fronts["line"] == tr.fronts["line"].min()]
+    first = first[np.isfinite(first["x_m"])].sort_values("t_s")
+    x_line = ax_x.lines[0]                                # the first line's fitted points
+    at = np.searchsorted(first["t_s"].to_numpy(), x_line.get_xdata())
+    assert len(x_line.get_xdata()) >= 3
+    assert np.allclose(x_line.get_xdata(), first["t_s"].to_numpy()[at], rtol=0, atol=1e-12)
+    assert np.allclose(x_line.get_ydata(), first["x_m"].to_numpy()[at] * 1e3, rtol=1e-12,
+                       atol=0)                            # mm
+    assert plot_velocity(tr, res, tmp_path / "v.png", ax=[ax_x, ax_v]).is_file()
+    with pytest.raises(ValueError, match="2 Axes"):
+        plot_velocity(tr, res, ax=ax_x)
