@@ -21,7 +21,7 @@ import math
 
 from bondlab._validate import ARGUMENT
 from bondlab.design.path import BeamPath
-from bondlab.design.screen import verdict
+from bondlab.design.screen import front_weight, verdict
 from bondlab.design.substrate import Substrate
 from bondlab.errors import InputError
 from bondlab.params import Scene
@@ -91,6 +91,7 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
                           "will define it)"}
     path = BeamPath(scene) if path is None else path
     D, q, beta = scene.plate.D, -scene.G, scene.adhesion.beta
+    qf = front_weight(scene)
 
     if kind == "bow":
         name = substrate.deviation_name or "bow"
@@ -99,14 +100,15 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
 
         def bonds(v):
             return verdict(path, substrate.with_deviation(v), Ea, D, q=q, beta=beta,
-                           locate=False).bonds_fully
+                           locate=False, q_front=qf).bonds_fully
 
         crit = _critical(bonds, value, up_is_worse=True)
     else:
         param, value = "adhesion.Ea", float(Ea)
 
         def bonds(v):
-            return verdict(path, substrate, v, D, q=q, beta=beta, locate=False).bonds_fully
+            return verdict(path, substrate, v, D, q=q, beta=beta, locate=False,
+                           q_front=qf).bonds_fully
 
         crit = _critical(bonds, value, up_is_worse=False)
     units = "m" if kind == "bow" else "J m-2"

@@ -45,7 +45,7 @@ def _zones(res: ScreenResult) -> list[dict]:
     for z in res.path.zones():
         sel = (res.x >= z.x0) & (res.x < z.x1)
         El_max = float(res.El[sel].max()) if sel.any() else float(
-            res.substrate.elastic_energy(z.x0, res.D))
+            res.substrate.front_cost(z.x0, res.D, res.q_front, res.path.length))
         Eac_min = float(res.Eac[sel].min()) if sel.any() else float(
             res.path.apparent_energy(res.Ea, z.x0))
         w = res.path.width

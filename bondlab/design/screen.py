@@ -7,6 +7,13 @@ IV.15, IV.16). The front stops at the first x with Eac(x) < El(x) (thesis IV.4.4
 fails when the elastic cost exceeds the adhesion energy"). Over a trench (wc = 0) the
 energy argument is replaced by the re-bond criterion of :mod:`bondlab.design.trench`.
 
+The elastic cost is the one at the front (:meth:`Substrate.front_cost`): on a dome, the
+weight of the free plate beyond the front (a cantilever to the free far edge) bends it
+towards the substrate and relieves part of El; the 1D simulator agrees (a 400 µm bow
+under the triangle stops the front at 128 mm with the weight, at 115.5 mm without it,
+where the screen says 116.5 mm). At the far edge the relief vanishes, so the margins of a
+uniform beam are still El = Ea (IV.16).
+
 The stop is located on a sampled path (the breakpoints of the geometry plus a uniform
 sampling) and then refined by bisection on the exact functions, so it does not depend on
 the sampling. Ch. V finds Eac = Ea·wc/w within 10 %: :func:`screen` also reports the
@@ -26,7 +33,7 @@ from bondlab.design.trench import RANGE_BETAS, TrenchCheck, check_trench
 from bondlab.laws import apparent_energy
 from bondlab.params import Scene
 
-__all__ = ["EAC_UNCERTAINTY", "ScreenResult", "screen", "verdict"]
+__all__ = ["EAC_UNCERTAINTY", "ScreenResult", "front_weight", "screen", "verdict"]
 
 #: Relative uncertainty of Eac = Ea·wc/w measured in Ch. V (samples S13, S14).
 EAC_UNCERTAINTY = 0.10
@@ -58,7 +65,8 @@ class ScreenResult:
     verdict : Verdict
         At the nominal Eac.
     x, wc, Eac, El : ndarray
-        The sampled path (m), bonded width (m), Eac and El (J m⁻²), for tables and pictures.
+        The sampled path (m), bonded width (m), Eac and the front's elastic cost El
+        (:meth:`Substrate.front_cost`, J m⁻²), for tables and pictures.
     trenches : list of TrenchCheck
         Every trench of the path, checked whether or not the front reaches it.
     low, high : Verdict
@@ -77,6 +85,7 @@ class ScreenResult:
     D: float
     substrate: Substrate
     path: BeamPath = field(repr=False)
+    q_front: float = 0.0
 
     @property
     def robust(self) -> bool:
@@ -122,9 +131,15 @@ def _energy_cause(x: float, Eac: float, El: float, wc: float, label: str) -> str
             f"beyond ({label})")
 
 
+def front_weight(scene: Scene) -> float:
+    """Weight per unit area that relieves the front's cost: ρ g tw with a free far edge."""
+    return -scene.G if scene.edges.far == "free" else 0.0
+
+
 def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: float,
             beta: float, trenches: list[TrenchCheck] | None = None,
-            range_betas: float = RANGE_BETAS, locate: bool = True) -> Verdict:
+            range_betas: float = RANGE_BETAS, locate: bool = True,
+            q_front: float | None = None) -> Verdict:
     """First stop along the path: Eac(x) < El(x) on the bonded surface, or a trench.
 
     Parameters
@@ -144,6 +159,8 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
     locate : bool
         Refine the stop by bisection and word its cause (``False``: the sampled stop
         only, enough for :attr:`Verdict.bonds_fully`, as the margins need).
+    q_front : float, optional
+        Weight relieving the front's cost (:func:`front_weight`; default ``q``).
 
     Returns
     -------
@@ -153,7 +170,12 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
     if trenches is None:
         trenches = [check_trench(a, b, substrate, length=path.length, D=D, q=q, beta=beta,
                                  range_betas=range_betas) for a, b in path.trenches()]
-    f_x = apparent_energy(Ea, wc, path.width) - substrate.elastic_energy(x, D)
+    qf = q if q_front is None else q_front
+
+    def cost(xx):
+        return substrate.front_cost(xx, D, qf, path.length)
+
+    f_x = apparent_energy(Ea, wc, path.width) - cost(x)
     bad = (f_x < 0.0) & ~trench_x
     stop_energy = None
     if bad.any():
@@ -164,7 +186,7 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
             def f(xx):
                 if path.in_trench(np.asarray(xx)):
                     return 0.0
-                return float(path.apparent_energy(Ea, xx) - substrate.elastic_energy(xx, D))
+                return float(path.apparent_energy(Ea, xx) - cost(xx))
 
             stop_energy = _refine(f, float(x[i - 1]), stop_energy, 1e-9 * path.length)
     stop_trench = next((t for t in trenches if not t.rebonds), None)
@@ -177,7 +199,7 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
         return Verdict(stop_energy, "energy")
     past = min(stop_energy + 1e-6 * path.length, np.nextafter(path.length, 0.0))
     Eac = float(path.apparent_energy(Ea, past))
-    El = float(substrate.elastic_energy(past, D))
+    El = float(cost(past))
     wc = float(path.bonded_width(stop_energy))
     return Verdict(stop_energy, "energy", _energy_cause(stop_energy, Eac, El, wc, label))
 
@@ -207,10 +229,11 @@ def screen(scene: Scene, substrate: Substrate, *, Ea: float | None = None,
     x, wc, _ = _samples(path)
     trenches = [check_trench(a, b, substrate, length=path.length, D=D, q=q, beta=beta,
                              range_betas=range_betas) for a, b in path.trenches()]
-    kw = dict(q=q, beta=beta, trenches=trenches, range_betas=range_betas)
+    qf = front_weight(scene)
+    kw = dict(q=q, beta=beta, trenches=trenches, range_betas=range_betas, q_front=qf)
     nominal = verdict(path, substrate, Ea, D, **kw)
     low = verdict(path, substrate, Ea * (1.0 - EAC_UNCERTAINTY), D, **kw)
     high = verdict(path, substrate, Ea * (1.0 + EAC_UNCERTAINTY), D, **kw)
     return ScreenResult(nominal, x, wc, apparent_energy(Ea, wc, path.width),
-                        substrate.elastic_energy(x, D), trenches, low, high, Ea, D,
-                        substrate, path)
+                        substrate.front_cost(x, D, qf, path.length), trenches, low, high,
+                        Ea, D, substrate, path, qf)

@@ -165,6 +165,26 @@ class Substrate:
             return np.where(inside, spacer_elastic_energy(xi, self.bow, self.Rb, D), 0.0)
         return bending_energy(self.curvature(x), D)
 
+    def front_cost(self, x, D: float, q: float = 0.0, length: float | None = None):
+        """Elastic cost at the front with the relief of the free plate's weight, J m⁻².
+
+        Beyond a front at x the plate is a cantilever of length L = ``length`` − x (free
+        far edge) whose weight q bends its root by κ_q = −q L²/(2D). Where the substrate
+        is a dome (κ < 0) the free plate leaves it along its tangent and the front pays
+        the curvature jump only, D (|κ| − q L²/(2D))²/2, and nothing once the weight
+        bends the plate more than the substrate (it then lies on it ahead). Where κ ≥ 0
+        the plate meets the substrate ahead and pays El = D κ²/2 (IV.15). Without weight
+        (q = 0 or ``length`` None) this is :meth:`elastic_energy` (IV.15, IV.16).
+        """
+        x = np.asarray(x, dtype=float)
+        El = self.elastic_energy(x, D)
+        if q <= 0.0 or length is None:
+            return El
+        kap = self.curvature(x)
+        relief = q * np.maximum(length - x, 0.0) ** 2 / (2.0 * D)
+        dome = 0.5 * D * np.maximum(-kap - relief, 0.0) ** 2
+        return np.where(kap < 0.0, dome, El)
+
     @property
     def label(self) -> str:
         """Short name of the cause, used in the stop message."""

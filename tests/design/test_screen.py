@@ -121,26 +121,59 @@ def test_flat_beam_bonds_fully():
         assert rec["stop_x_m"] is None and rec["stop_cause"] is None
 
 
-def test_big_bow_on_a_flat_beam_stops_at_the_start_edge():
+def test_big_bow_on_a_flat_beam_stops_where_the_weight_no_longer_relieves_it():
+    """El = 1.1 Ea: without weight no start; with it, the free plate's weight relieves the
+    curvature jump, D (κ − q L²/(2D))²/2 with L = 2R − x, until that reaches Ea."""
     b = 1.05 * R**2 * math.sqrt(THESIS.adhesion.Ea / (2 * D))  # El = 1.1 Ea everywhere
-    v = screen(THESIS, _bow(b)).verdict
+    weightless = dataclasses.replace(THESIS, gravity=Gravity(g=0.0))
+    v = screen(weightless, _bow(b)).verdict
     assert v.stop_x == 0.0 and v.kind == "energy" and "(bow)" in v.cause
+    q, kappa = -THESIS.G, 2 * b / R**2
+    L = math.sqrt(2 * D * (kappa - math.sqrt(2 * THESIS.adhesion.Ea / D)) / q)
+    v = screen(THESIS, _bow(b)).verdict
+    assert v.stop_x == pytest.approx(2 * R - L, abs=1e-6) and v.kind == "energy"
+
+
+def test_front_cost_relief_limits():
+    sub = _bow(300e-6)
+    x = np.linspace(0.0, 2 * R, 9)
+    np.testing.assert_allclose(sub.front_cost(x, D), sub.elastic_energy(x, D), rtol=1e-12)
+    kappa, q = 2 * 300e-6 / R**2, 16.0
+    expected = 0.5 * D * np.maximum(kappa - q * (2 * R - x) ** 2 / (2 * D), 0.0) ** 2
+    np.testing.assert_allclose(sub.front_cost(x, D, q, 2 * R), expected, rtol=1e-12)
+    assert float(sub.front_cost(2 * R, D, q, 2 * R)) == pytest.approx(
+        float(bow_elastic_energy(300e-6, R, D)), rel=1e-12)  # no relief at the far edge
+    spacer = Substrate(shape="spacer", R=R, bow=200e-6, Rb=0.09, x_spacer=0.09)
+    xs = np.linspace(0.0, 0.04, 5)  # κ > 0 near the clamp: the plate meets it ahead
+    np.testing.assert_allclose(spacer.front_cost(xs, D, q, 2 * R),
+                               spacer.elastic_energy(xs, D), rtol=1e-12)
 
 
 @pytest.mark.parametrize("b", [200e-6, 300e-6, 400e-6, 600e-6])
 def test_triangle_stop_where_bow_cost_exceeds_apparent_energy(b):
-    """Stop where 2Db²/R⁴ = Ea·wc(x)/w, wc linear from 20 mm (x = 30 mm) to 2 mm (170 mm)."""
+    """Stop where D (2b/R² − q (2R − x)²/(2D))²/2 = Ea·wc(x)/w, wc linear from 20 mm
+    (x = 30 mm) to 2 mm (170 mm)."""
+    from scipy.optimize import brentq
+
     scene = load_scene("triangle_S13B6")
-    Ea = scene.adhesion.Ea
-    El = 2 * D * b**2 / R**4
-    wc = W * El / Ea
+    Ea, q, kappa = scene.adhesion.Ea, -scene.G, 2 * b / R**2
+
+    def wc(x):
+        return W - 0.018 * (x - 0.03) / 0.14 if 0.03 <= x < 0.17 else W
+
+    def f(x):
+        return Ea * wc(x) / W - 0.5 * D * max(kappa - q * (2 * R - x) ** 2 / (2 * D), 0) ** 2
+
     res = screen(scene, _bow(b))
-    if wc < 0.002:  # below the base's 2 mm: it bonds fully
+    xs = np.linspace(0.0, 0.1699, 2000)
+    if all(f(x) >= 0 for x in xs) and all(f(x) >= 0 for x in np.linspace(0.17, 0.2, 50)):
         assert res.verdict.bonds_fully
         return
-    x_star = 0.03 + (W - wc) * 0.14 / 0.018
+    i = next(i for i, x in enumerate(xs) if f(x) < 0)
+    x_star = brentq(f, xs[i - 1], xs[i], xtol=1e-10)
     assert res.verdict.stop_x == pytest.approx(x_star, abs=1e-6)
-    assert float(res.path.bonded_width(res.verdict.stop_x)) == pytest.approx(wc, abs=1e-6)
+    assert float(res.path.bonded_width(res.verdict.stop_x)) == pytest.approx(wc(x_star),
+                                                                           abs=1e-6)
 
 
 def test_waviness_stop_at_first_x_where_cost_exceeds_Ea():
@@ -235,9 +268,11 @@ def test_Ea_margin_is_null_when_a_trench_stops_the_front_at_any_Ea():
 
 
 def test_triangle_bow_margin_is_set_by_the_base():
-    """The narrowest bonded width (2 mm at the base) decides: Ea·wc/w = 2Db²/R⁴."""
+    """The narrowest bonded width (2 mm at the base, x = 170 mm) decides: Ea·wc/w =
+    D (2b/R² − q L²/(2D))²/2, L = 30 mm of free plate beyond it."""
     rec = design("triangle", bow=400e-6, margin="bow")
-    b_max = R**2 * math.sqrt(0.04 * 0.1 / (2 * D))
+    q = -THESIS.G
+    b_max = 0.5 * R**2 * (math.sqrt(2 * 0.04 * 0.1 / D) + q * 0.03**2 / (2 * D))
     assert rec["margin"]["critical"] == pytest.approx(b_max, rel=1e-5)
     assert rec["margin"]["margin"] < 0  # 400 µm stops it
 
