@@ -684,11 +684,15 @@ def design(
     out: Path = typer.Option(None, "--out", help="Write design.png and the tables (CSV, "
                              "Parquet) here."),
     as_json: bool = JsonOpt,
+    screen_only: bool = typer.Option(False, "--screen-only", help="Skip the simulation."),
+    dynamic: str = typer.Option("auto", help="Simulation model: auto (fidelity), 1d, 2d."),
+    cells: float = typer.Option(3.0, help="Cells per adhesive zone in the simulation."),
 ):
     """Will this pattern bond? Static screen: Eac = Ea·wc/w against El (IV.15, IV.16)."""
     from bondlab.design.command import design as design_screen
 
-    emit(design_screen(target, bow, waviness, Ea, margin, as_json, out), as_json)
+    emit(design_screen(target, bow, waviness, Ea, margin, as_json, out, None, screen_only=
+                       screen_only, dynamic=dynamic, cells_per_zone=cells), as_json)
 
 
 # -- commands end --

@@ -1,8 +1,14 @@
 """``bondlab design SCENE_OR_MASK``: will this pattern bond, where does it stop, what margin?
 
-This tier is the static energy screen (:mod:`bondlab.design.screen`); the record it
-returns (:mod:`bondlab.design.record`) leaves the dynamic tier's times and velocities null.
-:func:`design` is the command's body as a plain function; the CLI registers it.
+Two tiers ("model only what a scene needs"): the static energy screen
+(:mod:`bondlab.design.screen`, well under a second) and the dynamic tier
+(:mod:`bondlab.design.dynamic`: one time run of the fidelity table's model) for the time
+to bond, the velocities, the trench crossings and the simulated stop. ``screen_only``
+(``--screen-only``) skips the second. A margin (``--margin``) is bisected on the screen
+and, with the dynamic tier, confirmed by one run on each side (:mod:`bondlab.design.confirm`).
+When the two tiers disagree the record gives both verdicts and the cause
+(:func:`bondlab.design.record.disagreement`). :func:`design` is the command's body as a
+plain function; the CLI registers it.
 
 The argument is a scene (a TOML file or a bundled scene name) or a mask (a mask TOML file
 or a bundled mask name): a mask is laid on the thesis beam (table II.2, the mask's own
@@ -18,9 +24,11 @@ from pathlib import Path
 
 from bondlab._toml import read_toml
 from bondlab._validate import finite_number
+from bondlab.design.confirm import confirm_margin
+from bondlab.design.dynamic import CELLS_PER_ZONE, has_pattern, run_dynamic
 from bondlab.design.margin import margin as margin_of
 from bondlab.design.path import BeamPath
-from bondlab.design.record import design_record
+from bondlab.design.record import add_dynamic, design_record
 from bondlab.design.screen import screen
 from bondlab.design.substrate import Substrate, substrate_of
 from bondlab.errors import InputError
@@ -108,8 +116,10 @@ def with_substrate(scene: Scene, bow: float | None, waviness: str | None,
 
 def design(scene_or_mask: str, bow: float | None = None, waviness: str | None = None,
            Ea: float | None = None, margin: str | None = None, as_json: bool = False,
-           out: str | Path | None = None, substrate: Substrate | None = None) -> dict:
-    """Screen a scene or mask: bonds fully? where and why does it stop? what margin?
+           out: str | Path | None = None, substrate: Substrate | None = None, *,
+           screen_only: bool = False, dynamic: str = "auto",
+           cells_per_zone: float = CELLS_PER_ZONE, t_end: float | None = None) -> dict:
+    """Screen a scene or mask, then simulate it: bonds fully? where, why, how fast, margin?
 
     Parameters
     ----------
@@ -126,18 +136,29 @@ def design(scene_or_mask: str, bow: float | None = None, waviness: str | None = 
     as_json : bool
         Accepted for the CLI's signature; the record is the same either way.
     out : str or Path, optional
-        Folder for ``design.png`` and the ``path``/``zones``/``features`` tables.
+        Folder for ``design.png`` and the ``path``/``zones``/``features`` (and, with the
+        dynamic tier, ``front``) tables.
     substrate : Substrate, optional
         A substrate the scene cannot express (e.g. Fig. IV.31's clamped-both-ends
         spacer beam); default the scene's.
+    screen_only : bool
+        Skip the dynamic tier (``--screen-only``).
+    dynamic : str
+        ``auto`` (the fidelity table's model), ``1d`` or ``2d`` (``--dynamic``).
+    cells_per_zone : float
+        Cells across the adhesive zone of the dynamic run (``--cells``; 3 is the
+        simulator's default, 1.5 a coarse run).
+    t_end : float, optional
+        Simulated time of the dynamic run, s (default
+        :func:`bondlab.design.dynamic.sensible_t_end`).
 
     Returns
     -------
     dict
-        The record of :func:`bondlab.design.record.design_record`.
+        The record of :mod:`bondlab.design.record`.
     """
     del as_json  # the CLI prints; the record is the same
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     scene = with_substrate(load_target(scene_or_mask), bow, waviness, Ea)
     out_dir = None
     if out is not None:
@@ -149,9 +170,20 @@ def design(scene_or_mask: str, bow: float | None = None, waviness: str | None = 
     res = screen(scene, sub, path=path)
     marg = None if margin is None else margin_of(margin, scene, sub, scene.adhesion.Ea, path)
     record = design_record(res, scene.name, marg)
+    record["screen_wall_s"] = time.perf_counter() - t0
+    dyn = None
+    if not screen_only:
+        dyn = run_dynamic(scene, sub, model=dynamic, cells_per_zone=cells_per_zone,
+                          t_end=t_end, path=path)
+        add_dynamic(record, res, dyn, dyn.model == "1d" and has_pattern(path))
+        if marg is not None:
+            marg["confirmation"] = confirm_margin(margin, scene, sub, marg, model=dynamic,
+                                                  cells_per_zone=cells_per_zone, path=path)
     if out_dir is not None:
         from bondlab.design.figures import write_design_outputs
 
-        record["files"] = [str(p) for p in write_design_outputs(res, scene, record, out_dir)]
+        record["files"] = [str(p) for p in write_design_outputs(res, scene, record, out_dir,
+                                                                dyn)]
     record["wall_s"] = time.perf_counter() - t0
+    record["cpu_s"] = time.process_time() - c0
     return record

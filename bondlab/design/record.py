@@ -4,34 +4,42 @@ Keys (SI units, suffix = unit):
 
 * ``bonds_fully`` (bool), ``stop_x_m`` (null when it bonds fully), ``stop_cause`` (text,
   null when it bonds fully), ``stop_kind`` (``"energy"``: Eac < El; ``"trench"``: the plate
-  does not come back into adhesion range), ``wc_at_stop_m``;
-* ``verdict_robust`` (the verdict is the same with Eac scaled by 0.9 and by 1.1; Ch. V:
-  Eac = Ea·wc/w holds within 10 %) and ``stop_x_band_m`` = [stop with 0.9 Eac, stop with
-  1.1 Eac] (null entries: it bonds fully there);
-* ``time_to_bond_s``: **null** from the screen: the static screen has no time. The dynamic
-  tier fills it in (the time for the front to reach the far edge or its stop);
+  does not come back into adhesion range; ``"simulated"``: only the dynamic run stops),
+  ``wc_at_stop_m``. With the dynamic tier these are the simulation's verdict (the
+  higher-fidelity model), the screen's own under ``screen``; an undecided run (the front
+  neither reached the end nor stopped within its time) leaves the screen's verdict;
+* ``verdict_robust`` (the screen's verdict is the same with Eac scaled by 0.9 and by 1.1;
+  Ch. V: Eac = Ea·wc/w holds within 10 %) and ``stop_x_band_m`` = [stop with 0.9 Eac, stop
+  with 1.1 Eac] (null entries: it bonds fully there);
+* ``time_to_bond_s``: the time the simulated front takes to reach the far edge from the
+  initial opening; null from the screen (it has no time) and when the front stops
+  (``dynamic.t_final_s`` is then when the run saw it stop);
 * ``zones[]``: the bonded stretches of the path between trenches (``x0_m``, ``x1_m``,
   ``wc_start_m``, ``wc_end_m`` — null on an infinitely wide plate, where only
   ``bonded_ratio_start``/``_end`` = wc/w mean something —, ``Eac_min_J_m2``,
-  ``El_max_J_m2``, ``reached``) with
-  ``velocity_m_s`` **null**: filled in by the dynamic tier;
+  ``El_max_J_m2``, ``reached``) with ``velocity_m_s`` (dynamic tier: the mean velocity
+  over the part crossed, :mod:`bondlab.design.front`);
 * ``features[]``: every trench (``kind = "trench"``, ``x1_m``, ``x2_m``, ``width_m``, the
   static check ``substrate_drop_m``, ``gravity_sag_m``, ``gap_m``, ``range_m``,
-  ``rebonds``, ``reached``) with ``crossing_time_s`` and ``stall_s`` **null**: filled in by
-  the dynamic tier;
-* ``margin`` (null unless asked; :func:`bondlab.design.margin.margin`), ``model_used``
-  (``"screen"``), ``wall_s``, and what was screened: ``scene``, ``Ea_J_m2``, ``D_J``,
-  ``substrate``.
+  ``rebonds``, ``reached``) with ``arrival_s``, ``crossing_time_s`` and ``stall_s``
+  (dynamic tier);
+* ``margin`` (null unless asked; :func:`bondlab.design.margin.margin`, with its dynamic
+  confirmation :func:`bondlab.design.confirm.confirm_margin`), ``model_used``
+  (``"screen"``, or the dynamic model ``"1d"``/``"2d"``), ``wall_s``, and what was
+  screened: ``scene``, ``Ea_J_m2``, ``D_J``, ``substrate``;
+* with the dynamic tier: ``screen`` (the screen's verdict), ``dynamic`` (model, why,
+  status, stop, times, cost, resolution), ``verdicts_agree`` and ``disagreement`` (null,
+  or the two verdicts and the cause: never hidden).
 
-A null value always means "not computed by this tier", never zero; no field is
-estimated to fill a gap.
+A null value always means "not computed", never zero; no field is estimated to fill a
+gap.
 """
 
 from __future__ import annotations
 
 from bondlab.design.screen import ScreenResult
 
-__all__ = ["DYNAMIC_NOTE", "design_record"]
+__all__ = ["DYNAMIC_NOTE", "add_dynamic", "design_record", "disagreement"]
 
 #: What the nulls of the screen's record mean.
 DYNAMIC_NOTE = ("time_to_bond_s, zones[].velocity_m_s, features[].crossing_time_s and "
@@ -101,3 +109,85 @@ def design_record(res: ScreenResult, scene_name: str, margin: dict | None = None
         "notes": [DYNAMIC_NOTE],
         "wall_s": wall_s,
     }
+
+
+def _mm(x: float) -> str:
+    return f"{x * 1e3:.1f} mm"
+
+
+def disagreement(res: ScreenResult, dyn, pattern_1d: bool) -> str | None:
+    """Why the screen and the simulation disagree (None when they agree).
+
+    Parameters
+    ----------
+    res : ScreenResult
+    dyn : bondlab.design.dynamic.DynamicResult
+    pattern_1d : bool
+        The 1D model saw a cavity pattern through Eac = Ea·wc/w only.
+    """
+    v = res.verdict
+    if dyn.bonds_fully is not None and dyn.bonds_fully == v.bonds_fully:
+        return None
+    screen_says = "bonds fully" if v.bonds_fully else f"stops at x = {_mm(v.stop_x)}"
+    if dyn.bonds_fully is None:
+        return (f"undecided: the simulated front ({dyn.model}) neither reached the far edge "
+                f"nor stopped within {dyn.t_end_s:.3g} s (at x = {_mm(dyn.x_final)}); the "
+                f"screen says it {screen_says}, unconfirmed")
+    sim_says = ("bonds fully" if dyn.bonds_fully else
+                f"stops at x = {_mm(dyn.stop_x)}")
+    head = f"the screen says it {screen_says}, the simulation ({dyn.model}) that it {sim_says}"
+    if not res.robust:
+        return (f"{head}: near the margin, the screen's verdict flips within Eac ± 10 % "
+                "(Ch. V); the simulation resolves it")
+    if pattern_1d:
+        return (f"{head}: the 1D model sees the cavity pattern through Eac = Ea·wc/w only; "
+                "run --dynamic 2d to resolve the front's shape")
+    return (f"{head}: outside the screen's Eac ± 10 % band — the static criteria (Eac, El "
+            "with the weight's relief, the trench range n·β) miss what the simulation "
+            "resolves (the air, a stall the stop test takes for a stop): investigate")
+
+
+def add_dynamic(record: dict, res: ScreenResult, dyn, pattern_1d: bool) -> dict:
+    """Put a dynamic run into a screen record (in place; module docstring).
+
+    Parameters
+    ----------
+    record : dict
+        From :func:`design_record`.
+    res : ScreenResult
+    dyn : bondlab.design.dynamic.DynamicResult
+    pattern_1d : bool
+        See :func:`disagreement`.
+    """
+    from bondlab.design.front import front_times
+
+    times = front_times(dyn.front, record["zones"], record["features"], dyn.status)
+    v = res.verdict
+    record["screen"] = {k: record[k] for k in ("bonds_fully", "stop_x_m", "stop_cause",
+                                               "stop_kind", "wc_at_stop_m")}
+    d = dyn.diagnostics
+    record["dynamic"] = {
+        "model": dyn.model, "reason": dyn.reason, "status": dyn.status,
+        "bonds_fully": dyn.bonds_fully, "stop_x_m": dyn.stop_x, **times,
+        "t_end_s": dyn.t_end_s, "wall_s": dyn.wall_s, "cpu_s": dyn.cpu_s,
+        "h_fine_m": dyn.resolution.h_fine, "rtol": dyn.resolution.rtol,
+        "nodes": d.get("nodes"), "steps": d.get("steps")}
+    record["model_used"] = dyn.model
+    record["time_to_bond_s"] = times["time_to_bond_s"]
+    why = disagreement(res, dyn, pattern_1d)
+    record["verdicts_agree"] = why is None
+    record["disagreement"] = why
+    record["notes"] = [n for n in record["notes"] if n != DYNAMIC_NOTE]
+    if dyn.bonds_fully is None:
+        return record  # undecided: the screen's verdict stands, the disagreement says so
+    record["bonds_fully"] = dyn.bonds_fully
+    if dyn.bonds_fully:
+        record.update(stop_x_m=None, stop_cause=None, stop_kind=None, wc_at_stop_m=None)
+        return record
+    x = dyn.stop_x
+    sim = f"the simulated front ({dyn.model}) stops at x = {_mm(x)}"
+    cause = f"{v.cause}; {sim}" if not v.bonds_fully else f"{sim}; the screen finds no stop"
+    record.update(stop_x_m=x, stop_cause=cause,
+                  stop_kind=v.kind if not v.bonds_fully else "simulated",
+                  wc_at_stop_m=None if res.path.one_d else float(res.path.bonded_width(x)))
+    return record
