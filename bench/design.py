@@ -1,16 +1,24 @@
-"""Wall time of the static screen of ``bondlab design``, and the S17B3 prediction bands.
+"""Cost of both tiers of ``bondlab design``, and the S17B3 prediction bands.
 
-    python bench/design.py [--runs N]
+    python bench/design.py [--runs N] [--no-dynamic] [--s17b3-dynamic]
 
 1. The screen on the triangle mask with a 400 µm bow (``bondlab design triangle --bow
-   400e-6``, the issue's acceptance case): median wall time of N runs of the whole call
-   (load, path, screen with its ±10 % verdicts, record) without and with ``--margin bow``
-   (bisection), in one process after one warm-up call.
-2. The S17B3 spacer experiment (thesis V.5): for H = 200, 350, 400, 500 µm and b over
+   400e-6 --screen-only``, the issue's acceptance case): median wall and CPU (process)
+   time of N runs of the whole call (load, path, screen with its ±10 % verdicts, record)
+   without and with ``--margin bow`` (bisection), in one process after one warm-up call.
+2. The dynamic tier (one run each, wall and CPU time): ``design triangle --bow 400e-6``
+   (the fidelity table's 2D model is over the budget for the run's 120 s: the 1D model
+   with Eac = Ea·wc/w), at the default 3 cells per adhesive zone and at the coarse 1.5;
+   the same with ``--margin bow`` (its confirmation: one run on each side of the margin);
+   the trench beam ``trench_S17B1_4cm`` (1D by the fidelity table).
+3. The S17B3 spacer experiment (thesis V.5): for H = 200, 350, 400, 500 µm and b over
    [H/3, H], the screen's outcome (bonds fully / no start / stops before or after the
    spacer), the b range of each outcome, and the stop x and the bonded width wc there,
    for the scene files' geometry and for the Ch. V bench geometry
-   (:mod:`bondlab.design.spacer`), beside the thesis's observation.
+   (:mod:`bondlab.design.spacer`), beside the thesis's observation. With
+   ``--s17b3-dynamic``: one 1D run (coarse) at b = H/3, 2H/3 and H for each H on the
+   bench geometry, started on the substrate (``[initial] plate = "conformed"``: the
+   straight plate never starts over the spacer's concave-up clamp side).
 """
 
 from __future__ import annotations
@@ -28,15 +36,65 @@ OBSERVED = {200e-6: "does not stop", 350e-6: "stops after the spacer",
             400e-6: "stops after the spacer", 500e-6: "stops before the spacer"}
 
 
-def median_wall(runs: int, **kwargs) -> float:
-    """Median wall time of ``design("triangle", bow=400e-6, **kwargs)``, s."""
-    design("triangle", bow=400e-6, **kwargs)  # warm-up: imports, mask parsing caches
-    times = []
+def median_wall(runs: int, **kwargs) -> tuple[float, float]:
+    """Median wall and CPU time of ``design("triangle", bow=400e-6, screen_only=True, ...)``."""
+    design("triangle", bow=400e-6, screen_only=True, **kwargs)  # warm-up: imports, caches
+    walls, cpus = [], []
     for _ in range(runs):
-        t0 = time.perf_counter()
-        design("triangle", bow=400e-6, **kwargs)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        t0, c0 = time.perf_counter(), time.process_time()
+        design("triangle", bow=400e-6, screen_only=True, **kwargs)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus)
+
+
+def dynamic_table() -> None:
+    """One dynamic call per row: wall and CPU time, the model and the verdict."""
+    print("\n| call | model | verdict (screen / simulation) | wall (s) | CPU (s) |")
+    print("|---|---|---|---|---|")
+    calls = [("design triangle --bow 400e-6", "triangle", {"bow": 400e-6}),
+             ("design triangle --bow 400e-6 --cells 1.5", "triangle",
+              {"bow": 400e-6, "cells_per_zone": 1.5}),
+             ("design triangle --bow 400e-6 --margin bow --cells 1.5", "triangle",
+              {"bow": 400e-6, "margin": "bow", "cells_per_zone": 1.5}),
+             ("design trench_S17B1_4cm", "trench_S17B1_4cm", {})]
+    for label, target, kw in calls:
+        rec = design(target, **kw)
+        scr, dyn = rec["screen"], rec["dynamic"]
+
+        def say(bonds, x):
+            return "bonds" if bonds else ("undecided" if bonds is None
+                                          else f"stops {x * 1e3:.1f} mm")
+        verdict = (f"{say(scr['bonds_fully'], scr['stop_x_m'])} / "
+                   f"{say(dyn['bonds_fully'], dyn['stop_x_m'])}")
+        conf = (rec["margin"] or {}).get("confirmation")
+        if conf:
+            verdict += (f"; margin {rec['margin']['critical'] * 1e6:.1f} µm confirmed "
+                        f"{conf['confirmed']} at ±{conf['delta_rel']:.0%}")
+        print(f"| {label} | {rec['model_used']} | {verdict} | {rec['wall_s']:.1f} | "
+              f"{rec['cpu_s']:.1f} |")
+
+
+def s17b3_dynamic() -> None:
+    """1D runs on the bench geometry at b = H/3, 2H/3, H, started on the substrate."""
+    import dataclasses
+
+    from bondlab.design.command import design_scene
+
+    print("\n| H (µm) | b (µm) | screen | simulation (1d, conformed start) | CPU (s) |")
+    print("|---|---|---|---|---|")
+    base = load_scene("S17B3_H200")
+    base = dataclasses.replace(base, initial=dataclasses.replace(base.initial,
+                                                                 plate="conformed"))
+    for H in (200e-6, 350e-6, 400e-6, 500e-6):
+        for b in (H / 3, 2 * H / 3, H):
+            geo = dataclasses.replace(BENCH, R=base.plate.R, bow=b)
+            rec = design_scene(base, geo, dynamic="1d", cells_per_zone=1.5)
+            scr, dyn = rec["screen"], rec["dynamic"]
+            s = "bonds" if scr["bonds_fully"] else f"stops {scr['stop_x_m'] * 1e3:.1f} mm"
+            d = ("bonds" if dyn["bonds_fully"] else "undecided" if dyn["bonds_fully"] is None
+                 else f"stops {dyn['stop_x_m'] * 1e3:.1f} mm")
+            print(f"| {H * 1e6:.0f} | {b * 1e6:.0f} | {s} | {d} | {dyn['cpu_s']:.1f} |")
 
 
 def _range_mm(lo: float, hi: float) -> str:
@@ -65,15 +123,23 @@ def bands_table() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=21)
+    ap.add_argument("--no-dynamic", action="store_true", help="screen and bands only")
+    ap.add_argument("--s17b3-dynamic", action="store_true", help="1D runs of S17B3 too")
     args = ap.parse_args()
     print(f"# bench/design.py — {platform.machine()}, Python {platform.python_version()}, "
           f"one process, median of {args.runs} runs")
-    print("| call | median wall (s) |")
-    print("|---|---|")
-    print(f"| design triangle --bow 400e-6 | {median_wall(args.runs):.4f} |")
-    print(f"| design triangle --bow 400e-6 --margin bow | "
-          f"{median_wall(args.runs, margin='bow'):.4f} |")
+    print("| call | median wall (s) | median CPU (s) |")
+    print("|---|---|---|")
+    for label, kw in (("design triangle --bow 400e-6 --screen-only", {}),
+                      ("design triangle --bow 400e-6 --screen-only --margin bow",
+                       {"margin": "bow"})):
+        wall, cpu = median_wall(args.runs, **kw)
+        print(f"| {label} | {wall:.4f} | {cpu:.4f} |")
+    if not args.no_dynamic:
+        dynamic_table()
     bands_table()
+    if args.s17b3_dynamic:
+        s17b3_dynamic()
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.p
 
 def test_notebooks_found():
     assert {p.stem for p in NOTEBOOKS} >= {"quickstart", "velocity_vs_width",
-                                           "adhesion_energy", "simulator_convergence"}
+                                           "adhesion_energy", "simulator_convergence",
+                                           "design_rules"}
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

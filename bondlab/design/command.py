@@ -35,7 +35,7 @@ from bondlab.errors import InputError
 from bondlab.masks import list_masks, load_mask
 from bondlab.params import Cavity, Plate, Scene, load_scene, model_dir
 
-__all__ = ["design", "load_target", "parse_waviness", "with_substrate"]
+__all__ = ["design", "design_scene", "load_target", "parse_waviness", "with_substrate"]
 
 _MASK_KEYS = {"rect", "polygon", "stripes"}
 _SCENE_KEYS = {"scenario", "plate", "fluid", "adhesion", "blade", "initial", "substrate",
@@ -165,6 +165,26 @@ def design(scene_or_mask: str, bow: float | None = None, waviness: str | None = 
         from bondlab._files import ensure_out_dir
 
         out_dir = ensure_out_dir(out, (scene_or_mask,))
+    record = design_scene(scene, substrate, margin=margin, screen_only=screen_only,
+                          dynamic=dynamic, cells_per_zone=cells_per_zone, t_end=t_end,
+                          out_dir=out_dir)
+    record["wall_s"] = time.perf_counter() - t0
+    record["cpu_s"] = time.process_time() - c0
+    return record
+
+
+def design_scene(scene: Scene, substrate: Substrate | None = None, *,
+                 margin: str | None = None, screen_only: bool = False, dynamic: str = "auto",
+                 cells_per_zone: float = CELLS_PER_ZONE, t_end: float | None = None,
+                 out_dir: Path | None = None) -> dict:
+    """:func:`design` on a scene object (its ``--bow``/``--waviness``/``--Ea`` applied).
+
+    Returns
+    -------
+    dict
+        The record (``wall_s``, ``cpu_s``: this call's).
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
     sub = substrate_of(scene) if substrate is None else substrate
     path = BeamPath(scene)
     res = screen(scene, sub, path=path)

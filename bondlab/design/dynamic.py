@@ -14,6 +14,9 @@ The run itself goes through the simulator's shared time loop
 (:func:`bondlab.sim.driver.run_wave`: fine-zone policy, BDF2 stepper, stop and regrid
 trackers); nothing of the model is re-implemented here.
 
+``auto`` keeps the 2D model only when the fidelity table's predicted cost for the run's
+simulated time (46 s per 5 s simulated on the 2-core machine) is within
+:data:`DYNAMIC_BUDGET_S`; otherwise it runs the 1D model and says so.
 ``model="1d"`` forces the 1D model on any scene, which is what the agreement test and the
 margin confirmations use when the width does not decide the verdict:
 
@@ -52,8 +55,8 @@ from bondlab.laws import velocity_infinite
 from bondlab.params import Cavity, Scene
 from bondlab.sim.driver import Resolution, run_wave
 
-__all__ = ["DYNAMIC_MODELS", "T_END_MAX", "DynamicResult", "choose_dynamic", "has_pattern",
-           "run_dynamic", "scene_1d", "sensible_t_end"]
+__all__ = ["DYNAMIC_BUDGET_S", "DYNAMIC_MODELS", "T_END_MAX", "DynamicResult",
+           "choose_dynamic", "has_pattern", "run_dynamic", "scene_1d", "sensible_t_end"]
 
 #: The models the dynamic tier can run (``auto``: the fidelity table's choice).
 DYNAMIC_MODELS = ("auto", "1d", "2d")
@@ -63,6 +66,9 @@ T_END_MAX = 120.0
 _DRIVE_FLOOR = 0.05
 #: Default cells across the adhesive zone (the simulator's default is 3).
 CELLS_PER_ZONE = 3.0
+#: Largest predicted wall time of the fidelity table's 2D model that ``auto`` accepts, s
+#: (the fidelity table's cost, measured on the 2-core machine, scaled by the run's time).
+DYNAMIC_BUDGET_S = 300.0
 
 
 @dataclass
@@ -88,6 +94,8 @@ class DynamicResult:
         Wall and CPU (process) time of the run.
     diagnostics : dict
         The driver's (steps, nodes, cells, tolerances).
+    start_plate : str
+        The scene's ``[initial] plate`` (``straight`` or ``conformed``).
     """
 
     model: str
@@ -100,6 +108,7 @@ class DynamicResult:
     resolution: Resolution
     lines: pd.DataFrame | None = None
     diagnostics: dict = field(default_factory=dict)
+    start_plate: str = "straight"
 
     @property
     def bonds_fully(self) -> bool | None:
@@ -126,7 +135,7 @@ def has_pattern(path: BeamPath) -> bool:
 
 
 def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = None,
-                   expressible: bool = True) -> tuple[str, str]:
+                   expressible: bool = True, t_end: float | None = None) -> tuple[str, str]:
     """The model of the dynamic tier and why (module docstring).
 
     Parameters
@@ -138,6 +147,9 @@ def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = No
     expressible : bool
         Whether the scene expresses the design's substrate (else ``auto`` cannot take
         the 2D model).
+    t_end : float, optional
+        The run's simulated time, s (scales the fidelity table's predicted cost; default
+        the scene's ``run.t_end``).
 
     Returns
     -------
@@ -158,6 +170,11 @@ def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = No
         if c.model == "2d" and not expressible:
             return "1d", (f"fidelity table: {c.reason}; but the 2D model has the scene's "
                           f"own substrate only, which cannot express this one: 1d, {why_1d}")
+        cost = c.predicted_cost_s * (t_end or scene.run.t_end) / scene.run.t_end
+        if c.model == "2d" and cost > DYNAMIC_BUDGET_S:
+            return "1d", (f"fidelity table: {c.reason}; its predicted cost for this run, "
+                          f"{cost:.0f} s, is over the {DYNAMIC_BUDGET_S:.0f} s budget "
+                          f"(--dynamic 2d forces it): 1d, {why_1d}")
         return c.model, f"fidelity table: {c.reason}"
     if model == "2d":
         return "2d", "2d forced: 2D time stepping on the beam of finite width"
@@ -281,8 +298,8 @@ def run_dynamic(scene: Scene, substrate: Substrate | None = None, *, model: str 
                          scene.scenario)
     path = BeamPath(scene) if path is None else path
     substrate = substrate_of(scene) if substrate is None else substrate
-    name, reason = choose_dynamic(scene, model, path, substrate == substrate_of(scene))
     t_end = sensible_t_end(scene, substrate, path) if t_end is None else float(t_end)
+    name, reason = choose_dynamic(scene, model, path, substrate == substrate_of(scene), t_end)
     res = Resolution.for_scene(scene, cells_per_zone)
     w0, c0 = time.perf_counter(), time.process_time()
     if name == "1d":
@@ -291,4 +308,5 @@ def run_dynamic(scene: Scene, substrate: Substrate | None = None, *, model: str 
         run, front, lines = _run_2d(scene, substrate, res, t_end)
     status = run.reason if run.reason in ("reached_end", "stopped") else "t_end"
     return DynamicResult(name, reason, status, front, t_end, time.perf_counter() - w0,
-                         time.process_time() - c0, res, lines, run.diagnostics)
+                         time.process_time() - c0, res, lines, run.diagnostics,
+                         scene.initial.plate)

@@ -50,7 +50,11 @@ class FrontTimes:
             return 0.0
         if x > self.x_reached:
             return None
-        return float(np.interp(x, self.x, self.t))
+        i = int(np.searchsorted(self.x, x, side="left"))  # first sample at or past x
+        if i == 0 or self.x[i] == self.x[i - 1]:
+            return float(self.t[i])
+        f = (x - self.x[i - 1]) / (self.x[i] - self.x[i - 1])
+        return float(self.t[i - 1] + f * (self.t[i] - self.t[i - 1]))
 
     def mean_velocity(self, a: float, b: float) -> float | None:
         """Mean velocity over the reached part of [a, b], m/s (None: under 1 µm of it)."""

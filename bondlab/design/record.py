@@ -136,6 +136,14 @@ def disagreement(res: ScreenResult, dyn, pattern_1d: bool) -> str | None:
     sim_says = ("bonds fully" if dyn.bonds_fully else
                 f"stops at x = {_mm(dyn.stop_x)}")
     head = f"the screen says it {screen_says}, the simulation ({dyn.model}) that it {sim_says}"
+    x0 = float(dyn.front["x_front_m"].iloc[0])
+    if dyn.bonds_fully is False and dyn.x_final - x0 < 1e-3 and (v.stop_x or 1.0) > 0.0:
+        return (f"{head}: the simulated front never left its start ({_mm(x0)}) — the "
+                f"initial plate ([initial] plate = {dyn.start_plate!r}) does not come "
+                "into adhesion range at the start edge (a "
+                "straight plate above a concave-up substrate: a valley, the spacer's clamp "
+                "side), where the screen assumes a front pressed on at the start; try "
+                "[initial] plate = 'conformed'")
     if not res.robust:
         return (f"{head}: near the margin, the screen's verdict flips within Eac ± 10 % "
                 "(Ch. V); the simulation resolves it")

@@ -116,7 +116,7 @@ def test_trenches_found_on_the_4cm_beam():
 # -- verdicts ----------------------------------------------------------------------------------
 def test_flat_beam_bonds_fully():
     for target in ("thesis_beam", "triangle", "tournament_S8B6_z3", "trench_S17B1_4cm"):
-        rec = design(target)
+        rec = design(target, screen_only=True)
         assert rec["bonds_fully"] is True, target
         assert rec["stop_x_m"] is None and rec["stop_cause"] is None
 
@@ -270,7 +270,7 @@ def test_Ea_margin_is_null_when_a_trench_stops_the_front_at_any_Ea():
 def test_triangle_bow_margin_is_set_by_the_base():
     """The narrowest bonded width (2 mm at the base, x = 170 mm) decides: Ea·wc/w =
     D (2b/R² − q L²/(2D))²/2, L = 30 mm of free plate beyond it."""
-    rec = design("triangle", bow=400e-6, margin="bow")
+    rec = design("triangle", bow=400e-6, margin="bow", screen_only=True)
     q = -THESIS.G
     b_max = 0.5 * R**2 * (math.sqrt(2 * 0.04 * 0.1 / D) + q * 0.03**2 / (2 * D))
     assert rec["margin"]["critical"] == pytest.approx(b_max, rel=1e-5)
@@ -279,7 +279,7 @@ def test_triangle_bow_margin_is_set_by_the_base():
 
 # -- the record and the command --------------------------------------------------------------
 def test_record_keys_units_and_nulls():
-    rec = design("model/masks/triangle.toml", bow=400e-6)
+    rec = design("model/masks/triangle.toml", bow=400e-6, screen_only=True)
     for key in ("bonds_fully", "stop_x_m", "stop_cause", "time_to_bond_s", "zones",
                 "features", "margin", "model_used", "wall_s"):
         assert key in rec
@@ -289,13 +289,14 @@ def test_record_keys_units_and_nulls():
     assert [round(z["x0_m"], 9) for z in rec["zones"]] == [0.0, 0.03, 0.17]
     assert rec["wall_s"] > 0
     json.dumps(rec, allow_nan=False)
-    feats = design("trench_S17B1_4cm")["features"]
+    feats = design("trench_S17B1_4cm", screen_only=True)["features"]
     assert len(feats) == 5 and all(f["crossing_time_s"] is None for f in feats)
     assert all(f["rebonds"] for f in feats)
 
 
 def test_out_writes_the_picture_and_tables(tmp_path):
-    rec = design("trench_S17B1_4cm", waviness="2e-6,1", out=tmp_path / "o")
+    rec = design("trench_S17B1_4cm", waviness="2e-6,1", out=tmp_path / "o",
+                 screen_only=True)
     names = sorted(p.name for p in (tmp_path / "o").iterdir())
     assert names == ["design.png", "features.csv", "features.parquet", "path.csv",
                      "path.parquet", "zones.csv", "zones.parquet"]
