@@ -2,12 +2,13 @@
 
 Each case is screened (:mod:`bondlab.design.screen`) and simulated
 (:mod:`bondlab.design.dynamic`) with the 1D model at a coarse resolution (1.5 cells per
-adhesive zone instead of 3, the step tolerance × 8): the reduced resolution that keeps the
-matrix within the CI budget (marked ``slow``, which CI still runs). The 1D model is valid for the verdict on every case here: the
-energy balance Eac against El is per unit area (the width sets the speed, not whether the
-front goes on), full-width trenches are 1D, and the triangle's and the tournament's
-cavities enter as Eac = Ea·wc(x)/w (Ch. V, within 10 %) — the 2D model would resolve the
-front's shape across the beam, not a different balance.
+adhesive zone instead of 3, the step tolerance × 8): the reduced resolution that keeps
+the matrix within the CI budget (marked ``slow``, which CI still runs). The 1D model is
+valid for the verdict on every case here: the energy balance Eac against El is per unit
+area (the width sets the speed, not whether the front goes on), full-width trenches are
+1D, and the triangle's and the tournament's cavities enter as Eac = Ea·wc(x)/w (Ch. V,
+within 10 %) — the 2D model would resolve the front's shape across the beam, not a
+different balance.
 
 Columns: the case, the scene, the substrate (bow b, or waviness "a,n"), and the screen
 verdict the matrix expects (``None``: bonds fully; a number: the screen's stop x in mm, to
