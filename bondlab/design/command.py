@@ -37,6 +37,11 @@ from bondlab.params import Cavity, Plate, Scene, load_scene, model_dir
 
 __all__ = ["design", "design_scene", "load_target", "parse_waviness", "with_substrate"]
 
+#: The screen's limit on a deformable bottom wafer (the two-plate model is time stepping).
+DEFORMABLE_NOTE = ("substrate.deformable: the screen treats the bottom wafer as rigid, in "
+                   "its natural shape (no static two-plate cost: the two-plate model, "
+                   "bondlab.sim.pair.BondingPair1D, is 1D time stepping only); the dynamic "
+                   "tier runs the two-plate model")
 _MASK_KEYS = {"rect", "polygon", "stripes"}
 _SCENE_KEYS = {"scenario", "plate", "fluid", "adhesion", "blade", "initial", "substrate",
                "edges", "gravity", "run", "cavity"}
@@ -191,12 +196,14 @@ def design_scene(scene: Scene, substrate: Substrate | None = None, *,
     marg = None if margin is None else margin_of(margin, scene, sub, scene.adhesion.Ea, path)
     record = design_record(res, scene.name, marg)
     record["screen_wall_s"] = time.perf_counter() - t0
+    if scene.substrate.deformable:
+        record["notes"].append(DEFORMABLE_NOTE)
     dyn = None
     if not screen_only:
         dyn = run_dynamic(scene, sub, model=dynamic, cells_per_zone=cells_per_zone,
                           t_end=t_end, path=path)
         add_dynamic(record, res, dyn, dyn.model == "1d" and has_pattern(path))
-        if marg is not None:
+        if marg is not None and margin is not None:
             marg["confirmation"] = confirm_margin(margin, scene, sub, marg, model=dynamic,
                                                   cells_per_zone=cells_per_zone, path=path)
     if out_dir is not None:

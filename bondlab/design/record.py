@@ -111,8 +111,8 @@ def design_record(res: ScreenResult, scene_name: str, margin: dict | None = None
     }
 
 
-def _mm(x: float) -> str:
-    return f"{x * 1e3:.1f} mm"
+def _mm(x: float | None) -> str:
+    return "–" if x is None else f"{x * 1e3:.1f} mm"
 
 
 def disagreement(res: ScreenResult, dyn, pattern_1d: bool) -> str | None:
