@@ -16,9 +16,9 @@
    spacer), the b range of each outcome, and the stop x and the bonded width wc there,
    for the scene files' geometry and for the Ch. V bench geometry
    (:mod:`bondlab.design.spacer`), beside the thesis's observation. With
-   ``--s17b3-dynamic``: one 1D run (coarse) at b = H/3, 2H/3 and H for each H on the
-   bench geometry, started on the substrate (``[initial] plate = "conformed"``: the
-   straight plate never starts over the spacer's concave-up clamp side).
+   ``--s17b3-dynamic``: 1D runs (coarse) at b = H/3 and H for each H on the bench
+   geometry, with the simulator's straight start and started on the substrate
+   (``[initial] plate = "conformed"``).
 """
 
 from __future__ import annotations
@@ -76,25 +76,37 @@ def dynamic_table() -> None:
 
 
 def s17b3_dynamic() -> None:
-    """1D runs on the bench geometry at b = H/3, 2H/3, H, started on the substrate."""
+    """1D runs on the bench geometry at b = H/3 and H, with both starts of the plate."""
     import dataclasses
 
     from bondlab.design.command import design_scene
+    from bondlab.errors import SolverError
 
-    print("\n| H (µm) | b (µm) | screen | simulation (1d, conformed start) | CPU (s) |")
-    print("|---|---|---|---|---|")
+    print("\n| H (µm) | b (µm) | screen | simulation, straight start | simulation, conformed "
+          "start | CPU (s) |")
+    print("|---|---|---|---|---|---|")
     base = load_scene("S17B3_H200")
-    base = dataclasses.replace(base, initial=dataclasses.replace(base.initial,
-                                                                 plate="conformed"))
     for H in (200e-6, 350e-6, 400e-6, 500e-6):
-        for b in (H / 3, 2 * H / 3, H):
+        for b in (H / 3, H):
             geo = dataclasses.replace(BENCH, R=base.plate.R, bow=b)
-            rec = design_scene(base, geo, dynamic="1d", cells_per_zone=1.5)
-            scr, dyn = rec["screen"], rec["dynamic"]
-            s = "bonds" if scr["bonds_fully"] else f"stops {scr['stop_x_m'] * 1e3:.1f} mm"
-            d = ("bonds" if dyn["bonds_fully"] else "undecided" if dyn["bonds_fully"] is None
-                 else f"stops {dyn['stop_x_m'] * 1e3:.1f} mm")
-            print(f"| {H * 1e6:.0f} | {b * 1e6:.0f} | {s} | {d} | {dyn['cpu_s']:.1f} |")
+            cells, cpu, scr = [], 0.0, None
+            for plate in ("straight", "conformed"):
+                sc = dataclasses.replace(base, initial=dataclasses.replace(base.initial,
+                                                                           plate=plate))
+                try:
+                    rec = design_scene(sc, geo, dynamic="1d", cells_per_zone=1.5)
+                except SolverError as exc:
+                    cells.append(f"solver failed ({str(exc)[:40]})")
+                    continue
+                scr, dyn = rec["screen"], rec["dynamic"]
+                cpu += dyn["cpu_s"]
+                cells.append("bonds" if dyn["bonds_fully"] else "undecided"
+                             if dyn["bonds_fully"] is None
+                             else f"stops {dyn['stop_x_m'] * 1e3:.1f} mm")
+            s = ("–" if scr is None else "bonds" if scr["bonds_fully"]
+                 else f"stops {scr['stop_x_m'] * 1e3:.1f} mm")
+            print(f"| {H * 1e6:.0f} | {b * 1e6:.0f} | {s} | {cells[0]} | {cells[1]} | "
+                  f"{cpu:.1f} |")
 
 
 def _range_mm(lo: float, hi: float) -> str:
