@@ -137,3 +137,38 @@ def test_screen_only_and_the_undecided_run():
     assert short["dynamic"]["status"] == "t_end" and short["dynamic"]["bonds_fully"] is None
     assert short["bonds_fully"] is True  # the screen's verdict stands, unconfirmed
     assert short["verdicts_agree"] is False and "undecided" in short["disagreement"]
+
+
+def test_out_with_a_2d_front_draws_its_isochrones_and_writes_the_lines(tmp_path):
+    """A synthetic 2D run (the front on three rows) through --out's writer: no simulation."""
+    from bondlab.design.dynamic import DynamicResult
+    from bondlab.design.figures import ISOCHRONES, draw_isochrones, write_design_outputs
+    from bondlab.design.record import add_dynamic, design_record
+    from bondlab.design.screen import screen
+    from bondlab.sim.driver import Resolution
+
+    scene = with_substrate(load_scene("triangle_S13B6"), 400e-6, None, None)
+    res = screen(scene, substrate_of(scene))
+    t = np.linspace(0.0, 10.0, 101)
+    y = np.array([0.0, 0.01, 0.02])
+    x = np.minimum(0.012 * t, 0.1)  # reaches 100 mm at 8.3 s, then stays: a stop
+    lines = pd.DataFrame({"t_s": np.repeat(t, 3), "y_m": np.tile(y, t.size),
+                          "x_front_m": np.repeat(x, 3) - np.tile([0.002, 0.0, 0.002],
+                                                                 t.size)})
+    front = pd.DataFrame({"t_s": t, "x_front_m": x})
+    dyn = DynamicResult("2d", "test", "stopped", front, 10.0, 1.0, 1.0,
+                        Resolution(1e-4), lines)
+    rec = add_dynamic(design_record(res, scene.name), res, dyn, False)
+    assert rec["model_used"] == "2d" and rec["stop_x_m"] == pytest.approx(0.1)
+    assert rec["disagreement"] is None and rec["verdicts_agree"]  # both stop
+    assert rec["zones"][0]["velocity_m_s"] == pytest.approx(0.012, rel=1e-6)
+    from matplotlib.figure import Figure
+
+    ax = Figure().subplots()
+    times = draw_isochrones(ax, dyn, 0.02)
+    assert len(times) == ISOCHRONES and times[0] == pytest.approx(1.0)
+    assert len(ax.lines) == ISOCHRONES + 1  # the isochrones and the stop marker
+    files = write_design_outputs(res, scene, rec, tmp_path, dyn)
+    assert {p.name for p in files} >= {"design.png", "front.parquet", "lines.parquet"}
+    back = pd.read_parquet(tmp_path / "lines.parquet")
+    assert len(back) == 3 * t.size and set(back.columns) == {"t_s", "y_m", "x_front_m"}
