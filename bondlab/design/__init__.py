@@ -9,10 +9,16 @@ The first tier is the static energy screen (well under a second):
   trench;
 * :mod:`~bondlab.design.screen` — the verdict: where the front stops and why;
 * :mod:`~bondlab.design.margin` — margins by bisection;
-* :mod:`~bondlab.design.record` — the result record (the dynamic tier's fields null);
+* :mod:`~bondlab.design.record` — the result record, both tiers;
 * :mod:`~bondlab.design.figures` — ``--out`` picture and tables;
 * :mod:`~bondlab.design.spacer` — the S17B3 spacer experiment's prediction bands;
 * :mod:`~bondlab.design.command` — the command function.
+
+The second tier simulates the scene (seconds to minutes):
+
+* :mod:`~bondlab.design.dynamic` — one time run of the fidelity table's model;
+* :mod:`~bondlab.design.front` — time to bond, velocity per zone, trench crossings;
+* :mod:`~bondlab.design.confirm` — the margin confirmed by a run on each side.
 """
 
 from bondlab.design.command import design

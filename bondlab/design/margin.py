@@ -7,8 +7,9 @@
 * ``Ea``: the adhesion energy. Less of it lowers Eac = Ea·wc/w: monotone too. The trench
   criterion does not involve Ea, so a trench that stops the front gives no Ea margin.
 * ``depth``: the static screen does not depend on the cavity depth (Eac, El and the trench
-  gap are depth-free), so it defines no depth margin. The dynamic tier will: the depth
-  sets the air's escape and the front's speed, not the static verdict.
+  gap are depth-free), so it defines no depth margin, and none is bisected on the
+  simulation either (not implemented: the depth sets the air's escape and the front's
+  speed and stalls, which only a run per depth could bisect).
 
 The critical value is bracketed by doubling (or halving) from the current one, then
 bisected to a relative tolerance of 1e-6. For a flat uniform beam on a bow, the bow
@@ -87,8 +88,8 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
         return {"parameter": "cavity depth", "value": None, "critical": None, "margin": None,
                 "margin_rel": None, "units": "m", "model_used": "screen",
                 "reason": "not defined by the static screen: Eac = Ea·wc/w, El and the "
-                          "trench gap do not depend on the cavity depth (the dynamic tier "
-                          "will define it)"}
+                          "trench gap do not depend on the cavity depth; a depth margin "
+                          "would need a simulation per depth (not implemented)"}
     path = BeamPath(scene) if path is None else path
     D, q, beta = scene.plate.D, -scene.G, scene.adhesion.beta
     qf = front_weight(scene)
