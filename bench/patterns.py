@@ -65,26 +65,28 @@ def rows() -> list[dict]:
 FLAT_WAVES = ("thesis_beam", "thesis_beam_1d")
 
 
-def wave_rows(names=None) -> list[dict]:
-    """The stripe wave of every tournament zone (or of ``names``), timed."""
+def wave_rows(names=None, layout: str = "auto") -> list[dict]:
+    """The stripe wave of every tournament zone (or of ``names``), timed; ``layout`` as
+    :func:`bondlab.sim.stripes.stripe_wave` (flat scenes ignore it)."""
     from bondlab.compare.fidelity import choose_model
     from bondlab.sim.models import predict
-    from bondlab.sim.wave import wave_nodes
+    from bondlab.sim.wave import predicted_wave_cost_s, wave_nodes
 
     out = []
     for name in names or [r["scene"] for r in rows()]:
         scene = load_scene(name)
-        choice = choose_model(scene, "wave")  # the wave rule's predicted cost
+        predicted = predicted_wave_cost_s(scene, layout)  # the wave rule's cost model
         t0, c0 = time.perf_counter(), time.process_time()
-        res = predict(scene, "wave").raw
+        opts = {"stripes": layout, "progress": False} if scene.cavities else {}
+        res = predict(scene, "wave", **opts).raw
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        layout = res.diagnostics.get("stripes", {"layout": "flat"})["layout"]
+        used = res.diagnostics.get("stripes", {"layout": "flat"})["layout"]
         out.append({"scene": name, "model": choose_model(scene).model,
                     "velocity_m_s": res.velocity_m_s,
                     "error_estimate_rel": res.error_estimate_rel, "wall_s": wall,
                     "cpu_s": cpu,
-                    "predicted_cost_s": choice.predicted_cost_s,
-                    "nodes": wave_nodes(scene), "layout": layout})
+                    "predicted_cost_s": predicted,
+                    "nodes": wave_nodes(scene, layout=layout), "layout": used})
         print(f"  {name}: {res.velocity_m_s * 1e3:.3f} mm/s, ± "
               f"{res.error_estimate_rel * 100:.2f} %, {wall:.1f} s wall, {cpu:.1f} s CPU",
               flush=True)
@@ -129,6 +131,9 @@ def compare(names) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--waves", action="store_true", help="run the wave of every zone")
+    ap.add_argument("--layout", default="auto", choices=("auto", "period", "full"),
+                    help="stripe layout of --waves (default: what auto solves)")
+    ap.add_argument("--scenes", nargs="+", metavar="SCENE", help="--waves on these only")
     ap.add_argument("--compare", nargs="+", metavar="SCENE",
                     help="one period against the full width on these zones")
     args = ap.parse_args()
@@ -149,7 +154,7 @@ def main() -> None:
     if not args.waves:
         return
     law = {r["scene"]: r["v_law_m_s"] for r in rows()}
-    runs = wave_rows([*law, *FLAT_WAVES])
+    runs = wave_rows(args.scenes or [*law, *FLAT_WAVES], args.layout)
     print("\n| scene | model | layout | nodes | wave (mm/s) | error est. | 2D law (mm/s) | "
           "wall (s) | CPU (s) | predicted (s) | CPU / predicted |")
     print("|---|---|---|---|---|---|---|---|---|---|")

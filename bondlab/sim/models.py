@@ -194,7 +194,7 @@ def _check_wave_range(scene: Scene) -> None:
 
 #: Options that only the travelling-wave model takes (dropped for the time steppers).
 _WAVE_OPTIONS = ("front_m", "h_fine", "error_estimate", "ahead_m", "cushion",
-                 "far_curvature", "stripes")
+                 "far_curvature", "stripes", "progress")
 
 
 def _predict(scene: Scene, model: str, **options) -> Prediction:
@@ -225,7 +225,7 @@ def _predict(scene: Scene, model: str, **options) -> Prediction:
         return Prediction("wave", "steady", w.velocity_m_s, w.wall_s, w.error_estimate_rel,
                           details=w.to_dict(), raw=w)
     options = {k: v for k, v in options.items()
-               if k not in _WAVE_OPTIONS or k == "error_estimate"}
+               if k not in _WAVE_OPTIONS or k in ("error_estimate", "progress")}
     if model == "2d":
         from bondlab.sim.run2d import blade_equilibrium_2d, simulate_2d
 

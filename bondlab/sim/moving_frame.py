@@ -6,7 +6,10 @@ the pseudo-transient continuation that reaches it (docs/physics.md §3).
 
 from __future__ import annotations
 
+import contextvars
 import math
+import sys
+import time
 
 import numpy as np
 import scipy.sparse as sp
@@ -14,6 +17,51 @@ from scipy.sparse.linalg import splu
 
 from bondlab.errors import SolverError
 from bondlab.sim.linalg import BAND
+
+
+class WaveProgress:
+    """Progress of a travelling-wave solve on a terminal (silent when stderr is not a TTY
+    or when ``enabled`` is False, as under ``--json`` and in the tests).
+
+    Used as a context manager around the solves; :func:`_relax` reports every
+    pseudo-time step to the innermost one: the stage (``stage``, set by the caller),
+    the pseudo step, the Newton iterations so far, the relative change of the state per
+    front time (the convergence measure of the relaxation), the speed and the wall time.
+    """
+
+    def __init__(self, enabled: bool | None = None):
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self.stage, self.t0, self._status, self._token = "wave", time.perf_counter(), None, None
+
+    def __enter__(self):
+        if self.enabled:
+            from rich.console import Console
+
+            self._status = Console(stderr=True).status(self.stage)
+            self._status.start()
+        self._token = _PROGRESS.set(self)
+        return self
+
+    def __exit__(self, *exc):
+        _PROGRESS.reset(self._token)
+        if self._status is not None:
+            self._status.stop()
+            self._status = None
+        return False
+
+    def describe(self, step: int, newton: int, change: float, c: float) -> str:
+        """The line shown for one pseudo-time step."""
+        return (f"{self.stage}: pseudo step {step:3d} · Newton {newton:4d} · change "
+                f"{change:8.2e} · c {c * 1e3:8.3f} mm/s · wall "
+                f"{time.perf_counter() - self.t0:6.1f} s")
+
+    def report(self, step: int, newton: int, change: float, c: float) -> None:
+        if self._status is not None:
+            self._status.update(self.describe(step, newton, change, c))
+
+
+#: The innermost :class:`WaveProgress` (None: no report).
+_PROGRESS: contextvars.ContextVar = contextvars.ContextVar("wave_progress", default=None)
 
 
 def _band_to_csr(J: np.ndarray) -> sp.csr_matrix:
@@ -186,6 +234,8 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
             rate = np.max(np.abs(u_new - u_old)) / dtau / slope
         dc_rel = abs(c_new - c) / c_new
         y, c = out, c_new
+        if _PROGRESS.get() is not None:
+            _PROGRESS.get().report(pseudo_steps, iters, rate, c)
         if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
             break
         dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 else 1.5)

@@ -129,12 +129,38 @@ def window_cavities(scene: Scene, length: float) -> tuple[Cavity, ...]:
                         else math.inf, d) for y0, y1, d in stripes)
 
 
-def stripe_nodes(interfaces, lo: float, hi: float, h: float) -> np.ndarray:
+#: Growth of the y spacing away from a cavity edge (per node spacing, as a geometric
+#: grading: spacing ≈ h_edge + (growth − 1) · distance, capped at the coarse spacing).
+Y_GROWTH = 1.5
+
+
+def _graded(a: float, b: float, fine_a: bool, fine_b: bool, h_edge: float,
+            h: float) -> np.ndarray:
+    """Nodes on [a, b] (both nodes): spacing ``h_edge`` at a fine end, growing by
+    :data:`Y_GROWTH` away from it up to ``h`` (equal increments of ∫ dy / spacing)."""
+    t = np.linspace(a, b, 401)
+    dist = np.full(t.size, np.inf)
+    if fine_a:
+        dist = np.minimum(dist, t - a)
+    if fine_b:
+        dist = np.minimum(dist, b - t)
+    spacing = np.minimum(h, h_edge + (Y_GROWTH - 1.0) * dist)
+    inv = 1.0 / spacing
+    F = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(t))])
+    n = max(math.ceil(F[-1] - 1e-9), 1)
+    return np.interp(np.linspace(0.0, F[-1], n + 1), F, t)
+
+
+def stripe_nodes(interfaces, lo: float, hi: float, h: float,
+                 h_edge: float | None = None) -> np.ndarray:
     """Nodes on [lo, hi] with every interface (a cavity edge) midway between two nodes.
 
     The finite-volume dual cells end midway between nodes, so a cavity edge there
     separates bonded cells from cavity cells exactly. Each segment between interfaces gets
-    spacing at most ``h`` (and at least two intervals); ``lo`` and ``hi`` are nodes.
+    spacing at most ``h`` (and at least two intervals); with ``h_edge`` < ``h`` the
+    spacing is ``h_edge`` at the interfaces and grows away from them
+    (:data:`Y_GROWTH`) up to ``h``: fine only where a cavity edge is. ``lo`` and ``hi``
+    are nodes.
     """
     bounds = np.concatenate([[lo], np.sort(np.asarray(interfaces, float)), [hi]])
     seg = np.diff(bounds)
@@ -142,22 +168,23 @@ def stripe_nodes(interfaces, lo: float, hi: float, h: float) -> np.ndarray:
         raise InputError("cavity", "cavity edges", "distinct stripe edges inside the beam",
                          list(bounds))
     h_seg = np.minimum(h, seg / 2.0)
-    delta = 0.5 * np.minimum(h_seg[:-1], h_seg[1:])  # half offset at each interface
+    he = np.minimum(h_seg, h if h_edge is None else h_edge)  # spacing at the interfaces
+    delta = 0.5 * np.minimum(he[:-1], he[1:])  # half offset at each interface
     nodes = []
     for k in range(seg.size):
-        a = bounds[k] + (delta[k - 1] if k > 0 else 0.0)
-        b = bounds[k + 1] - (delta[k] if k < seg.size - 1 else 0.0)
-        n = max(math.ceil((b - a) / h_seg[k] - 1e-9), 1)
-        nodes.append(np.linspace(a, b, n + 1))
+        first, last = k == 0, k == seg.size - 1
+        a = bounds[k] + (0.0 if first else delta[k - 1])
+        b = bounds[k + 1] - (0.0 if last else delta[k])
+        nodes.append(_graded(a, b, not first, not last, he[k], h_seg[k]))
     return np.concatenate(nodes)
 
 
-def stripe_cross_nodes(scene: Scene, h_y: float):
+def stripe_cross_nodes(scene: Scene, h_y: float, h_edge: float | None = None):
     """Nodes across a striped window and whether it is the upper half (centre line y[0]).
 
-    Uniform spacing ``h_y`` with every stripe edge midway between two nodes
-    (:func:`stripe_nodes`); a pattern symmetric about w/2 on a beam with free sides is
-    solved on the upper half.
+    Spacing ``h_y``, graded down to ``h_edge`` at every stripe edge, with every stripe
+    edge midway between two nodes (:func:`stripe_nodes`); a pattern symmetric about w/2
+    on a beam with free sides is solved on the upper half.
     """
     from bondlab.sim.run2d import is_symmetric
 
@@ -169,8 +196,66 @@ def stripe_cross_nodes(scene: Scene, h_y: float):
         if any(abs(e - half) < 1e-12 for e in edges):  # an edge on the centre line
             symmetric = False
         else:
-            return stripe_nodes([e for e in edges if e > half], half, w, h_y), True
-    return stripe_nodes(edges, 0.0, w, h_y), False
+            return stripe_nodes([e for e in edges if e > half], half, w, h_y,
+                                h_edge), True
+    return stripe_nodes(edges, 0.0, w, h_y, h_edge), False
+
+
+def tiled_start(scene: Scene, period_solution):
+    """A start for the full-width solve: the one-period wave repeated across the width.
+
+    ``period_solution`` is :func:`bondlab.sim.wave._solve_2d`'s result on
+    :func:`period_scene` (its cell runs from a strip centre, η = 0, to a cavity centre,
+    η = P/2). Every row y of the full width takes the period's state at the same
+    distance from the nearest cavity centre, η = P/2 − dist(y, cavity centres), x in the
+    same window frame (both windows start 40 ℓ behind the same front).
+
+    Returns
+    -------
+    callable
+        ``start(problem) -> (c, Y)`` for :func:`bondlab.sim.wave._solve_2d`.
+    """
+    pitch, _, _ = stripe_period(scene)
+    inner = [s for s in x_invariant_stripes(scene) if 0.0 < s[0] and s[1] < scene.plate.width]
+    c0 = 0.5 * (inner[0][0] + inner[0][1])  # a cavity centre
+    c, (y_p, prob_p) = period_solution.velocity_m_s, period_solution.state
+    Yp = y_p.reshape(prob_p.ny, prob_p.nx, 3)
+
+    def start(prob):
+        t = np.mod(prob.y - c0, pitch)
+        eta = 0.5 * pitch - np.minimum(t, pitch - t)
+        along = np.empty((prob_p.ny, prob.nx, 3))
+        for j in range(prob_p.ny):
+            for k in range(3):
+                along[j, :, k] = np.interp(prob.grid.x, prob_p.grid.x, Yp[j, :, k])
+        out = np.empty((prob.ny, prob.nx, 3))
+        for i in range(prob.nx):
+            for k in range(3):
+                out[:, i, k] = np.interp(eta, prob_p.y, along[:, i, k])
+        return c, out.ravel()
+    return start
+
+
+def full_width_solver(scene: Scene):
+    """The 2D moving-frame solve of the full width, started from its one-period wave.
+
+    Called as :func:`bondlab.sim.wave._solve_2d_robust` (``solver_2d`` of
+    :func:`bondlab.sim.wave.travelling_wave`): the one period (:func:`period_scene`) on
+    the same cells and window, then the full width from it (:func:`tiled_start`); the
+    Newton start is then the interior's wave, not the flat 1D wave.
+    """
+    from bondlab.sim.wave import _solve_2d, _solve_2d_robust
+
+    cell = period_scene(scene)
+
+    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+        per = _solve_2d_robust(cell, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                               guess)
+        out = _solve_2d(beam, h, x_f, per.diagnostics["ahead_m"], far_curvature,
+                        y_edge_cells, per.guess, cushion, start=tiled_start(beam, per))
+        out.diagnostics["period_velocity_m_s"] = per.velocity_m_s
+        return out
+    return solve
 
 
 #: The layout ``stripe_wave(layout="auto")`` solves (see the module docstring): the full
@@ -213,6 +298,8 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     if layout == "auto":
         layout = auto_layout(scene)
     solved = period_scene(scene) if layout == "period" else scene
+    if layout == "full" and stripe_period(scene) is not None:
+        options.setdefault("solver_2d", full_width_solver(scene))
     res = travelling_wave(solved, **options)
     res.scene = scene
     res.diagnostics["stripes"] = {"layout": layout,

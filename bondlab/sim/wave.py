@@ -30,7 +30,13 @@ from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
 from bondlab.sim.discrete import remap_state
 from bondlab.sim.grid import adhesive_zone_length, zone_grid
-from bondlab.sim.moving_frame import _TOUCHDOWN_AHEAD_M, _relax, _WaveSystem, _x_derivative
+from bondlab.sim.moving_frame import (
+    _TOUCHDOWN_AHEAD_M,
+    WaveProgress,
+    _relax,
+    _WaveSystem,
+    _x_derivative,
+)
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 from bondlab.sim.richardson import richardson
 
@@ -370,6 +376,18 @@ class Wave2DSolution(NamedTuple):
     state: tuple
 
 
+#: Stripes: y spacing at a cavity edge, in x cells (graded up to ``y_edge_cells`` x cells
+#: away from it, :func:`bondlab.sim.stripes.stripe_nodes`). The velocity converges in y
+#: slowly at the edges (see :data:`STRIPE_ORDER`); fine edges and coarse strips keep the
+#: rows few.
+STRIPE_EDGE_CELLS = 0.25
+#: Order of convergence the Richardson estimate assumes on stripes: the cavity edges make
+#: the velocity converge about first order in the edge spacing (S8B6 zone 1: 75.47,
+#: 70.60, 68.63, 67.50 mm/s at edge spacings 2, 1, 1/2, 1/4 x cells, differences falling
+#: by 0.40 and 0.57 per halving), not second as the flat beam.
+STRIPE_ORDER = 1.0
+
+
 def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
               far_curvature: float, y_edge_cells: float, guess, cushion: str = "open",
               start=None):
@@ -403,7 +421,8 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
                   cavities=window_cavities(scene, length), source=scene.source)
     grid = zone_grid(length, h_fine, behind - 10 * ell - 2e-3, min(behind + 12e-3, length))
     if win.cavities:
-        y_nodes, symmetric = stripe_cross_nodes(win, y_edge_cells * h_fine)
+        y_nodes, symmetric = stripe_cross_nodes(win, y_edge_cells * h_fine,
+                                                STRIPE_EDGE_CELLS * h_fine)
     else:
         y_nodes, symmetric = cross_nodes(win, h_fine, y_edge_cells)
     prob = BondingProblem2D(win, grid, y_nodes, symmetric, far_curvature=far_curvature)
@@ -413,7 +432,9 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
-    if start is not None:
+    if callable(start):  # a start built on this problem's nodes (stripes.tiled_start)
+        c, Y = start(prob)
+    elif start is not None:
         c, Y = start[0], remap_state(start[1], start[2], prob)
     else:
         Y = np.zeros((prob.n, 3))
@@ -514,7 +535,8 @@ def _solve_2d_path(scene: Scene, h_fine: float, x_front: float, ahead, far_curva
 def travelling_wave(scene: Scene, *, front_m: float | None = None,
                     far_curvature: float = 0.0, h_fine: float | None = None,
                     error_estimate: bool = True, ahead_m: float | None = None,
-                    cushion: str = "open", y_edge_cells: float = 2.0) -> WaveResult:
+                    cushion: str = "open", y_edge_cells: float = 2.0,
+                    solver_2d=None, progress: bool | None = None) -> WaveResult:
     """Velocity of the steady travelling front on a flat uniform plate, 1D or 2D.
 
     In the frame moving with the front, u_t = −c u_x and the model becomes one steady
@@ -551,6 +573,13 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
         2D: the air at the cut is open to the room (p = 0) or sealed (no flux).
     y_edge_cells : float
         2D: node spacing at a free long edge, in x cells (as :func:`simulate_2d`).
+    solver_2d : callable, optional
+        2D: the moving-frame solve, called as :func:`_solve_2d_robust` (default); the
+        full-width stripe wave passes one that starts from its one-period wave
+        (:func:`bondlab.sim.stripes.full_width_solver`).
+    progress : bool, optional
+        Show the pseudo-time steps on the terminal (:class:`WaveProgress`; default: when
+        stderr is a terminal; the CLI passes False under ``--json``).
 
     Returns
     -------
@@ -583,12 +612,23 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     a, p = scene.adhesion, scene.plate
     h = h_fine or adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
     x_f = _front_position(scene, front_m)
+    with WaveProgress(progress) as bar:
+        return _travelling_wave(scene, h, x_f, far_curvature, error_estimate, ahead_m,
+                                cushion, y_edge_cells, solver_2d, bar)
+
+
+def _travelling_wave(scene, h, x_f, far_curvature, error_estimate, ahead_m, cushion,
+                     y_edge_cells, solver_2d, bar) -> WaveResult:
+    """:func:`travelling_wave` once its arguments are checked, under its progress ``bar``."""
+    p = scene.plate
     t0 = time.perf_counter()
+    bar.stage = f"wave, cells {h * 1e6:.0f} µm"
     if p.is_1d:
         c, x_pin, diag, _, _ = _solve_robust(scene, h, x_f, far_curvature)
         extra = {}
     else:
-        sol = _solve_2d_robust(scene, h, x_f, ahead_m, far_curvature, y_edge_cells, cushion)
+        solve2d = solver_2d or _solve_2d_robust
+        sol = solve2d(scene, h, x_f, ahead_m, far_curvature, y_edge_cells, cushion)
         c, x_pin, diag, shape, guess = (sol.velocity_m_s, sol.front_m, sol.diagnostics,
                                         sol.shape, sol.guess)
         # every line of a travelling wave moves at c; the free edge leads the centre line
@@ -599,12 +639,13 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
                      diagnostics={**diag, "h_fine_m": h, "far_curvature_m-1": far_curvature},
                      extra=extra)
     if error_estimate:
+        bar.stage = f"wave, error estimate on cells {2 * h * 1e6:.0f} µm"
         if p.is_1d:
             c2 = _solve_robust(scene, 2 * h, x_f, far_curvature)[0]
         else:
-            c2 = _solve_2d_robust(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
-                                  y_edge_cells, cushion, guess).velocity_m_s
-        est = richardson(c, c2)
+            c2 = solve2d(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
+                         y_edge_cells, cushion, guess).velocity_m_s
+        est = richardson(c, c2, order=STRIPE_ORDER if scene.cavities else 2.0)
         res.error_estimate_rel = float(est.error_rel)
         res.velocity_extrapolated_m_s = float(est.extrapolated)
         res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}
@@ -676,7 +717,7 @@ WAVE_COST_S = 5.91
 WAVE_COST_EXPONENT = 0.563
 
 
-def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
+def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") -> int:
     """Nodes of the travelling-wave solve of a scene, from its geometry alone (no solve).
 
     The window runs from 40 adhesive zones behind the default front to the far edge (the
@@ -702,16 +743,31 @@ def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
     if p.is_1d:
         return int(nx)
     if scene.cavities:
-        solved = period_scene(scene) if auto_layout(scene) == "period" else scene
+        if layout == "auto":
+            layout = auto_layout(scene)
+        solved = period_scene(scene) if layout == "period" else scene
         win = replace(solved, cavities=window_cavities(solved, solved.plate.length),
                       source=scene.source)
-        ny = stripe_cross_nodes(win, 2.0 * h)[0].size
+        ny = stripe_cross_nodes(win, 2.0 * h, STRIPE_EDGE_CELLS * h)[0].size
     else:
         ny = cross_nodes(scene, h)[0].size
     return int(nx * ny)
 
 
-def predicted_wave_cost_s(scene: Scene) -> float:
-    """Predicted wall time of one wave prediction with its error estimate, s
-    (:data:`WAVE_COST_S`)."""
-    return WAVE_COST_S * (wave_nodes(scene) / 1e4) ** WAVE_COST_EXPONENT
+def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
+    """Predicted CPU time of one wave prediction with its error estimate, s
+    (:data:`WAVE_COST_S`); stripes in ``layout`` (:func:`bondlab.sim.stripes.stripe_wave`;
+    the full width of repeating stripes also solves its one period first)."""
+    from bondlab.sim.stripes import auto_layout, stripe_period
+
+    def cost(nodes):
+        return WAVE_COST_S * (nodes / 1e4) ** WAVE_COST_EXPONENT
+
+    if scene.cavities and not scene.plate.is_1d:
+        if layout == "auto":
+            layout = auto_layout(scene)
+        if layout == "full" and stripe_period(scene) is not None:
+            return cost(wave_nodes(scene, layout="full")) + cost(
+                wave_nodes(scene, layout="period"))
+        return cost(wave_nodes(scene, layout=layout))
+    return cost(wave_nodes(scene))

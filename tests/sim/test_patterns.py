@@ -13,6 +13,7 @@ from bondlab.errors import InputError
 from bondlab.masks import load_mask
 from bondlab.params import Scene, load_scene
 from bondlab.sim.grid import adhesive_zone_length
+from bondlab.sim.moving_frame import WaveProgress
 from bondlab.sim.stripes import (
     period_scene,
     stripe_nodes,
@@ -20,6 +21,7 @@ from bondlab.sim.stripes import (
     stripe_wave,
     x_invariant_stripes,
 )
+from bondlab.sim.wave import _solve_2d_robust
 
 BEAM = load_scene("thesis_beam")
 
@@ -40,9 +42,9 @@ def _striped(width, stripes, depth, sides="free", Ea=None):
     return Scene.from_dict(d, name="striped")
 
 
-def _wave(scene, layout):
+def _wave(scene, layout, **kw):
     return stripe_wave(scene, layout, h_fine=_h(scene), y_edge_cells=1.0,
-                       error_estimate=False).velocity_m_s
+                       error_estimate=False, **kw).velocity_m_s
 
 
 def test_stripe_nodes_put_every_cavity_edge_midway_between_nodes():
@@ -52,6 +54,20 @@ def test_stripe_nodes_put_every_cavity_edge_midway_between_nodes():
         k = np.searchsorted(y, edge)
         assert 0.5 * (y[k - 1] + y[k]) == pytest.approx(edge, abs=1e-15)
     assert np.max(np.diff(y)) <= 0.3e-3 + 1e-15
+
+
+def test_graded_stripe_nodes_are_fine_only_at_cavity_edges():
+    h, he = 0.2e-3, 0.05e-3
+    y = stripe_nodes([1e-3, 3e-3], 0.0, 4e-3, h, h_edge=he)
+    dy = np.diff(y)
+    for edge in (1e-3, 3e-3):
+        k = np.searchsorted(y, edge)
+        assert 0.5 * (y[k - 1] + y[k]) == pytest.approx(edge, abs=1e-15)
+        assert y[k] - y[k - 1] == pytest.approx(he, rel=0.05)  # fine across the edge
+    assert dy.max() <= h * (1 + 1e-9) and dy.max() > 0.8 * h  # coarse inside the strips
+    ratio = dy[1:] / dy[:-1]  # graded by about Y_GROWTH = 1.5 per node
+    assert np.all(ratio < 1.7) and np.all(ratio > 1 / 1.7)
+    assert y.size < 0.5 * (4e-3 / he)  # far fewer rows than uniform at the edge spacing
 
 
 def test_tournament_zones_are_x_invariant_and_repeat():
@@ -70,8 +86,10 @@ def test_tournament_zones_are_x_invariant_and_repeat():
 def test_one_period_equals_two_periods_between_symmetry_lines():
     # two periods (strip centre ... strip centre, 2 mm pitch, 1 mm cavities) with symmetry
     # sides are the one-period cell mirrored: the same wave (measured: < 0.1 %)
+    # (the full width from the flat 1D wave's start, not from the tiled period)
     two = _striped(4e-3, [(0.5e-3, 1.5e-3), (2.5e-3, 3.5e-3)], 10e-6, sides="symmetry")
-    v_period, v_two = _wave(two, "period"), _wave(two, "full")
+    v_period = _wave(two, "period")
+    v_two = _wave(two, "full", solver_2d=_solve_2d_robust)
     assert v_period == pytest.approx(v_two, rel=2e-3)
 
 
@@ -109,6 +127,18 @@ def test_progress_shows_simulated_time_front_and_wall_time():
     tr.finalize(state)
     assert tr._progress is None
     assert ProgressTracker(5.0, enabled=False).handle(state) is None  # quiet (--json)
+
+
+def test_wave_progress_shows_step_newton_change_speed_and_wall_time():
+    bar = WaveProgress(enabled=False)  # quiet: no terminal in the tests
+    bar.stage = "wave, cells 87 µm"
+    line = bar.describe(7, 31, 2.5e-5, 0.0386)
+    assert line.startswith("wave, cells 87 µm: pseudo step   7 · Newton   31 · change "
+                           "2.50e-05 · c   38.600 mm/s · wall ")
+    assert line.endswith(" s")
+    with bar:
+        bar.report(1, 2, 1.0, 0.01)  # nothing shown, nothing raised
+    assert bar._status is None
 
 
 def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone():
