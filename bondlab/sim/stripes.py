@@ -4,22 +4,21 @@ Stripes that run over the whole beam length (the tournament zones, docs/physics.
 leave the scene uniform along x, so the front settles to a travelling wave
 (:func:`bondlab.sim.wave.travelling_wave`) with the cavities carried into the moving
 window: inside a cavity the attraction Matt is 0 and the air gap is u − s + depth, as in
-the time stepper (:mod:`bondlab.sim.problem2d`).
+the time stepper (:mod:`bondlab.sim.problem2d`). Across the beam the nodes are fine only
+at the cavity edges (:func:`stripe_nodes`, an eighth of an x cell there, graded up to two x
+cells): the velocity converges about first order in the edge spacing there
+(:data:`bondlab.sim.wave.STRIPE_ORDER`).
 
 Where the stripes repeat at pitch P, the interior of a wide beam is one period repeated:
 :func:`period_scene` is the cell of width P/2 from the centre of a bonded strip (a
 symmetry line) to the centre of a cavity (another), and :func:`stripe_wave` solves it
-with ``layout="period"``: the front of an infinitely wide striped plate, one node row in
-four to eight of the full width's, seconds per zone. It leaves out the two outer strips
-at the free long edges, and in a travelling wave every line moves at one speed c, so the
-full-width velocity is not assembled from strips: the free edges drag (speed up) the
-whole front. Measured (coarse cells ℓ/1.5, B1 zone-1 layout, Ea = 0.059 J/m², 4.8 µm):
-on an 8 mm beam with two stripes the full width runs at 86.0 mm/s, the one period at
-38.6 mm/s (:data:`PERIOD_ERROR_REL`); the one period agrees with 2D time stepping of the
-same cell to 0.03 % (tests/sim/test_patterns.py). The full width of a 2 cm tournament beam
-did not finish within 5 CPU minutes at coarse cells on the shared machine, so the
-distance there is not measured: ``layout="auto"`` (:data:`AUTO_LAYOUT`) solves the full
-width, the beam as it is, and the one period is an explicit choice.
+with ``layout="period"``: the front of an infinitely wide striped plate, seconds per
+zone. It leaves out the two outer strips at the free long edges, and in a travelling
+wave every line moves at one speed c, so the free edges drag (speed up) the whole front:
+the one period is not the beam (:data:`PERIOD_ERROR_REL`, measured against the full
+width and against 2D time stepping of the whole beam). ``layout="full"`` solves the whole
+width by continuation in it (:func:`full_width_solver`: two interior periods with the
+scene's outer strips, then a period added at a time).
 """
 
 from __future__ import annotations
@@ -201,59 +200,91 @@ def stripe_cross_nodes(scene: Scene, h_y: float, h_edge: float | None = None):
     return stripe_nodes(edges, 0.0, w, h_y, h_edge), False
 
 
-def tiled_start(scene: Scene, period_solution):
-    """A start for the full-width solve: the one-period wave repeated across the width.
-
-    ``period_solution`` is :func:`bondlab.sim.wave._solve_2d`'s result on
-    :func:`period_scene` (its cell runs from a strip centre, η = 0, to a cavity centre,
-    η = P/2). Every row y of the full width takes the period's state at the same
-    distance from the nearest cavity centre, η = P/2 − dist(y, cavity centres), x in the
-    same window frame (both windows start 40 ℓ behind the same front).
-
-    Returns
-    -------
-    callable
-        ``start(problem) -> (c, Y)`` for :func:`bondlab.sim.wave._solve_2d`.
-    """
+def narrower(scene: Scene, drop: int) -> Scene:
+    """The same beam with ``drop`` periods taken out of its middle: the outer strips and
+    the stripes nearest each free edge kept where they are (from their own edge)."""
     pitch, _, _ = stripe_period(scene)
-    inner = [s for s in x_invariant_stripes(scene) if 0.0 < s[0] and s[1] < scene.plate.width]
-    c0 = 0.5 * (inner[0][0] + inner[0][1])  # a cavity centre
-    c, (y_p, prob_p) = period_solution.velocity_m_s, period_solution.state
-    Yp = y_p.reshape(prob_p.ny, prob_p.nx, 3)
+    w = scene.plate.width
+    w_new = w - drop * pitch
+    stripes = x_invariant_stripes(scene)
+    n_low = math.ceil((len(stripes) - drop) / 2)  # kept at the lower edge, the rest moved
+    keep = [*stripes[:n_low], *[(y0 - drop * pitch, y1 - drop * pitch, d)
+                                for y0, y1, d in stripes[n_low + drop:]]]
+    cav = tuple(Cavity("rect", 0.0, scene.plate.length, y0, y1, d) for y0, y1, d in keep)
+    return replace(scene, plate=replace(scene.plate, width=w_new), cavities=cav,
+                   source=scene.source)
+
+
+def widened_start(scene: Scene, narrow_solution, w_narrow: float):
+    """A start for ``scene`` from the wave of a beam ``narrower`` by whole periods: a row
+    at distance e from its nearer free edge takes the narrow beam's row at the same
+    distance from the same edge, moved by whole periods into the narrow beam's middle
+    where e is beyond it (:func:`narrower` keeps the layout at each edge)."""
+    pitch, _, _ = stripe_period(scene)
+    w = scene.plate.width
+    c, (y_n, prob_n) = narrow_solution.velocity_m_s, narrow_solution.state
+    Yn = y_n.reshape(prob_n.ny, prob_n.nx, 3)
 
     def start(prob):
-        t = np.mod(prob.y - c0, pitch)
-        eta = 0.5 * pitch - np.minimum(t, pitch - t)
-        along = np.empty((prob_p.ny, prob.nx, 3))
-        for j in range(prob_p.ny):
+        y = prob.y
+        e = np.minimum(y, w - y)
+        half = 0.5 * w_narrow
+        e_old = np.where(e <= half, e, e - pitch * np.ceil((e - half) / pitch - 1e-12))
+        y_old = np.where(y <= 0.5 * w, e_old, w_narrow - e_old)
+        if prob_n.symmetric:  # the narrow beam solved on its upper half
+            y_old = 0.5 * w_narrow + np.abs(y_old - 0.5 * w_narrow)
+        along = np.empty((prob_n.ny, prob.nx, 3))
+        for j in range(prob_n.ny):
             for k in range(3):
-                along[j, :, k] = np.interp(prob.grid.x, prob_p.grid.x, Yp[j, :, k])
+                along[j, :, k] = np.interp(prob.grid.x, prob_n.grid.x, Yn[j, :, k])
         out = np.empty((prob.ny, prob.nx, 3))
         for i in range(prob.nx):
             for k in range(3):
-                out[:, i, k] = np.interp(eta, prob_p.y, along[:, i, k])
+                out[:, i, k] = np.interp(y_old, prob_n.y, along[:, i, k])
         return c, out.ravel()
     return start
 
 
+#: Width continuation of the full-width stripe wave: it starts on the beam with this many
+#: interior periods (the outer strips kept) and adds periods, at most WIDEN_STEP a time.
+WIDEN_FROM, WIDEN_STEP = 2, 1
+
+
+def width_steps(scene: Scene) -> list[Scene]:
+    """The beams of the continuation in the width (:func:`full_width_solver`), narrowest
+    first, the scene last; just the scene when its stripes do not repeat."""
+    if stripe_period(scene) is None:
+        return [scene]
+    n_inner = len([s for s in x_invariant_stripes(scene)
+                   if 0.0 < s[0] and s[1] < scene.plate.width])
+    drops = list(range(max(n_inner - WIDEN_FROM, 0), -1, -WIDEN_STEP))
+    if drops[-1] != 0:
+        drops.append(0)
+    return [narrower(scene, d) for d in drops]
+
+
 def full_width_solver(scene: Scene):
-    """The 2D moving-frame solve of the full width, started from its one-period wave.
+    """The 2D moving-frame solve of the full width, by continuation in the width.
 
     Called as :func:`bondlab.sim.wave._solve_2d_robust` (``solver_2d`` of
-    :func:`bondlab.sim.wave.travelling_wave`): the one period (:func:`period_scene`) on
-    the same cells and window, then the full width from it (:func:`tiled_start`); the
-    Newton start is then the interior's wave, not the flat 1D wave.
+    :func:`bondlab.sim.wave.travelling_wave`): the beam with :data:`WIDEN_FROM` interior
+    stripes (its outer strips those of the scene; :func:`narrower`) from the flat 1D wave,
+    then periods added in the middle (:func:`widened_start`) up to the scene's width, on
+    the same cells and window.
     """
     from bondlab.sim.wave import _solve_2d, _solve_2d_robust
 
-    cell = period_scene(scene)
-
     def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
-        per = _solve_2d_robust(cell, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+        first, *rest = width_steps(beam)
+        out = _solve_2d_robust(first, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
                                guess)
-        out = _solve_2d(beam, h, x_f, per.diagnostics["ahead_m"], far_curvature,
-                        y_edge_cells, per.guess, cushion, start=tiled_start(beam, per))
-        out.diagnostics["period_velocity_m_s"] = per.velocity_m_s
+        widths = [first.plate.width]
+        for step in rest:
+            out = _solve_2d(step, h, x_f, out.diagnostics["ahead_m"], far_curvature,
+                            y_edge_cells, out.guess, cushion,
+                            start=widened_start(step, out, widths[-1]))
+            widths.append(step.plate.width)
+        out.diagnostics["continuation_widths_m"] = widths
         return out
     return solve
 
@@ -298,7 +329,7 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     if layout == "auto":
         layout = auto_layout(scene)
     solved = period_scene(scene) if layout == "period" else scene
-    if layout == "full" and stripe_period(scene) is not None:
+    if layout == "full" and len(width_steps(scene)) > 1:
         options.setdefault("solver_2d", full_width_solver(scene))
     res = travelling_wave(solved, **options)
     res.scene = scene

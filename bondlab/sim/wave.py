@@ -380,7 +380,7 @@ class Wave2DSolution(NamedTuple):
 #: away from it, :func:`bondlab.sim.stripes.stripe_nodes`). The velocity converges in y
 #: slowly at the edges (see :data:`STRIPE_ORDER`); fine edges and coarse strips keep the
 #: rows few.
-STRIPE_EDGE_CELLS = 0.25
+STRIPE_EDGE_CELLS = 0.125
 #: Order of convergence the Richardson estimate assumes on stripes: the cavity edges make
 #: the velocity converge about first order in the edge spacing (S8B6 zone 1: 75.47,
 #: 70.60, 68.63, 67.50 mm/s at edge spacings 2, 1, 1/2, 1/4 x cells, differences falling
@@ -432,7 +432,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
-    if callable(start):  # a start built on this problem's nodes (stripes.tiled_start)
+    if callable(start):  # a start built on this problem's nodes (stripes.widened_start)
         c, Y = start(prob)
     elif start is not None:
         c, Y = start[0], remap_state(start[1], start[2], prob)
@@ -465,8 +465,19 @@ def _pin_row(win: Scene, y_nodes: np.ndarray, symmetric: bool) -> int:
     bonded = cavity_depth(win, np.array([0.0]), y_nodes)[:, 0] == 0.0
     if not bonded.any():
         raise InputError(win.source, "cavity", "a bonded strip across the beam", "none")
-    rows = np.nonzero(bonded)[0]
-    return int(rows[np.argmin(np.abs(y_nodes[rows] - y_nodes[j]))])
+    # the centre of the bonded strip nearest the centre line: beside a cavity edge the
+    # front's gap is held by the edge, and the pin there loses the front (measured: the
+    # 12 mm B1 beam, whose centre line is a cavity centre, did not converge)
+    runs = np.split(np.nonzero(bonded)[0], np.nonzero(np.diff(np.nonzero(bonded)[0]) > 1)[0]
+                    + 1)
+    first = 0 if symmetric else -1  # the half beam's row 0 is the centre line, no edge
+    interior = [r for r in runs if r[0] > first and r[-1] < y_nodes.size - 1] or runs
+
+    def mid(r):  # a strip through the centre line of a half beam is centred on it
+        return y_nodes[0] if symmetric and r[0] == 0 else 0.5 * (y_nodes[r[0]]
+                                                                + y_nodes[r[-1]])
+    run = interior[int(np.argmin([abs(mid(r) - y_nodes[j]) for r in interior]))]
+    return int(run[np.argmin(np.abs(y_nodes[run] - mid(run)))])
 
 
 def _start_speed_ratio(scene: Scene) -> float:
@@ -758,7 +769,7 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
     """Predicted CPU time of one wave prediction with its error estimate, s
     (:data:`WAVE_COST_S`); stripes in ``layout`` (:func:`bondlab.sim.stripes.stripe_wave`;
     the full width of repeating stripes also solves its one period first)."""
-    from bondlab.sim.stripes import auto_layout, stripe_period
+    from bondlab.sim.stripes import auto_layout, width_steps
 
     def cost(nodes):
         return WAVE_COST_S * (nodes / 1e4) ** WAVE_COST_EXPONENT
@@ -766,8 +777,7 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
     if scene.cavities and not scene.plate.is_1d:
         if layout == "auto":
             layout = auto_layout(scene)
-        if layout == "full" and stripe_period(scene) is not None:
-            return cost(wave_nodes(scene, layout="full")) + cost(
-                wave_nodes(scene, layout="period"))
+        if layout == "full":  # every beam of the continuation in the width
+            return sum(cost(wave_nodes(beam, layout="full")) for beam in width_steps(scene))
         return cost(wave_nodes(scene, layout=layout))
     return cost(wave_nodes(scene))

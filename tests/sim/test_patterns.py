@@ -86,7 +86,7 @@ def test_tournament_zones_are_x_invariant_and_repeat():
 def test_one_period_equals_two_periods_between_symmetry_lines():
     # two periods (strip centre ... strip centre, 2 mm pitch, 1 mm cavities) with symmetry
     # sides are the one-period cell mirrored: the same wave (measured: < 0.1 %)
-    # (the full width from the flat 1D wave's start, not from the tiled period)
+    # (the full width from the flat 1D wave's start, no continuation in the width)
     two = _striped(4e-3, [(0.5e-3, 1.5e-3), (2.5e-3, 3.5e-3)], 10e-6, sides="symmetry")
     v_period = _wave(two, "period")
     v_two = _wave(two, "full", solver_2d=_solve_2d_robust)
