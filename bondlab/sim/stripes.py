@@ -34,10 +34,14 @@ from bondlab.params import Cavity, Scene
 __all__ = ["PERIOD_ERROR_REL", "period_scene", "stripe_nodes", "stripe_period",
            "stripe_wave", "x_invariant_stripes"]
 
-#: Relative distance of the one-period wave from the full-width wave, measured on an 8 mm
-#: beam with two B1 zone-1 stripes (38.6 against 86.0 mm/s, coarse cells): the one period
-#: is the interior of an infinitely wide striped plate, not a narrow beam.
-PERIOD_ERROR_REL = 0.55
+#: Relative distance of the one-period wave from the whole 2 cm beam, |period − full| /
+#: full: 2D time stepping of 2 cm beams with B1 zone-1 stripes (1 mm cavities, 2.5 mm
+#: strips, Ea = 0.04; BENCHMARKS.md, issue 12 record) ran at 26.06 / 45.84 mm/s (1 / 10 µm
+#: deep) against one period's 16.84 / 33.34 (1.5 cells): 35 % and 27 % slower. Narrower
+#: beams are further off (8 mm, two stripes: 55 %; the width continuation of the 2 cm
+#: S3B1 zone 1 at 8 / 12 / 16 mm: 54 / 45 / 39 %). The one period is the interior of an
+#: infinitely wide striped plate, not a 2 cm beam.
+PERIOD_ERROR_REL = 0.35
 
 
 def x_invariant_stripes(scene: Scene) -> tuple[tuple[float, float, float], ...] | None:
@@ -290,7 +294,8 @@ def full_width_solver(scene: Scene):
 
 
 #: The layout ``stripe_wave(layout="auto")`` solves (see the module docstring): the full
-#: width until the one period's distance from it is measured small on the 2 cm beams.
+#: width, the beam as it is; the one period is 27-35 % off it on the 2 cm beams
+#: (:data:`PERIOD_ERROR_REL`).
 AUTO_LAYOUT = "full"
 
 

@@ -728,6 +728,17 @@ WAVE_COST_S = 5.91
 WAVE_COST_EXPONENT = 0.563
 
 
+#: Cost of one beam of the full-width stripe wave's continuation in the width, solve and
+#: companion: CPU ≈ FULL_WIDTH_COST_S · (nodes / 10⁴)^FULL_WIDTH_COST_EXPONENT. The full
+#: width's sparse factorisations grow faster than the small problems' of
+#: :data:`WAVE_COST_S`: fitted on three single full-width solves of the 8 mm beam with two
+#: B1 stripes (5304, 7344, 10200 nodes: 10.4, 18.7, 26.4 s CPU on the loaded 2-core VM),
+#: × 1.2 for the companion on cells × 2 (a third of the nodes). An extrapolation beyond
+#: 10⁴ nodes (the 2 cm beams have 3-7 × 10⁴).
+FULL_WIDTH_COST_S = 30.6
+FULL_WIDTH_COST_EXPONENT = 1.4
+
+
 def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") -> int:
     """Nodes of the travelling-wave solve of a scene, from its geometry alone (no solve).
 
@@ -778,6 +789,7 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
         if layout == "auto":
             layout = auto_layout(scene)
         if layout == "full":  # every beam of the continuation in the width
-            return sum(cost(wave_nodes(beam, layout="full")) for beam in width_steps(scene))
+            return sum(FULL_WIDTH_COST_S * (wave_nodes(beam, layout="full") / 1e4)
+                       ** FULL_WIDTH_COST_EXPONENT for beam in width_steps(scene))
         return cost(wave_nodes(scene, layout=layout))
     return cost(wave_nodes(scene))

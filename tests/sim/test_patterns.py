@@ -93,6 +93,22 @@ def test_one_period_equals_two_periods_between_symmetry_lines():
     assert v_period == pytest.approx(v_two, rel=2e-3)
 
 
+def test_free_long_edges_speed_the_whole_striped_front(monkeypatch):
+    # 8 mm beam, two B1 zone-1 stripes (1 mm cavities at pitch 4 mm, 1.5 mm outer strips),
+    # 4.8 µm deep, Ea = 0.059. 2D time stepping of the whole beam (1.5 cells per zone,
+    # y spacing one x cell, t_end 0.5 s, 34 s CPU, so recorded here, not rerun) runs at
+    # 88.7 mm/s (88.85 ... 88.68 over the last 60 % of its path); the wave on y nodes of
+    # that class (uniform, one x cell, as the time stepper's) gives 86.0 mm/s, and one
+    # period (no free edge) 38.6: the free edges set the speed of the whole front
+    import bondlab.sim.wave as wave
+
+    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
+    beam = _striped(8e-3, [(1.5e-3, 2.5e-3), (5.5e-3, 6.5e-3)], 4.8e-6, Ea=0.059)
+    v_full = _wave(beam, "full")
+    assert v_full == pytest.approx(88.7e-3, rel=0.05)
+    assert v_full > 2.0 * _wave(beam, "period")
+
+
 def test_deeper_cavities_and_narrower_strips_are_faster():
     # B1 zone 1 (5 x 1 mm, 3 mm strips) and zone 2 (10 x 0.5 mm, 1.5 mm strips), one period
     mask = load_mask("tournament_B1")
@@ -141,10 +157,14 @@ def test_wave_progress_shows_step_newton_change_speed_and_wall_time():
     assert bar._status is None
 
 
-def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone():
+def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone(monkeypatch):
     # tournament S3B1 zone 1, one period: 2D time stepping of that cell at 1.5 cells per
     # adhesive zone (t_end 1.5 s; a 270 s run on the shared 2-core VM, so its figure is
     # kept here, not rerun) reports 38.627 mm/s steady (38.25 mm/s while its front crosses
-    # 47-53 mm, still slowing); the wave, same x cells, y spacing one x cell: 38.637 mm/s
+    # 47-53 mm, still slowing); the wave, same x cells, y spacing one x cell (the class of
+    # the time stepper's y nodes; the default refines the cavity edges, 36.9 mm/s): 38.637
+    import bondlab.sim.wave as wave
+
+    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
     v = _wave(load_scene("tournament_S3B1_z1"), "period")
     assert v == pytest.approx(38.627e-3, rel=0.01)
