@@ -718,14 +718,13 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
 
 #: Cost model of one wave prediction (the solve, its Richardson companion on cells × 2 and
 #: the 1D start): CPU ≈ WAVE_COST_S · (nodes / 10⁴)^WAVE_COST_EXPONENT, nodes those of the
-#: main solve (:func:`wave_nodes`). Least squares of log CPU time on log nodes over 13 runs
-#: of bench/patterns.py --waves (2-core VM, one process; the 10 one-period tournament
-#: zones of pitch 2-8 mm, 2.4-7.1 s, and the flat 1D and 2D waves, 0.9 and 6.0 s): every
-#: one within 0.79-1.62× of it. Not captured: the 1 mm pitch zones (z3 of B1 and B6)
-#: need 15-47× more (slow pseudo-transient relaxation, 37-112 s), and the full width is
-#: an extrapolation beyond 8200 nodes.
-WAVE_COST_S = 5.91
-WAVE_COST_EXPONENT = 0.563
+#: main solve (:func:`wave_nodes`). Least squares of log CPU time on log nodes over 17 runs
+#: of ``bench/patterns.py --waves --layout period`` (2-core VM, one process, loaded by
+#: other jobs: CPU time, ``time.process_time``): the 15 one-period tournament zones (3936-
+#: 10824 nodes, 5.2-15.4 s) and the flat 1D and 2D waves (1.4 and 7.7 s); every one within
+#: 0.75-1.37× of it. The full width has its own model (:data:`FULL_WIDTH_COST_S`).
+WAVE_COST_S = 10.7
+WAVE_COST_EXPONENT = 0.622
 
 
 #: Cost of one beam of the full-width stripe wave's continuation in the width, solve and
