@@ -434,6 +434,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
     if callable(start):  # a start built on this problem's nodes (stripes.widened_start)
         c, Y = start(prob)
+        Y = _repinned(Y, prob, j_c, i_pin)
     elif start is not None:
         c, Y = start[0], remap_state(start[1], start[2], prob)
     else:
@@ -450,6 +451,32 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
                  "cut": bool(cut), "window_m": [float(x0), float(x0 + length)]})
     shape = {"y_m": y_nodes.tolist(), "x_front_m": rows.tolist()}
     return Wave2DSolution(c, float(x[i_pin] + x0), diag, shape, guess, (y, prob))
+
+
+def _repinned(Y: np.ndarray, prob, j_c: int, i_pin: int) -> np.ndarray:
+    """A start moved along x so that its front on row ``j_c`` sits on the pinned node.
+
+    A start interpolated across rows (:func:`bondlab.sim.stripes.widened_start`) has its
+    front a fraction of a cell off the pin; the pin equation then asks the first
+    pseudo-time step, which can barely move the state, for a jump in c, and the
+    relaxation fails (measured: the 16 → 20 mm step of the B1 zone-1 beam, pin residual
+    0.38 z0). The gap on row ``j_c`` crosses z0 + tol at x_c; every row is moved by
+    x_pin − x_c.
+    """
+    x = prob.grid.x
+    Y = Y.reshape(prob.ny, prob.nx, 3)
+    target = prob.z0 + prob.front_tol
+    d = Y[j_c, :, 0] - prob.s[j_c * prob.nx: (j_c + 1) * prob.nx] - target
+    cross = np.nonzero((d[:-1] <= 0) & (d[1:] > 0))[0]
+    if cross.size == 0:
+        return Y.ravel()
+    k = int(cross[np.argmin(np.abs(cross - i_pin))])
+    x_c = x[k] + (x[k + 1] - x[k]) * (-d[k]) / (d[k + 1] - d[k])
+    out = np.empty_like(Y)
+    for j in range(prob.ny):
+        for m in range(3):
+            out[j, :, m] = np.interp(x + (x_c - x[i_pin]), x, Y[j, :, m])
+    return out.ravel()
 
 
 def _pin_row(win: Scene, y_nodes: np.ndarray, symmetric: bool) -> int:
