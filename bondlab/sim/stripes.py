@@ -18,7 +18,8 @@ wave every line moves at one speed c, so the free edges drag (speed up) the whol
 the one period is not the beam (:data:`PERIOD_ERROR_REL`, measured against the full
 width and against 2D time stepping of the whole beam). ``layout="full"`` solves the whole
 width by continuation in it (:func:`full_width_solver`: two interior periods with the
-scene's outer strips, then a period added at a time).
+scene's outer strips, then a period added at a time): the 2 cm S3B1 zone-1 beam runs at
+55.4 mm/s against one period's 36.6 (ℓ/1.5, 105 s CPU for the four widths).
 """
 
 from __future__ import annotations
@@ -35,12 +36,13 @@ __all__ = ["PERIOD_ERROR_REL", "period_scene", "stripe_nodes", "stripe_period",
            "stripe_wave", "x_invariant_stripes"]
 
 #: Relative distance of the one-period wave from the whole 2 cm beam, |period − full| /
-#: full: 2D time stepping of 2 cm beams with B1 zone-1 stripes (1 mm cavities, 2.5 mm
-#: strips, Ea = 0.04; BENCHMARKS.md, issue 12 record) ran at 26.06 / 45.84 mm/s (1 / 10 µm
-#: deep) against one period's 16.84 / 33.34 (1.5 cells): 35 % and 27 % slower. Narrower
-#: beams are further off (8 mm, two stripes: 55 %; the width continuation of the 2 cm
-#: S3B1 zone 1 at 8 / 12 / 16 mm: 54 / 45 / 39 %). The one period is the interior of an
-#: infinitely wide striped plate, not a 2 cm beam.
+#: full, ℓ/1.5 cells: the full-width wave of tournament S3B1 zone 1 runs at 55.42 mm/s,
+#: its one period at 36.57 (34 % slower); 2D time stepping of 2 cm beams with the older B1
+#: zone-1 layout (1 mm cavities, 2.5 mm strips, Ea = 0.04; BENCHMARKS.md, issue 12
+#: record) ran at 26.06 / 45.84 mm/s (1 / 10 µm deep) against one period's 16.84 / 33.34
+#: (35 % and 27 % slower). Narrower beams are further off (8 mm, two stripes: 53-55 %;
+#: the width continuation of S3B1 zone 1 at 8 / 12 / 16 mm: 54 / 45 / 39 %). The one
+#: period is the interior of an infinitely wide striped plate, not a 2 cm beam.
 PERIOD_ERROR_REL = 0.35
 
 
@@ -314,9 +316,11 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     scene : Scene
         Stripes over the whole length (:func:`x_invariant_stripes`).
     layout : {"auto", "period", "full"}
-        ``full``: the whole width with its free long edges; ``period``: one period
-        (:func:`period_scene`), the interior of a wide striped beam; ``auto``: the period
-        when the stripes repeat, else the full width.
+        ``full``: the whole width with its free long edges (repeating stripes by
+        continuation in the width, :func:`full_width_solver`); ``period``: one period
+        (:func:`period_scene`), the interior of an infinitely wide striped plate, up to
+        :data:`PERIOD_ERROR_REL` off a 2 cm beam; ``auto``: :data:`AUTO_LAYOUT` (the
+        full width).
     **options
         Passed to :func:`bondlab.sim.wave.travelling_wave`.
 
