@@ -83,7 +83,16 @@ def test_tournament_zones_are_x_invariant_and_repeat():
         period_scene(_striped(0.02, [(0.005, 0.006)], 10e-6))
 
 
-def test_one_period_equals_two_periods_between_symmetry_lines():
+@pytest.fixture
+def coarse_edges(monkeypatch):
+    """Cavity edges at half an x cell instead of an eighth: fewer rows, for the tests
+    whose claim does not depend on the edge resolution (an equality, a direction)."""
+    import bondlab.sim.wave as wave
+
+    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 0.5)
+
+
+def test_one_period_equals_two_periods_between_symmetry_lines(coarse_edges):
     # two periods (strip centre ... strip centre, 2 mm pitch, 1 mm cavities) with symmetry
     # sides are the one-period cell mirrored: the same wave (measured: < 0.1 %)
     # (the full width from the flat 1D wave's start, no continuation in the width)
@@ -109,7 +118,7 @@ def test_free_long_edges_speed_the_whole_striped_front(monkeypatch):
     assert v_full > 2.0 * _wave(beam, "period")
 
 
-def test_deeper_cavities_and_narrower_strips_are_faster():
+def test_deeper_cavities_and_narrower_strips_are_faster(coarse_edges):
     # B1 zone 1 (5 x 1 mm, 3 mm strips) and zone 2 (10 x 0.5 mm, 1.5 mm strips), one period
     mask = load_mask("tournament_B1")
     z1, z2 = mask.zone(1).stripes, mask.zone(2).stripes
