@@ -19,7 +19,8 @@ the one period is not the beam (:data:`PERIOD_ERROR_REL`, measured against the f
 width and against 2D time stepping of the whole beam). ``layout="full"`` solves the whole
 width by continuation in it (:func:`full_width_solver`: two interior periods with the
 scene's outer strips, then a period added at a time): the 2 cm S3B1 zone-1 beam runs at
-55.4 mm/s against one period's 36.6 (ℓ/1.5, 105 s CPU for the four widths).
+54.61 mm/s at ℓ/3 (374 s CPU for the four widths; 55.42 at ℓ/1.5, 105 s: ± 1.5 %)
+against one period's 36.24.
 """
 
 from __future__ import annotations

@@ -759,8 +759,9 @@ WAVE_COST_EXPONENT = 0.622
 #: width's sparse factorisations grow faster than the small problems' of
 #: :data:`WAVE_COST_S`: fitted on three single full-width solves of the 8 mm beam with two
 #: B1 stripes (5304, 7344, 10200 nodes: 10.4, 18.7, 26.4 s CPU on the loaded 2-core VM),
-#: × 1.2 for the companion on cells × 2 (a third of the nodes). An extrapolation beyond
-#: 10⁴ nodes (the 2 cm beams have 3-7 × 10⁴).
+#: × 1.2 for the companion on cells × 2 (a third of the nodes). Checked on the 2 cm S3B1
+#: zone-1 beam (four widths up to 32656 nodes): predicted 431 s for the solve at ℓ/3 and
+#: its companion at ℓ/1.5, measured 374 + 105 s (1.11×).
 FULL_WIDTH_COST_S = 30.6
 FULL_WIDTH_COST_EXPONENT = 1.4
 
