@@ -4,22 +4,23 @@ Stripes that run over the whole beam length (the tournament zones, docs/physics.
 leave the scene uniform along x, so the front settles to a travelling wave
 (:func:`bondlab.sim.wave.travelling_wave`) with the cavities carried into the moving
 window: inside a cavity the attraction Matt is 0 and the air gap is u − s + depth, as in
-the time stepper (:mod:`bondlab.sim.problem2d`).
+the time stepper (:mod:`bondlab.sim.problem2d`). Across the beam the nodes are fine only
+at the cavity edges (:func:`stripe_nodes`, an eighth of an x cell there, graded up to two x
+cells): the velocity converges about first order in the edge spacing there
+(:data:`bondlab.sim.wave.STRIPE_ORDER`).
 
 Where the stripes repeat at pitch P, the interior of a wide beam is one period repeated:
 :func:`period_scene` is the cell of width P/2 from the centre of a bonded strip (a
 symmetry line) to the centre of a cavity (another), and :func:`stripe_wave` solves it
-with ``layout="period"``: the front of an infinitely wide striped plate, one node row in
-four to eight of the full width's, seconds per zone. It leaves out the two outer strips
-at the free long edges, and in a travelling wave every line moves at one speed c, so the
-full-width velocity is not assembled from strips: the free edges drag (speed up) the
-whole front. Measured (coarse cells ℓ/1.5, B1 zone-1 layout, Ea = 0.059 J/m², 4.8 µm):
-on an 8 mm beam with two stripes the full width runs at 86.0 mm/s, the one period at
-38.6 mm/s (:data:`PERIOD_ERROR_REL`); the one period agrees with 2D time stepping of the
-same cell to 0.03 % (tests/sim/test_patterns.py). The full width of a 2 cm tournament beam
-did not finish within 5 CPU minutes at coarse cells on the shared machine, so the
-distance there is not measured: ``layout="auto"`` (:data:`AUTO_LAYOUT`) solves the full
-width, the beam as it is, and the one period is an explicit choice.
+with ``layout="period"``: the front of an infinitely wide striped plate, seconds per
+zone. It leaves out the two outer strips at the free long edges, and in a travelling
+wave every line moves at one speed c, so the free edges drag (speed up) the whole front:
+the one period is not the beam (:data:`PERIOD_ERROR_REL`, measured against the full
+width and against 2D time stepping of the whole beam). ``layout="full"`` solves the whole
+width by continuation in it (:func:`full_width_solver`: two interior periods with the
+scene's outer strips, then a period added at a time): the 2 cm S3B1 zone-1 beam runs at
+54.61 mm/s at ℓ/3 (374 s CPU for the four widths; 55.42 at ℓ/1.5, 105 s: ± 1.5 %)
+against one period's 36.24.
 """
 
 from __future__ import annotations
@@ -35,10 +36,15 @@ from bondlab.params import Cavity, Scene
 __all__ = ["PERIOD_ERROR_REL", "period_scene", "stripe_nodes", "stripe_period",
            "stripe_wave", "x_invariant_stripes"]
 
-#: Relative distance of the one-period wave from the full-width wave, measured on an 8 mm
-#: beam with two B1 zone-1 stripes (38.6 against 86.0 mm/s, coarse cells): the one period
-#: is the interior of an infinitely wide striped plate, not a narrow beam.
-PERIOD_ERROR_REL = 0.55
+#: Relative distance of the one-period wave from the whole 2 cm beam, |period − full| /
+#: full, ℓ/1.5 cells: the full-width wave of tournament S3B1 zone 1 runs at 55.42 mm/s,
+#: its one period at 36.57 (34 % slower); 2D time stepping of 2 cm beams with the older B1
+#: zone-1 layout (1 mm cavities, 2.5 mm strips, Ea = 0.04; BENCHMARKS.md, issue 12
+#: record) ran at 26.06 / 45.84 mm/s (1 / 10 µm deep) against one period's 16.84 / 33.34
+#: (35 % and 27 % slower). Narrower beams are further off (8 mm, two stripes: 53-55 %;
+#: the width continuation of S3B1 zone 1 at 8 / 12 / 16 mm: 54 / 45 / 39 %). The one
+#: period is the interior of an infinitely wide striped plate, not a 2 cm beam.
+PERIOD_ERROR_REL = 0.35
 
 
 def x_invariant_stripes(scene: Scene) -> tuple[tuple[float, float, float], ...] | None:
@@ -129,12 +135,38 @@ def window_cavities(scene: Scene, length: float) -> tuple[Cavity, ...]:
                         else math.inf, d) for y0, y1, d in stripes)
 
 
-def stripe_nodes(interfaces, lo: float, hi: float, h: float) -> np.ndarray:
+#: Growth of the y spacing away from a cavity edge (per node spacing, as a geometric
+#: grading: spacing ≈ h_edge + (growth − 1) · distance, capped at the coarse spacing).
+Y_GROWTH = 1.5
+
+
+def _graded(a: float, b: float, fine_a: bool, fine_b: bool, h_edge: float,
+            h: float) -> np.ndarray:
+    """Nodes on [a, b] (both nodes): spacing ``h_edge`` at a fine end, growing by
+    :data:`Y_GROWTH` away from it up to ``h`` (equal increments of ∫ dy / spacing)."""
+    t = np.linspace(a, b, 401)
+    dist = np.full(t.size, np.inf)
+    if fine_a:
+        dist = np.minimum(dist, t - a)
+    if fine_b:
+        dist = np.minimum(dist, b - t)
+    spacing = np.minimum(h, h_edge + (Y_GROWTH - 1.0) * dist)
+    inv = 1.0 / spacing
+    F = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(t))])
+    n = max(math.ceil(F[-1] - 1e-9), 1)
+    return np.interp(np.linspace(0.0, F[-1], n + 1), F, t)
+
+
+def stripe_nodes(interfaces, lo: float, hi: float, h: float,
+                 h_edge: float | None = None) -> np.ndarray:
     """Nodes on [lo, hi] with every interface (a cavity edge) midway between two nodes.
 
     The finite-volume dual cells end midway between nodes, so a cavity edge there
     separates bonded cells from cavity cells exactly. Each segment between interfaces gets
-    spacing at most ``h`` (and at least two intervals); ``lo`` and ``hi`` are nodes.
+    spacing at most ``h`` (and at least two intervals); with ``h_edge`` < ``h`` the
+    spacing is ``h_edge`` at the interfaces and grows away from them
+    (:data:`Y_GROWTH`) up to ``h``: fine only where a cavity edge is. ``lo`` and ``hi``
+    are nodes.
     """
     bounds = np.concatenate([[lo], np.sort(np.asarray(interfaces, float)), [hi]])
     seg = np.diff(bounds)
@@ -142,22 +174,23 @@ def stripe_nodes(interfaces, lo: float, hi: float, h: float) -> np.ndarray:
         raise InputError("cavity", "cavity edges", "distinct stripe edges inside the beam",
                          list(bounds))
     h_seg = np.minimum(h, seg / 2.0)
-    delta = 0.5 * np.minimum(h_seg[:-1], h_seg[1:])  # half offset at each interface
+    he = np.minimum(h_seg, h if h_edge is None else h_edge)  # spacing at the interfaces
+    delta = 0.5 * np.minimum(he[:-1], he[1:])  # half offset at each interface
     nodes = []
     for k in range(seg.size):
-        a = bounds[k] + (delta[k - 1] if k > 0 else 0.0)
-        b = bounds[k + 1] - (delta[k] if k < seg.size - 1 else 0.0)
-        n = max(math.ceil((b - a) / h_seg[k] - 1e-9), 1)
-        nodes.append(np.linspace(a, b, n + 1))
+        first, last = k == 0, k == seg.size - 1
+        a = bounds[k] + (0.0 if first else delta[k - 1])
+        b = bounds[k + 1] - (0.0 if last else delta[k])
+        nodes.append(_graded(a, b, not first, not last, he[k], h_seg[k]))
     return np.concatenate(nodes)
 
 
-def stripe_cross_nodes(scene: Scene, h_y: float):
+def stripe_cross_nodes(scene: Scene, h_y: float, h_edge: float | None = None):
     """Nodes across a striped window and whether it is the upper half (centre line y[0]).
 
-    Uniform spacing ``h_y`` with every stripe edge midway between two nodes
-    (:func:`stripe_nodes`); a pattern symmetric about w/2 on a beam with free sides is
-    solved on the upper half.
+    Spacing ``h_y``, graded down to ``h_edge`` at every stripe edge, with every stripe
+    edge midway between two nodes (:func:`stripe_nodes`); a pattern symmetric about w/2
+    on a beam with free sides is solved on the upper half.
     """
     from bondlab.sim.run2d import is_symmetric
 
@@ -169,12 +202,103 @@ def stripe_cross_nodes(scene: Scene, h_y: float):
         if any(abs(e - half) < 1e-12 for e in edges):  # an edge on the centre line
             symmetric = False
         else:
-            return stripe_nodes([e for e in edges if e > half], half, w, h_y), True
-    return stripe_nodes(edges, 0.0, w, h_y), False
+            return stripe_nodes([e for e in edges if e > half], half, w, h_y,
+                                h_edge), True
+    return stripe_nodes(edges, 0.0, w, h_y, h_edge), False
+
+
+def narrower(scene: Scene, drop: int) -> Scene:
+    """The same beam with ``drop`` periods taken out of its middle: the outer strips and
+    the stripes nearest each free edge kept where they are (from their own edge)."""
+    pitch, _, _ = stripe_period(scene)
+    w = scene.plate.width
+    w_new = w - drop * pitch
+    stripes = x_invariant_stripes(scene)
+    n_low = math.ceil((len(stripes) - drop) / 2)  # kept at the lower edge, the rest moved
+    keep = [*stripes[:n_low], *[(y0 - drop * pitch, y1 - drop * pitch, d)
+                                for y0, y1, d in stripes[n_low + drop:]]]
+    cav = tuple(Cavity("rect", 0.0, scene.plate.length, y0, y1, d) for y0, y1, d in keep)
+    return replace(scene, plate=replace(scene.plate, width=w_new), cavities=cav,
+                   source=scene.source)
+
+
+def widened_start(scene: Scene, narrow_solution, w_narrow: float):
+    """A start for ``scene`` from the wave of a beam ``narrower`` by whole periods: a row
+    at distance e from its nearer free edge takes the narrow beam's row at the same
+    distance from the same edge, moved by whole periods into the narrow beam's middle
+    where e is beyond it (:func:`narrower` keeps the layout at each edge)."""
+    pitch, _, _ = stripe_period(scene)
+    w = scene.plate.width
+    c, (y_n, prob_n) = narrow_solution.velocity_m_s, narrow_solution.state
+    Yn = y_n.reshape(prob_n.ny, prob_n.nx, 3)
+
+    def start(prob):
+        y = prob.y
+        e = np.minimum(y, w - y)
+        half = 0.5 * w_narrow
+        e_old = np.where(e <= half, e, e - pitch * np.ceil((e - half) / pitch - 1e-12))
+        y_old = np.where(y <= 0.5 * w, e_old, w_narrow - e_old)
+        if prob_n.symmetric:  # the narrow beam solved on its upper half
+            y_old = 0.5 * w_narrow + np.abs(y_old - 0.5 * w_narrow)
+        along = np.empty((prob_n.ny, prob.nx, 3))
+        for j in range(prob_n.ny):
+            for k in range(3):
+                along[j, :, k] = np.interp(prob.grid.x, prob_n.grid.x, Yn[j, :, k])
+        out = np.empty((prob.ny, prob.nx, 3))
+        for i in range(prob.nx):
+            for k in range(3):
+                out[:, i, k] = np.interp(y_old, prob_n.y, along[:, i, k])
+        return c, out.ravel()
+    return start
+
+
+#: Width continuation of the full-width stripe wave: it starts on the beam with this many
+#: interior periods (the outer strips kept) and adds periods, at most WIDEN_STEP a time.
+WIDEN_FROM, WIDEN_STEP = 2, 1
+
+
+def width_steps(scene: Scene) -> list[Scene]:
+    """The beams of the continuation in the width (:func:`full_width_solver`), narrowest
+    first, the scene last; just the scene when its stripes do not repeat."""
+    if stripe_period(scene) is None:
+        return [scene]
+    n_inner = len([s for s in x_invariant_stripes(scene)
+                   if 0.0 < s[0] and s[1] < scene.plate.width])
+    drops = list(range(max(n_inner - WIDEN_FROM, 0), -1, -WIDEN_STEP))
+    if drops[-1] != 0:
+        drops.append(0)
+    return [narrower(scene, d) for d in drops]
+
+
+def full_width_solver(scene: Scene):
+    """The 2D moving-frame solve of the full width, by continuation in the width.
+
+    Called as :func:`bondlab.sim.wave._solve_2d_robust` (``solver_2d`` of
+    :func:`bondlab.sim.wave.travelling_wave`): the beam with :data:`WIDEN_FROM` interior
+    stripes (its outer strips those of the scene; :func:`narrower`) from the flat 1D wave,
+    then periods added in the middle (:func:`widened_start`) up to the scene's width, on
+    the same cells and window.
+    """
+    from bondlab.sim.wave import _solve_2d, _solve_2d_robust
+
+    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+        first, *rest = width_steps(beam)
+        out = _solve_2d_robust(first, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                               guess)
+        widths = [first.plate.width]
+        for step in rest:
+            out = _solve_2d(step, h, x_f, out.diagnostics["ahead_m"], far_curvature,
+                            y_edge_cells, out.guess, cushion,
+                            start=widened_start(step, out, widths[-1]))
+            widths.append(step.plate.width)
+        out.diagnostics["continuation_widths_m"] = widths
+        return out
+    return solve
 
 
 #: The layout ``stripe_wave(layout="auto")`` solves (see the module docstring): the full
-#: width until the one period's distance from it is measured small on the 2 cm beams.
+#: width, the beam as it is; the one period is 27-35 % off it on the 2 cm beams
+#: (:data:`PERIOD_ERROR_REL`).
 AUTO_LAYOUT = "full"
 
 
@@ -193,9 +317,11 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     scene : Scene
         Stripes over the whole length (:func:`x_invariant_stripes`).
     layout : {"auto", "period", "full"}
-        ``full``: the whole width with its free long edges; ``period``: one period
-        (:func:`period_scene`), the interior of a wide striped beam; ``auto``: the period
-        when the stripes repeat, else the full width.
+        ``full``: the whole width with its free long edges (repeating stripes by
+        continuation in the width, :func:`full_width_solver`); ``period``: one period
+        (:func:`period_scene`), the interior of an infinitely wide striped plate, up to
+        :data:`PERIOD_ERROR_REL` off a 2 cm beam; ``auto``: :data:`AUTO_LAYOUT` (the
+        full width).
     **options
         Passed to :func:`bondlab.sim.wave.travelling_wave`.
 
@@ -213,6 +339,8 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     if layout == "auto":
         layout = auto_layout(scene)
     solved = period_scene(scene) if layout == "period" else scene
+    if layout == "full" and len(width_steps(scene)) > 1:
+        options.setdefault("solver_2d", full_width_solver(scene))
     res = travelling_wave(solved, **options)
     res.scene = scene
     res.diagnostics["stripes"] = {"layout": layout,

@@ -30,7 +30,13 @@ from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
 from bondlab.sim.discrete import remap_state
 from bondlab.sim.grid import adhesive_zone_length, zone_grid
-from bondlab.sim.moving_frame import _TOUCHDOWN_AHEAD_M, _relax, _WaveSystem, _x_derivative
+from bondlab.sim.moving_frame import (
+    _TOUCHDOWN_AHEAD_M,
+    WaveProgress,
+    _relax,
+    _WaveSystem,
+    _x_derivative,
+)
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 from bondlab.sim.richardson import richardson
 
@@ -370,6 +376,18 @@ class Wave2DSolution(NamedTuple):
     state: tuple
 
 
+#: Stripes: y spacing at a cavity edge, in x cells (graded up to ``y_edge_cells`` x cells
+#: away from it, :func:`bondlab.sim.stripes.stripe_nodes`). The velocity converges in y
+#: slowly at the edges (see :data:`STRIPE_ORDER`); fine edges and coarse strips keep the
+#: rows few.
+STRIPE_EDGE_CELLS = 0.125
+#: Order of convergence the Richardson estimate assumes on stripes: the cavity edges make
+#: the velocity converge about first order in the edge spacing (S8B6 zone 1: 75.47,
+#: 70.60, 68.63, 67.50 mm/s at edge spacings 2, 1, 1/2, 1/4 x cells, differences falling
+#: by 0.40 and 0.57 per halving), not second as the flat beam.
+STRIPE_ORDER = 1.0
+
+
 def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
               far_curvature: float, y_edge_cells: float, guess, cushion: str = "open",
               start=None):
@@ -403,7 +421,8 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
                   cavities=window_cavities(scene, length), source=scene.source)
     grid = zone_grid(length, h_fine, behind - 10 * ell - 2e-3, min(behind + 12e-3, length))
     if win.cavities:
-        y_nodes, symmetric = stripe_cross_nodes(win, y_edge_cells * h_fine)
+        y_nodes, symmetric = stripe_cross_nodes(win, y_edge_cells * h_fine,
+                                                STRIPE_EDGE_CELLS * h_fine)
     else:
         y_nodes, symmetric = cross_nodes(win, h_fine, y_edge_cells)
     prob = BondingProblem2D(win, grid, y_nodes, symmetric, far_curvature=far_curvature)
@@ -413,7 +432,10 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
-    if start is not None:
+    if callable(start):  # a start built on this problem's nodes (stripes.widened_start)
+        c, Y = start(prob)
+        Y = _repinned(Y, prob, j_c, i_pin)
+    elif start is not None:
         c, Y = start[0], remap_state(start[1], start[2], prob)
     else:
         Y = np.zeros((prob.n, 3))
@@ -431,6 +453,32 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     return Wave2DSolution(c, float(x[i_pin] + x0), diag, shape, guess, (y, prob))
 
 
+def _repinned(Y: np.ndarray, prob, j_c: int, i_pin: int) -> np.ndarray:
+    """A start moved along x so that its front on row ``j_c`` sits on the pinned node.
+
+    A start interpolated across rows (:func:`bondlab.sim.stripes.widened_start`) has its
+    front a fraction of a cell off the pin; the pin equation then asks the first
+    pseudo-time step, which can barely move the state, for a jump in c, and the
+    relaxation fails (measured: the 16 → 20 mm step of the B1 zone-1 beam, pin residual
+    0.38 z0). The gap on row ``j_c`` crosses z0 + tol at x_c; every row is moved by
+    x_pin − x_c.
+    """
+    x = prob.grid.x
+    Y = Y.reshape(prob.ny, prob.nx, 3)
+    target = prob.z0 + prob.front_tol
+    d = Y[j_c, :, 0] - prob.s[j_c * prob.nx: (j_c + 1) * prob.nx] - target
+    cross = np.nonzero((d[:-1] <= 0) & (d[1:] > 0))[0]
+    if cross.size == 0:
+        return Y.ravel()
+    k = int(cross[np.argmin(np.abs(cross - i_pin))])
+    x_c = x[k] + (x[k + 1] - x[k]) * (-d[k]) / (d[k + 1] - d[k])
+    out = np.empty_like(Y)
+    for j in range(prob.ny):
+        for m in range(3):
+            out[j, :, m] = np.interp(x + (x_c - x[i_pin]), x, Y[j, :, m])
+    return out.ravel()
+
+
 def _pin_row(win: Scene, y_nodes: np.ndarray, symmetric: bool) -> int:
     """Row where the 2D front is pinned: the centre line, or on a striped beam the bonded
     row nearest it (the strip centre y = 0 of a one-period cell with symmetry sides)."""
@@ -444,8 +492,19 @@ def _pin_row(win: Scene, y_nodes: np.ndarray, symmetric: bool) -> int:
     bonded = cavity_depth(win, np.array([0.0]), y_nodes)[:, 0] == 0.0
     if not bonded.any():
         raise InputError(win.source, "cavity", "a bonded strip across the beam", "none")
-    rows = np.nonzero(bonded)[0]
-    return int(rows[np.argmin(np.abs(y_nodes[rows] - y_nodes[j]))])
+    # the centre of the bonded strip nearest the centre line: beside a cavity edge the
+    # front's gap is held by the edge, and the pin there loses the front (measured: the
+    # 12 mm B1 beam, whose centre line is a cavity centre, did not converge)
+    runs = np.split(np.nonzero(bonded)[0], np.nonzero(np.diff(np.nonzero(bonded)[0]) > 1)[0]
+                    + 1)
+    first = 0 if symmetric else -1  # the half beam's row 0 is the centre line, no edge
+    interior = [r for r in runs if r[0] > first and r[-1] < y_nodes.size - 1] or runs
+
+    def mid(r):  # a strip through the centre line of a half beam is centred on it
+        return y_nodes[0] if symmetric and r[0] == 0 else 0.5 * (y_nodes[r[0]]
+                                                                + y_nodes[r[-1]])
+    run = interior[int(np.argmin([abs(mid(r) - y_nodes[j]) for r in interior]))]
+    return int(run[np.argmin(np.abs(y_nodes[run] - mid(run)))])
 
 
 def _start_speed_ratio(scene: Scene) -> float:
@@ -514,7 +573,8 @@ def _solve_2d_path(scene: Scene, h_fine: float, x_front: float, ahead, far_curva
 def travelling_wave(scene: Scene, *, front_m: float | None = None,
                     far_curvature: float = 0.0, h_fine: float | None = None,
                     error_estimate: bool = True, ahead_m: float | None = None,
-                    cushion: str = "open", y_edge_cells: float = 2.0) -> WaveResult:
+                    cushion: str = "open", y_edge_cells: float = 2.0,
+                    solver_2d=None, progress: bool | None = None) -> WaveResult:
     """Velocity of the steady travelling front on a flat uniform plate, 1D or 2D.
 
     In the frame moving with the front, u_t = −c u_x and the model becomes one steady
@@ -551,6 +611,13 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
         2D: the air at the cut is open to the room (p = 0) or sealed (no flux).
     y_edge_cells : float
         2D: node spacing at a free long edge, in x cells (as :func:`simulate_2d`).
+    solver_2d : callable, optional
+        2D: the moving-frame solve, called as :func:`_solve_2d_robust` (default); the
+        full-width stripe wave passes one that starts from its one-period wave
+        (:func:`bondlab.sim.stripes.full_width_solver`).
+    progress : bool, optional
+        Show the pseudo-time steps on the terminal (:class:`WaveProgress`; default: when
+        stderr is a terminal; the CLI passes False under ``--json``).
 
     Returns
     -------
@@ -583,12 +650,23 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     a, p = scene.adhesion, scene.plate
     h = h_fine or adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
     x_f = _front_position(scene, front_m)
+    with WaveProgress(progress) as bar:
+        return _travelling_wave(scene, h, x_f, far_curvature, error_estimate, ahead_m,
+                                cushion, y_edge_cells, solver_2d, bar)
+
+
+def _travelling_wave(scene, h, x_f, far_curvature, error_estimate, ahead_m, cushion,
+                     y_edge_cells, solver_2d, bar) -> WaveResult:
+    """:func:`travelling_wave` once its arguments are checked, under its progress ``bar``."""
+    p = scene.plate
     t0 = time.perf_counter()
+    bar.stage = f"wave, cells {h * 1e6:.0f} µm"
     if p.is_1d:
         c, x_pin, diag, _, _ = _solve_robust(scene, h, x_f, far_curvature)
         extra = {}
     else:
-        sol = _solve_2d_robust(scene, h, x_f, ahead_m, far_curvature, y_edge_cells, cushion)
+        solve2d = solver_2d or _solve_2d_robust
+        sol = solve2d(scene, h, x_f, ahead_m, far_curvature, y_edge_cells, cushion)
         c, x_pin, diag, shape, guess = (sol.velocity_m_s, sol.front_m, sol.diagnostics,
                                         sol.shape, sol.guess)
         # every line of a travelling wave moves at c; the free edge leads the centre line
@@ -599,12 +677,13 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
                      diagnostics={**diag, "h_fine_m": h, "far_curvature_m-1": far_curvature},
                      extra=extra)
     if error_estimate:
+        bar.stage = f"wave, error estimate on cells {2 * h * 1e6:.0f} µm"
         if p.is_1d:
             c2 = _solve_robust(scene, 2 * h, x_f, far_curvature)[0]
         else:
-            c2 = _solve_2d_robust(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
-                                  y_edge_cells, cushion, guess).velocity_m_s
-        est = richardson(c, c2)
+            c2 = solve2d(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
+                         y_edge_cells, cushion, guess).velocity_m_s
+        est = richardson(c, c2, order=STRIPE_ORDER if scene.cavities else 2.0)
         res.error_estimate_rel = float(est.error_rel)
         res.velocity_extrapolated_m_s = float(est.extrapolated)
         res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}
@@ -666,17 +745,28 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
 
 #: Cost model of one wave prediction (the solve, its Richardson companion on cells × 2 and
 #: the 1D start): CPU ≈ WAVE_COST_S · (nodes / 10⁴)^WAVE_COST_EXPONENT, nodes those of the
-#: main solve (:func:`wave_nodes`). Least squares of log CPU time on log nodes over 13 runs
-#: of bench/patterns.py --waves (2-core VM, one process; the 10 one-period tournament
-#: zones of pitch 2-8 mm, 2.4-7.1 s, and the flat 1D and 2D waves, 0.9 and 6.0 s): every
-#: one within 0.79-1.62× of it. Not captured: the 1 mm pitch zones (z3 of B1 and B6)
-#: need 15-47× more (slow pseudo-transient relaxation, 37-112 s), and the full width is
-#: an extrapolation beyond 8200 nodes.
-WAVE_COST_S = 5.91
-WAVE_COST_EXPONENT = 0.563
+#: main solve (:func:`wave_nodes`). Least squares of log CPU time on log nodes over 17 runs
+#: of ``bench/patterns.py --waves --layout period`` (2-core VM, one process, loaded by
+#: other jobs: CPU time, ``time.process_time``): the 15 one-period tournament zones (3936-
+#: 10824 nodes, 5.2-15.4 s) and the flat 1D and 2D waves (1.4 and 7.7 s); every one within
+#: 0.75-1.37× of it. The full width has its own model (:data:`FULL_WIDTH_COST_S`).
+WAVE_COST_S = 10.7
+WAVE_COST_EXPONENT = 0.622
 
 
-def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
+#: Cost of one beam of the full-width stripe wave's continuation in the width, solve and
+#: companion: CPU ≈ FULL_WIDTH_COST_S · (nodes / 10⁴)^FULL_WIDTH_COST_EXPONENT. The full
+#: width's sparse factorisations grow faster than the small problems' of
+#: :data:`WAVE_COST_S`: fitted on three single full-width solves of the 8 mm beam with two
+#: B1 stripes (5304, 7344, 10200 nodes: 10.4, 18.7, 26.4 s CPU on the loaded 2-core VM),
+#: × 1.2 for the companion on cells × 2 (a third of the nodes). Checked on the 2 cm S3B1
+#: zone-1 beam (four widths up to 32656 nodes): predicted 431 s for the solve at ℓ/3 and
+#: its companion at ℓ/1.5, measured 374 + 105 s (1.11×).
+FULL_WIDTH_COST_S = 30.6
+FULL_WIDTH_COST_EXPONENT = 1.4
+
+
+def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") -> int:
     """Nodes of the travelling-wave solve of a scene, from its geometry alone (no solve).
 
     The window runs from 40 adhesive zones behind the default front to the far edge (the
@@ -702,16 +792,31 @@ def wave_nodes(scene: Scene, h_fine: float | None = None) -> int:
     if p.is_1d:
         return int(nx)
     if scene.cavities:
-        solved = period_scene(scene) if auto_layout(scene) == "period" else scene
+        if layout == "auto":
+            layout = auto_layout(scene)
+        solved = period_scene(scene) if layout == "period" else scene
         win = replace(solved, cavities=window_cavities(solved, solved.plate.length),
                       source=scene.source)
-        ny = stripe_cross_nodes(win, 2.0 * h)[0].size
+        ny = stripe_cross_nodes(win, 2.0 * h, STRIPE_EDGE_CELLS * h)[0].size
     else:
         ny = cross_nodes(scene, h)[0].size
     return int(nx * ny)
 
 
-def predicted_wave_cost_s(scene: Scene) -> float:
-    """Predicted wall time of one wave prediction with its error estimate, s
-    (:data:`WAVE_COST_S`)."""
-    return WAVE_COST_S * (wave_nodes(scene) / 1e4) ** WAVE_COST_EXPONENT
+def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
+    """Predicted CPU time of one wave prediction with its error estimate, s
+    (:data:`WAVE_COST_S`); stripes in ``layout`` (:func:`bondlab.sim.stripes.stripe_wave`;
+    the full width of repeating stripes also solves its one period first)."""
+    from bondlab.sim.stripes import auto_layout, width_steps
+
+    def cost(nodes):
+        return WAVE_COST_S * (nodes / 1e4) ** WAVE_COST_EXPONENT
+
+    if scene.cavities and not scene.plate.is_1d:
+        if layout == "auto":
+            layout = auto_layout(scene)
+        if layout == "full":  # every beam of the continuation in the width
+            return sum(FULL_WIDTH_COST_S * (wave_nodes(beam, layout="full") / 1e4)
+                       ** FULL_WIDTH_COST_EXPONENT for beam in width_steps(scene))
+        return cost(wave_nodes(scene, layout=layout))
+    return cost(wave_nodes(scene))
