@@ -85,7 +85,8 @@ def simulate(
             options.update(window=parse_window(window), progress=not as_json,
                            snapshot_interval=sc.run.t_end / 10 if out_dir else None)
     elif model == "wave":
-        options = {"h_fine": res.h_fine, "error_estimate": error_estimate}
+        options = {"h_fine": res.h_fine, "error_estimate": error_estimate,
+                   "progress": not as_json}
         if front_mm is not None:
             options["front_m"] = front_mm * 1e-3
     if not auto:

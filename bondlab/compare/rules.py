@@ -41,10 +41,10 @@ CLOSED_FORM_RANGE_WEIGHT = 5
 #: Error the 1D model makes on full-width trenches of a 2 cm beam: the flat parts run at
 #: v∞ (IV.2) instead of the 2D law (IV.6), 19 % slower at w/d = 5.6 (trench_S17B1_4cm).
 TRENCH_WIDTH_ERROR_REL = 0.2
-#: Error of the stripe wave on the full width (bondlab.sim.stripes.AUTO_LAYOUT): the
-#: largest Richardson estimate of the stripe waves measured (3.1 %, bench/patterns.py
-#: --waves); the one period agrees with 2D time stepping of its cell to 0.03 %. The one
-#: period (``stripes="period"``) is off the full width by up to PERIOD_ERROR_REL.
+#: Error of the stripe wave on the full width (bondlab.sim.stripes.AUTO_LAYOUT): twice the
+#: largest Richardson estimate measured (1.5 %, first order in the cavity-edge spacing:
+#: the 15 one-period zones and the full width of S3B1 zone 1, bench/patterns.py --waves).
+#: The one period (``stripes="period"``) is off the 2 cm beam by PERIOD_ERROR_REL (34 %).
 STRIPES_ERROR_REL = 0.03
 #: Largest finite w/d: the 2D time stepper needs a beam of finite width.
 _FINITE = sys.float_info.max
