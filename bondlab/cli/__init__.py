@@ -44,7 +44,8 @@ def design(
     waviness: str = typer.Option(None, "--waviness", help='Sinusoid "A,N": m, half periods '
                                  "(eq. II.18)."),
     Ea: float = typer.Option(None, "--Ea", help="Adhesion energy, J/m² (default: scene's)."),
-    margin: str = typer.Option(None, "--margin", help="Bisect a margin: bow, Ea or depth."),
+    margin: str = typer.Option(None, "--margin", help="Bisect a margin: bow or Ea "
+                              "(depth: not defined by the screen, says why)."),
     out: Path = typer.Option(None, "--out", help="Write design.png and the tables (CSV, "
                              "Parquet) here."),
     as_json: bool = JsonOpt,
