@@ -131,7 +131,9 @@ def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem) -> np
     Along x every row is interpolated onto the new x-nodes (both in the same frame; beyond
     the old nodes a row keeps its end value). When the rows differ (2D, another width or
     other y-nodes) the result is then interpolated across the beam, rows placed by their
-    fraction of the modelled width.
+    fraction of the modelled width. The altitude is moved as the gap u − s: on a shaped
+    substrate a chord of u under a crest would cut into the substrate (or out of the well
+    of a bonded node), and the plate would fall through the substrate there.
 
     Parameters
     ----------
@@ -144,17 +146,20 @@ def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem) -> np
     ndarray
         State of ``new``, shape (3 · new.n,).
     """
-    Y = y.reshape(old.ny, old.nx, 3)
+    Y = y.reshape(old.ny, old.nx, 3).copy()
+    Y[:, :, 0] -= np.reshape(old.s, (old.ny, old.nx))  # the gap, not the altitude
     along = np.empty((old.ny, new.nx, 3))
     for j in range(old.ny):
         for k in range(3):
             along[j, :, k] = np.interp(new.grid.x, old.grid.x, Y[j, :, k])
     if old.ny == new.ny and (old.ny == 1 or np.array_equal(_row_fraction(old),
                                                            _row_fraction(new))):
+        along[:, :, 0] += np.reshape(new.s, (new.ny, new.nx))
         return along.ravel()
     f_old, f_new = _row_fraction(old), _row_fraction(new)
     out = np.empty((new.ny, new.nx, 3))
     for i in range(new.nx):
         for k in range(3):
             out[:, i, k] = np.interp(f_new, f_old, along[:, i, k])
+    out[:, :, 0] += np.reshape(new.s, (new.ny, new.nx))
     return out.ravel()

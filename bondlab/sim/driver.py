@@ -27,7 +27,7 @@ from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
 from bondlab.sim.controller import Controller
 from bondlab.sim.discrete import DiscreteProblem
-from bondlab.sim.fronts import front_position
+from bondlab.sim.fronts import bonded_spans, front_position
 from bondlab.sim.grid import FineZonePolicy, Grid1D, adhesive_zone_length, front_zone_grid
 from bondlab.sim.pair import BondingPair1D
 from bondlab.sim.problem import BondingProblem1D
@@ -203,6 +203,10 @@ def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = Fa
     diag = {**stepper.stats.as_dict(), "nodes": run.problem.n, "h_fine_m": res.h_fine,
             "rtol": res.rtol, "atol_m": opts.atol, "regrids": run.regrids,
             "moving_zone": zone.moving, "adhesive_zone_m": ell, "versions": versions()}
+    x_c, gap_c, _ = run.problem.profile(run.y)  # islands bonded ahead of the front
+    adh = np.reshape(run.problem.adhesive, (-1, x_c.size))
+    adh = adh[adh.shape[0] // 2 if adh.shape[0] > 1 and not run.problem.symmetric else 0]
+    diag["bonded_spans_m"] = bonded_spans(x_c, gap_c, a.z0, problem.front_tol, adh)
     return WaveRun(front.data, profiles.data if profiles else pd.DataFrame(), run.reason,
                    run.wall_s, diag, list(extra_trackers))
 
@@ -269,8 +273,12 @@ def outcome(front: pd.DataFrame, window, length: float, reason: str | None,
     """
     if reason == "stopped":
         t_last = float(front["t_s"].iloc[-1])
-        return Outcome("stopped", None, None, (t_last, t_last),
-                       float(front["x_front_m"].iloc[-1]))
+        x_stop = float(front["x_front_m"].iloc[-1])
+        spans = diag.get("bonded_spans_m") or []
+        if len(spans) > 1 and spans[0][0] <= float(front["x_front_m"].iloc[0]):
+            x_stop = spans[0][1]  # the wave from the start edge, not an island ahead
+            diag["islands_m"] = spans[1:]
+        return Outcome("stopped", None, None, (t_last, t_last), x_stop)
     fit = fit_front(front, window, length, reason)
     diag["drift_rel"] = fit.drift_rel
     status = "steady"

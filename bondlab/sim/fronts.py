@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["front_position"]
+__all__ = ["bonded_spans", "front_position"]
 
 
 def front_position(x: np.ndarray, gap: np.ndarray, z0: float, tol: float) -> float:
@@ -21,3 +21,28 @@ def front_position(x: np.ndarray, gap: np.ndarray, z0: float, tol: float) -> flo
         return float(x[-1])
     frac = (tol - d[i]) / (d[i + 1] - d[i])
     return float(x[i] + frac * (x[i + 1] - x[i]))
+
+
+def bonded_spans(x: np.ndarray, gap: np.ndarray, z0: float, tol: float,
+                 adhesive: np.ndarray | None = None) -> list[tuple[float, float]]:
+    """The bonded stretches of a gap profile, (x_start, x_end) each, m.
+
+    A node is bonded where |gap − z0| < tol; cavity nodes (``adhesive`` 0) bridge two
+    bonded stretches (a front crosses a trench), but a stretch needs one bonded node. More
+    than one stretch means islands: the plate touched down ahead of the front (on the
+    crest of a wavy substrate) and bonded there, with air trapped between.
+    """
+    ok = np.abs(gap - z0) < tol
+    bridge = ok | (np.zeros_like(ok) if adhesive is None else np.asarray(adhesive) == 0)
+    spans, i, n = [], 0, x.size
+    while i < n:
+        if not bridge[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and bridge[j + 1]:
+            j += 1
+        if ok[i:j + 1].any():
+            spans.append((float(x[i]), float(x[j])))
+        i = j + 1
+    return spans
