@@ -22,6 +22,10 @@ three-point operators are symmetric) and the face mobilities of the Reynolds row
 semi-discrete balance is exact in the interior; the residual that remains measures the
 time stepping, the far-edge half cell and the regrids, and vanishes with resolution.
 
+The two-plate models (:mod:`bondlab.sim.pair`, :mod:`bondlab.sim.pair2d`) add the bottom
+wafer's bending energy (from its natural shape) and its weight; the well and the air
+film see the gap g = u_top − u_bottom.
+
 In 2D (J, the whole beam: a half beam's sums are doubled) the same balance holds with
 Π = ∫∫ [B(u) − G u − W(g)] dA. The plate rows of :class:`BondingProblem2D`, with the
 curvature unknown eliminated through its own rows, are an affine force ``E u + f0`` per
@@ -41,6 +45,7 @@ import scipy.sparse as sp
 
 from bondlab.sim.grid import dual_cell_widths
 from bondlab.sim.pair import BondingPair1D
+from bondlab.sim.pair2d import BondingPair2D
 from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.trackers import SimState, Tracker
@@ -85,12 +90,17 @@ def elastic_form(problem: BondingProblem2D):
     return cached
 
 
+def _form_energy(problem, d: np.ndarray) -> float:
+    """The bending energy of the altitudes ``d`` under :func:`elastic_form`, J."""
+    plate, K_pp, K_pf, c = elastic_form(problem)
+    up, uf = d[plate], d[~plate]
+    return float(0.5 * up @ (K_pp @ up) + up @ (K_pf @ uf + c))
+
+
 def _plate_energy_2d(problem: BondingProblem2D, y: np.ndarray) -> tuple[float, float, float]:
     u = y.reshape(problem.n, 3)[:, 0]
-    plate, K_pp, K_pf, c = elastic_form(problem)
-    d = u - (problem.s[0] + problem.z0)  # from the start edge's altitude (K kills constants)
-    up, uf = d[plate], d[~plate]
-    bending = float(0.5 * up @ (K_pp @ up) + up @ (K_pf @ uf + c))
+    # from the start edge's altitude (K kills constants)
+    bending = _form_energy(problem, u - (problem.s[0] + problem.z0))
     area = cell_areas(problem)
     gravity = -problem.G * float(np.sum(area * u))
     well = float(np.sum(area * problem.adhesion_depth(u - problem.s)))
@@ -117,10 +127,29 @@ def _pair_energy(problem: BondingPair1D, y: np.ndarray) -> tuple[float, float, f
     return bending, gravity, well
 
 
+def _pair2d_energy(problem: BondingPair2D, y: np.ndarray) -> tuple[float, float, float]:
+    """Both plates' bending energy (each its own quadratic form, the bottom one's from
+    its natural shape) and weight, and the well, of a 2D two-plate state, J."""
+    g, _, _, ub, _ = problem.split(y)
+    top = problem.top
+    u_top = g + problem.s_nat + ub
+    bending = (_form_energy(top, u_top - (top.s[0] + top.z0))
+               + _form_energy(problem.bottom_form, ub))
+    area = cell_areas(top)
+    gravity = -float(np.sum(area * (problem.G * u_top + problem.G_b * ub)))
+    well = float(np.sum(area * problem.adhesion_depth(g)))
+    return bending, gravity, well
+
+
 def _power_balance_2d(problem: BondingProblem2D, y: np.ndarray) -> tuple[float, float]:
-    Y = y.reshape(problem.n, 3)
-    u, v = Y[:, 0], Y[:, 2]
-    _, mf, grad = problem._reynolds(u, v)
+    if isinstance(problem, BondingPair2D):
+        g, _, v, _, _ = problem.split(y)
+        _, mf, grad = problem._film(g, v)
+        problem = problem.top
+    else:
+        Y = y.reshape(problem.n, 3)
+        v = Y[:, 2]
+        _, mf, grad = problem._reynolds(Y[:, 0], v)
     area = cell_areas(problem)
     across = area[problem.fa] / problem.fdca  # each face's width across it
     k = 12.0 * problem.eta
@@ -152,6 +181,8 @@ def plate_energy(problem: BondingProblem1D | BondingProblem2D,
     well : float
         ∫ W(g), W = Ea exp(−z²): the adhesion work is its increase.
     """
+    if isinstance(problem, BondingPair2D):
+        return _pair2d_energy(problem, y)
     if isinstance(problem, BondingProblem2D):
         return _plate_energy_2d(problem, y)
     if isinstance(problem, BondingPair1D):
@@ -180,7 +211,7 @@ def power_balance(problem: BondingProblem1D | BondingProblem2D,
         [v m v_x / (12 η)] from the start edge to the far edge (2D: the power of the
         pressure at the reservoir edges' cells).
     """
-    if isinstance(problem, BondingProblem2D):
+    if isinstance(problem, BondingProblem2D | BondingPair2D):
         return _power_balance_2d(problem, y)
     Y = y.reshape(-1, 3)[: problem.nx]
     u, v = Y[:, 0], Y[:, 2]
@@ -295,7 +326,8 @@ class EnergyTracker(Tracker):
     def initialize(self, state: SimState) -> None:
         self._seen = 0
         self._started = False
-        self._unit = "J" if isinstance(state.problem, BondingProblem2D) else "J_per_m"
+        two_d = isinstance(state.problem, BondingProblem2D | BondingPair2D)
+        self._unit = "J" if two_d else "J_per_m"
 
     def handle(self, state: SimState):
         self._seen += 1

@@ -20,6 +20,7 @@ from bondlab.sim.blade import blade_window, clamped_length, without_gravity
 from bondlab.sim.driver import Resolution, WaveRun, companion_error, outcome, run_wave
 from bondlab.sim.energy import EnergyTracker
 from bondlab.sim.grid import graded_offsets
+from bondlab.sim.pair2d import BondingPair2D
 from bondlab.sim.problem import check_rigid_bottom
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.result import BladeResult, SimulationResult
@@ -158,9 +159,10 @@ def _run(scene, res, *, progress=False, snapshot_interval=None, solver_options=N
          y_edge_cells=2.0) -> Run2D:
     y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
     lines, energy = LinesTracker(), EnergyTracker()
+    kind = BondingPair2D if scene.substrate.deformable else BondingProblem2D  # two plates
     run = run_wave(scene, res, progress=progress, snapshot_interval=snapshot_interval,
                    t_end=scene.run.t_end, solver_options=solver_options,
-                   make_problem=lambda g: BondingProblem2D(scene, g, y, symmetric),
+                   make_problem=lambda g: kind(scene, g, y, symmetric),
                    extra_trackers=(lines, energy))
     run.diagnostics.update({"ny": int(y.size), "symmetric": symmetric})
     return Run2D(run, _lines_table(lines, y), y, symmetric, energy.audit.to_dict())
@@ -194,7 +196,6 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
     if scene.plate.is_1d:
         raise InputError(scene.source, "plate.width", "a finite width for the 2D model "
                          "(use the 1d model for width = inf)", scene.plate.width)
-    check_rigid_bottom(scene, "2d model")
     res = resolution or Resolution.for_scene(scene)
     r = _run(scene, res, progress=progress, snapshot_interval=snapshot_interval,
              solver_options=solver_options, y_edge_cells=y_edge_cells)
