@@ -33,6 +33,7 @@ from bondlab.laws import bow_elastic_energy, spacer_elastic_energy
 from bondlab.params import Scene, load_scene
 from bondlab.sim.driver import Resolution, fit_front, run_wave
 from bondlab.sim.energy import EnergyTracker
+from bondlab.sim.pair2d import BondingPair2D
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.run2d import cross_nodes
 
@@ -52,48 +53,52 @@ def run_row(scene: Scene, model: str, cells: float, t_steady: float) -> dict:
     if model == "2d":
         y, sym = cross_nodes(scene, res.h_fine)
         width = scene.plate.width
+        kind = BondingPair2D if scene.substrate.deformable else BondingProblem2D
 
         def make(g):
-            return BondingProblem2D(scene, g, y, sym)
-    t0 = time.perf_counter()
+            return kind(scene, g, y, sym)
+    t0, c0 = time.perf_counter(), time.process_time()
     run = run_wave(scene, res, t_end=scene.run.t_end, make_problem=make,
                    extra_trackers=(whole, steady))
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     front = run.front  # the leading front (2D: a free edge leads by < 2 mm)
-    fit = fit_front(front, "auto", scene.plate.length, run.reason)
+    v = (np.nan if run.reason == "stopped" else
+         fit_front(front, "auto", scene.plate.length, run.reason).velocity_m_s * 1e3)
     t, x = front["t_s"].to_numpy(), front["x_front_m"].to_numpy()
     a = steady.audit
     dx = float(np.interp(a.t_end_s, t, x) - np.interp(a.t_start_s, t, x))
-    area = dx * width
-    return {"v_mm_s": fit.velocity_m_s * 1e3, "A": a.adhesion_work / area,
+    area = dx * width if dx > 0 else np.nan
+    return {"v_mm_s": v, "x_end_mm": x[-1] * 1e3, "A": a.adhesion_work / area,
             "dB": a.bending_energy / area, "dG": a.gravitational_potential / area,
             "V": a.viscous_dissipation / area, "residual_rel": whole.audit.residual_rel,
             "steady_residual_rel": a.residual_rel, "status": run.reason or "steady",
-            "wall_s": wall}
+            "wall_s": wall, "cpu_s": cpu}
 
 
 def study(models=("1d",), cells=3.0, cells_2d=1.5, t_end=5.0, t_steady=1.0,
-          bows=BOWS_M, starts=("straight", "conformed")) -> pd.DataFrame:
+          bows=BOWS_M, starts=("straight", "conformed"), gravities=(9.81, 0.0)
+          ) -> pd.DataFrame:
     """The v(b) table: one row per model, gravity, start and bow.
 
-    ``models``: ``1d``, ``2d`` (fixed bottom wafer) and ``1d-deformable`` (the two-plate
-    model: a bottom wafer as thick as the top one, bowed by nature and clamped at both
-    ends in its natural shape).
+    ``models``: ``1d``, ``2d`` (fixed bottom wafer), ``1d-deformable`` and
+    ``2d-deformable`` (the two-plate model: a bottom wafer as thick as the top one, bowed
+    by nature and clamped at both ends in its natural shape).
     """
     rows = []
     for model in models:
-        base = load_scene("thesis_beam" if model == "2d" else "thesis_beam_1d",
+        two_d = model.startswith("2d")
+        base = load_scene("thesis_beam" if two_d else "thesis_beam_1d",
                           [f"run.t_end={t_end}"])
-        if model == "1d-deformable":
+        if model.endswith("deformable"):
             base = base.with_overrides(["substrate.deformable=true",
                                         "substrate.support=clamped"])
-        for g in (9.81, 0.0):
+        for g in gravities:
             for start in starts:
                 for b in bows:
                     s = base.with_overrides([f"gravity.g={g}", "substrate.shape=bow",
                                              f"substrate.bow={b}", f"initial.plate={start}"])
-                    row = run_row(s, "2d" if model == "2d" else "1d",
-                                  cells_2d if model == "2d" else cells, t_steady)
+                    row = run_row(s, "2d" if two_d else "1d",
+                                  cells_2d if two_d else cells, t_steady)
                     El = float(bow_elastic_energy(b, s.plate.R, s.plate.D))
                     Ea = s.adhesion.Ea
                     law = ((Ea - El) / Ea) ** 1.25 if El < Ea else 0.0
@@ -119,6 +124,32 @@ def mechanism(r) -> str:
         words.append(f"weight pays {-r.dG / r.A:+.0%} of A")
     words.append(f"drive ×{r.drive:.2f}, channel ×{r.channel:.2f}")
     return "; ".join(words)
+
+
+def spacer_runs(cells=1.5, t_end=5.0, t_steady=1.0, heights=SPACER_H_M,
+                x_spacer=0.085) -> pd.DataFrame:
+    """Tab. IV.4 simulated: the two-plate model (1D), a flat bottom wafer as thick as the
+    top one, clamped at both ends and lifted by a rigid spacer of height H at 85 mm
+    (Fig. IV.31), Ea = 56 mJ/m², gravity on, the straight start; audit per bonded area as
+    in :func:`study` (the bending term is both wafers')."""
+    base = load_scene("thesis_beam_1d", [f"run.t_end={t_end}", f"adhesion.Ea={SPACER_EA}",
+                                         "substrate.deformable=true",
+                                         "substrate.support=spacer",
+                                         f"substrate.spacer_x={x_spacer}"])
+    rows = []
+    for H in heights:
+        s = base.with_overrides([f"substrate.spacer_height={H}"])
+        row = run_row(s, "1d", cells, t_steady)
+        rows.append({"model": "1d two plates, spacer", "g": 9.81, "start": "straight",
+                     "H_um": H * 1e6, **row})
+    df = pd.DataFrame(rows)
+    flat = df[df.H_um == 0].iloc[0]
+    df["v_ratio"] = df["v_mm_s"] / flat["v_mm_s"]
+    df["drive"] = np.clip(df["V"] / flat["V"], 0.0, None) ** 1.25
+    df["channel"] = df["v_ratio"] / df["drive"]
+    df["b_um"] = df["H_um"]
+    df["mechanism"] = [mechanism(r) for r in df.itertuples()]
+    return df
 
 
 def spacer_table(D: float) -> pd.DataFrame:
@@ -150,16 +181,35 @@ def main() -> None:
     ap.add_argument("--2d", dest="two_d", action="store_true", help="also 2D, 1.5 cells")
     ap.add_argument("--deformable", action="store_true",
                     help="only the two-plate rows (1D, b = 0 and 400 µm, straight start)")
+    ap.add_argument("--pair2d", action="store_true",
+                    help="only the 2D two-plate rows (b = 0..400 µm, straight, g = 9.81)")
+    ap.add_argument("--spacer", action="store_true",
+                    help="only the spacer rows (1D two plates, Ea = 56 mJ/m², Tab. IV.4)")
+    ap.add_argument("--bows", default=None, help="comma-separated b in µm (default all)")
+    ap.add_argument("--t-end", type=float, default=5.0)
     ap.add_argument("--cells", type=float, default=3.0)
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
-    if args.deformable:
+    bows = BOWS_M if args.bows is None else tuple(float(b) * 1e-6
+                                                  for b in args.bows.split(","))
+    if args.spacer:
+        df = spacer_runs(cells=args.cells, t_end=args.t_end)
+        cols = ["model", "H_um", "v_mm_s", "v_ratio", "A", "dB", "dG", "V", "drive",
+                "channel", "residual_rel", "wall_s", "cpu_s", "status"]
+        print(markdown(df[cols]) if args.markdown else df[cols].round(4).to_string())
+        print(markdown(df[["H_um", "mechanism"]]) if args.markdown else
+              df[["H_um", "mechanism"]].to_string())
+        return
+    if args.pair2d:
+        df = study(("2d-deformable",), cells_2d=args.cells, bows=bows, starts=("straight",),
+                   gravities=(9.81,), t_end=args.t_end)
+    elif args.deformable:
         df = study(("1d-deformable",), cells=args.cells, bows=(0.0, 400e-6),
                    starts=("straight",))
     else:
         df = study(("1d", "2d") if args.two_d else ("1d",), cells=args.cells)
     cols = ["model", "g", "start", "b_um", "v_mm_s", "v_ratio", "law", "A", "dB", "dG", "V",
-            "drive", "channel", "residual_rel", "wall_s"]
+            "drive", "channel", "residual_rel", "wall_s", "cpu_s"]
     sp = spacer_table(load_scene("thesis_beam").plate.D)
     if args.markdown:
         print(markdown(df[cols]))

@@ -232,7 +232,7 @@ class Substrate:
     spacer_length : float
         Rb, distance from the start edge to the spacer, m (``spacer``).
     deformable : bool
-        The bottom wafer bends (the two-plate model, 1D time runs): the gap is
+        The bottom wafer bends (the two-plate model, 1D and 2D time runs): the gap is
         u_top − u_bottom and the bottom wafer feels −p, −Matt and its own weight. Its
         natural shape is ``shape``.
     thickness, E : float

@@ -33,7 +33,7 @@ _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 #: How much a misfit weighs when a fallback must be chosen: a model that cannot answer the
 #: question (scenario, transient) is worst; ignoring cavities is worse than ignoring the
 #: width or a bow (which the law and the 1D model both approximate); ignoring a deformable
-#: bottom wafer (only the 1D model has it) weighs as much as ignoring cavities.
+#: bottom wafer (only 1D and 2D time stepping have it) weighs as much as ignoring cavities.
 MISFIT_WEIGHTS = {"scenario": 10, "question": 10, "cavities": 3, "deformable": 3,
                   "substrate": 1, "w_over_d": 1, "Ea_J_m2": 1}
 #: Weight of each validated range of a closed form the scene leaves (w/d, Ea, z0, ...).
@@ -190,7 +190,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
         "1D simulator resolves shaped substrates, trenches and transients; full-width "
         "trenches are a 1D pattern at any width; a deformable bottom wafer (the two-plate "
-        "model) is 1D time stepping only",
+        "model) is 1D or 2D time stepping",
         # full-width trenches: the pattern is 1D; the width only scales the flat parts'
         # speed, by the 2D law over v∞ (eq. IV.6 / IV.2): 1.19 at w/d = 5.6 (2 cm beam)
         patterns=(("trench", 0.0, math.inf, TRENCH_WIDTH_ERROR_REL),)),
@@ -207,10 +207,12 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         # or no convergence (no gravity)
         ranges=(("z0_m", *WAVE_2D_Z0_RANGE_M),)),
     FidelityRule(
-        "2d", ("wave", "blade"), _ALL_SUBSTRATES, _ALL_CAVITIES, ("steady", "transient"),
+        "2d", ("wave", "blade"), (*_ALL_SUBSTRATES, "deformable"), _ALL_CAVITIES,
+        ("steady", "transient"),
         (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "
-        "stepping"),
+        "stepping; a deformable bottom wafer (the two-plate model, bondlab.sim.pair2d) "
+        "in time runs"),
 )
 
 

@@ -105,16 +105,43 @@ class AdhesionWell:
         z = (g - self.z0) / self.beta
         e = np.exp(-np.minimum(z * z, _EXP_CAP))
         k = 2.0 * self.Ea / self.beta * self.adhesive
-        return -k * z * e, -k / self.beta * e * (1.0 - 2.0 * z * z)
+        p, dp, _ = self._contact(g)
+        return -k * z * e + p, -k / self.beta * e * (1.0 - 2.0 * z * z) + dp
+
+    def _contact(self, g: np.ndarray):
+        """The substrate's contact below the well: pressure, its derivative, potential.
+
+        The Gaussian well's repulsion is bounded (0.86 Ea/β at z = −1/√2) and vanishes
+        below z0 − 3β, so a plate pressed on a crest harder than that (a wavy substrate's
+        island, a free edge's corner) would fall through the substrate. Below
+        g_c = z0 − 3β the substrate pushes back with p = P0 (g_c − g)² / (g g_c),
+        P0 = 2 Ea/β, which is C¹ at g_c and grows without bound as g → 0; its potential
+        is Φ = P0/g_c [g_c² ln(g_c/g) − 2 g_c (g_c − g) + (g_c² − g²)/2]. Zero wherever
+        g ≥ g_c: a run that never goes 3β under the well is unchanged.
+        """
+        gc = self.z0 - 3.0 * self.beta
+        zero = np.zeros_like(g)
+        if gc <= 0.0 or np.min(g) >= gc:
+            return zero, zero, zero
+        P0 = 2.0 * self.Ea / self.beta * self.adhesive
+        under = g < gc
+        gs = np.where(under, np.maximum(g, 1e-6 * gc), gc)
+        p = np.where(under, P0 * (gc - gs) ** 2 / (gs * gc), 0.0)
+        dp = np.where(under, -P0 * (gc**2 - gs**2) / (gc * gs**2), 0.0)
+        phi = np.where(under, P0 / gc * (gc**2 * np.log(gc / gs) - 2.0 * gc * (gc - gs)
+                                         + 0.5 * (gc**2 - gs**2)), 0.0)
+        return p, dp, phi
 
     def adhesion_depth(self, g: np.ndarray) -> np.ndarray:
         """How deep in the well a gap sits: W(g) = Ea exp(−z²), z = (g − z0)/β, J/m².
 
         The well's potential energy is −W (Matt = ∂W/∂g): −Ea where the plate is
-        bonded, 0 far from the substrate and over cavities.
+        bonded, 0 far from the substrate and over cavities; below the well W includes
+        the contact's −Φ (:meth:`_contact`).
         """
         z = (g - self.z0) / self.beta
-        return self.Ea * self.adhesive * np.exp(-np.minimum(z * z, _EXP_CAP))
+        return self.Ea * self.adhesive * np.exp(-np.minimum(z * z, _EXP_CAP)) \
+            - self._contact(g)[2]
 
 
 def _row_fraction(problem) -> np.ndarray:

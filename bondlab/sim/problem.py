@@ -86,11 +86,12 @@ def check_rigid_bottom(scene: Scene, model: str) -> None:
     Raises
     ------
     InputError
-        ``substrate.deformable`` is true: the two-plate model is 1D time stepping only.
+        ``substrate.deformable`` is true: the two-plate model is 1D and 2D time stepping.
     """
     if scene.substrate.deformable:
         raise InputError(scene.source, "substrate.deformable", f"false for the {model} "
-                         "(the two-plate model is 1D time stepping: --model 1d)", True)
+                         "(the two-plate model is 1D or 2D time stepping: --model 1d or "
+                         "2d)", True)
 
 
 class BondingProblem1D(AdhesionWell):

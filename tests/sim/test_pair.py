@@ -107,11 +107,11 @@ def test_bad_deformable_keys_are_one_line_errors(override, field):
 
 def test_models_without_the_two_plate_model_refuse_a_deformable_bottom():
     from bondlab.sim.blade import blade_equilibrium_1d
-    from bondlab.sim.run2d import simulate_2d
+    from bondlab.sim.run2d import blade_equilibrium_2d
 
-    beam = load_scene("thesis_beam", ["substrate.deformable=true"])
+    beam = load_scene("thesis_blade", ["substrate.deformable=true"])
     with pytest.raises(InputError, match="substrate.deformable"):
-        simulate_2d(beam)
+        blade_equilibrium_2d(beam)
     blade = load_scene("thesis_blade", ["substrate.deformable=true", "plate.width=inf"])
     with pytest.raises(InputError, match="substrate.deformable"):
         blade_equilibrium_1d(blade)
