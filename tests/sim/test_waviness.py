@@ -92,3 +92,26 @@ def test_the_straight_start_on_a_60um_waviness_stops_at_the_start_edge():
     r = simulate_1d(s, Resolution.for_scene(s, 1.5), error_estimate=False)
     assert r.status == "stopped"
     assert r.stopped_at_m < 1e-4
+
+
+def test_the_contact_below_the_well_is_zero_above_it_c1_and_holds_any_load():
+    """Below g_c = z0 − 3β the substrate pushes back (p = P0 (g_c − g)²/(g g_c)): zero
+    at and above g_c (a run that stays above is unchanged), its derivative and potential
+    consistent (central differences, 1e-6), and unbounded as g → 0."""
+    p = BondingProblem1D(_wavy(), Grid1D(np.linspace(0, 0.2, 3), 0.1, 0.2))
+    z0, beta = p.z0, p.beta
+    gc = z0 - 3 * beta
+    p.adhesive = np.ones(1)
+    above = np.array([gc, z0, 2 * z0])
+    for f in p._contact(above):
+        assert np.all(f == 0.0)
+    g = np.linspace(0.05 * gc, 0.95 * gc, 7)
+    h = 1e-6 * gc
+    pr, dp, _ = p._contact(g)
+    p_hi, _, phi_hi = p._contact(g + h)
+    p_lo, _, phi_lo = p._contact(g - h)
+    np.testing.assert_allclose(dp, (p_hi - p_lo) / (2 * h), rtol=1e-6)
+    np.testing.assert_allclose(-pr, (phi_hi - phi_lo) / (2 * h), rtol=1e-6)
+    assert np.all(pr > 0) and np.all(np.diff(pr) < 0)
+    matt, _ = p.attraction(np.array([1e-3 * gc]))
+    assert matt[0] > 100 * 2 * p.Ea / beta  # 100× the well's scale near contact
