@@ -143,7 +143,8 @@ def spacer_runs(cells=1.5, t_end=5.0, t_steady=1.0, heights=SPACER_H_M,
         rows.append({"model": "1d two plates, spacer", "g": 9.81, "start": "straight",
                      "H_um": H * 1e6, **row})
     df = pd.DataFrame(rows)
-    flat = df[df.H_um == 0].iloc[0]
+    flat = (df[df.H_um == 0].iloc[0] if (df.H_um == 0).any()
+            else pd.Series(np.nan, index=df.columns))
     df["v_ratio"] = df["v_mm_s"] / flat["v_mm_s"]
     df["drive"] = np.clip(df["V"] / flat["V"], 0.0, None) ** 1.25
     df["channel"] = df["v_ratio"] / df["drive"]
@@ -186,6 +187,8 @@ def main() -> None:
     ap.add_argument("--spacer", action="store_true",
                     help="only the spacer rows (1D two plates, Ea = 56 mJ/m², Tab. IV.4)")
     ap.add_argument("--bows", default=None, help="comma-separated b in µm (default all)")
+    ap.add_argument("--heights", default=None,
+                    help="comma-separated spacer heights H in µm (default 0,350,450,600)")
     ap.add_argument("--t-end", type=float, default=5.0)
     ap.add_argument("--cells", type=float, default=3.0)
     ap.add_argument("--markdown", action="store_true")
@@ -193,9 +196,11 @@ def main() -> None:
     bows = BOWS_M if args.bows is None else tuple(float(b) * 1e-6
                                                   for b in args.bows.split(","))
     if args.spacer:
-        df = spacer_runs(cells=args.cells, t_end=args.t_end)
-        cols = ["model", "H_um", "v_mm_s", "v_ratio", "A", "dB", "dG", "V", "drive",
-                "channel", "residual_rel", "wall_s", "cpu_s", "status"]
+        heights = SPACER_H_M if args.heights is None else tuple(
+            float(h) * 1e-6 for h in args.heights.split(","))
+        df = spacer_runs(cells=args.cells, t_end=args.t_end, heights=heights)
+        cols = ["model", "H_um", "status", "x_end_mm", "v_mm_s", "v_ratio", "A", "dB", "dG",
+                "V", "drive", "channel", "residual_rel", "wall_s", "cpu_s"]
         print(markdown(df[cols]) if args.markdown else df[cols].round(4).to_string())
         print(markdown(df[["H_um", "mechanism"]]) if args.markdown else
               df[["H_um", "mechanism"]].to_string())
