@@ -75,3 +75,24 @@ display(table.round(4))
 # %%
 worst = table.residual_rel.max()
 print(f"largest audit residual: {worst:.2e} of the adhesion work")
+
+# %% [markdown]
+# ## A deformable bottom wafer (the two-plate model, 1D and 2D)
+#
+# With `[substrate] deformable = true` the bottom wafer bends too (bondlab.sim.pair,
+# bondlab.sim.pair2d): the gap is u_top − u_bottom, and the bottom wafer feels −p, −Matt
+# and its own weight on its support (clamped at both ends, over a spacer, or free). The
+# audit then counts both wafers' bending. The runs are minutes long, so they are in
+# `bench/bow.py` rather than here:
+#
+# * `python bench/bow.py --pair2d --bows 0 --t-end 3 --cells 1.5 --markdown` (and
+#   `--bows 100`, `200`, `400`): the 2D thesis beam onto a bowed bottom wafer as thick as
+#   itself, clamped at both ends in its natural shape. At 400 µm the bottom wafer takes
+#   part of the bending (26 % of Ea is stored, against 35 % on a fixed bow), the weight
+#   pays 18 %, and the front is 1.06× the flat pair's.
+# * `python bench/bow.py --spacer --cells 1.5 --markdown`: Tab. IV.4's spacer bench in
+#   1D (a flat bottom wafer clamped at both ends, lifted by a rigid spacer of height H at
+#   85 mm, Ea = 56 mJ/m²). With b = H the front stops near the start edge at every
+#   H ≥ 350 µm, as the Ea − El law says (El at the clamp 186–548 mJ/m² > Ea). That is the
+#   thesis's "not understood" experiment: the measured fronts ran at 32–43 mm/s, so the
+#   real bow must be well below H (the thesis's b ≈ H/3 from the plastic support).
