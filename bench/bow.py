@@ -127,12 +127,16 @@ def mechanism(r) -> str:
 
 
 def spacer_runs(cells=1.5, t_end=5.0, t_steady=1.0, heights=SPACER_H_M,
-                x_spacer=0.085) -> pd.DataFrame:
+                x_spacer=0.085, start="conformed") -> pd.DataFrame:
     """Tab. IV.4 simulated: the two-plate model (1D), a flat bottom wafer as thick as the
     top one, clamped at both ends and lifted by a rigid spacer of height H at 85 mm
-    (Fig. IV.31), Ea = 56 mJ/m², gravity on, the straight start; audit per bonded area as
-    in :func:`study` (the bending term is both wafers')."""
+    (Fig. IV.31), Ea = 56 mJ/m², gravity on; audit per bonded area as in :func:`study`
+    (the bending term is both wafers'). The start is ``conformed``: a straight plate
+    over a bottom wafer clamped flat at the start edge opens linearly there, out of the
+    well's reach, and the front never leaves the start edge (measured at H = 150 and
+    200 µm: stopped at 7 and 5 µm)."""
     base = load_scene("thesis_beam_1d", [f"run.t_end={t_end}", f"adhesion.Ea={SPACER_EA}",
+                                         f"initial.plate={start}",
                                          "substrate.deformable=true",
                                          "substrate.support=spacer",
                                          f"substrate.spacer_x={x_spacer}"])
@@ -140,7 +144,7 @@ def spacer_runs(cells=1.5, t_end=5.0, t_steady=1.0, heights=SPACER_H_M,
     for H in heights:
         s = base.with_overrides([f"substrate.spacer_height={H}"])
         row = run_row(s, "1d", cells, t_steady)
-        rows.append({"model": "1d two plates, spacer", "g": 9.81, "start": "straight",
+        rows.append({"model": "1d two plates, spacer", "g": 9.81, "start": start,
                      "H_um": H * 1e6, **row})
     df = pd.DataFrame(rows)
     flat = (df[df.H_um == 0].iloc[0] if (df.H_um == 0).any()
@@ -190,6 +194,7 @@ def main() -> None:
     ap.add_argument("--heights", default=None,
                     help="comma-separated spacer heights H in µm (default 0,350,450,600)")
     ap.add_argument("--t-end", type=float, default=5.0)
+    ap.add_argument("--start", default="conformed", help="the spacer rows' initial.plate")
     ap.add_argument("--cells", type=float, default=3.0)
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
@@ -198,7 +203,8 @@ def main() -> None:
     if args.spacer:
         heights = SPACER_H_M if args.heights is None else tuple(
             float(h) * 1e-6 for h in args.heights.split(","))
-        df = spacer_runs(cells=args.cells, t_end=args.t_end, heights=heights)
+        df = spacer_runs(cells=args.cells, t_end=args.t_end, heights=heights,
+                         start=args.start)
         cols = ["model", "H_um", "status", "x_end_mm", "v_mm_s", "v_ratio", "A", "dB", "dG",
                 "V", "drive", "channel", "residual_rel", "wall_s", "cpu_s"]
         print(markdown(df[cols]) if args.markdown else df[cols].round(4).to_string())
