@@ -90,9 +90,11 @@ print(f"largest audit residual: {worst:.2e} of the adhesion work")
 #   itself, clamped at both ends in its natural shape. At 400 µm the bottom wafer takes
 #   part of the bending (26 % of Ea is stored, against 35 % on a fixed bow), the weight
 #   pays 18 %, and the front is 1.06× the flat pair's.
-# * `python bench/bow.py --spacer --cells 1.5 --markdown`: Tab. IV.4's spacer bench in
-#   1D (a flat bottom wafer clamped at both ends, lifted by a rigid spacer of height H at
-#   85 mm, Ea = 56 mJ/m²). With b = H the front stops near the start edge at every
-#   H ≥ 350 µm, as the Ea − El law says (El at the clamp 186–548 mJ/m² > Ea). That is the
-#   thesis's "not understood" experiment: the measured fronts ran at 32–43 mm/s, so the
-#   real bow must be well below H (the thesis's b ≈ H/3 from the plastic support).
+# * `python bench/bow.py --spacer --cells 1.5 --markdown` (one `--heights` each, in
+#   parallel): Tab. IV.4's spacer bench in 1D (a flat bottom wafer as thick as the top
+#   one, clamped at both ends, lifted by a rigid spacer of height H at 85 mm, Ea =
+#   56 mJ/m², conformed start). A rigid spacer (b = H) stops the front before the spacer
+#   (at 81, 76 and 72 mm for H = 350, 450, 600 µm, the Ea − El law's verdict); at the
+#   thesis's b ≈ H/3 (117, 150, 200 µm) it runs at 1.02, 1.01 and 0.98× the flat pair:
+#   the two wafers' bending (3–12 % of Ea) is largely paid back by the weight (3–6 %).
+#   The measured fronts (32–43 mm/s at every H) thus point at the compliant support.
