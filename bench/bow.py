@@ -18,7 +18,13 @@ energies per bonded area (J/m²) by the front's advance over that span:
 The spacer experiment (Tab. IV.4) is listed beside it: H = 0, 350, 450, 600 µm, b ≈ H/3
 (plastic support) and b = H, Rb = 9 cm, Ea = 56 mJ/m², measured 32–43 mm/s throughout.
 
-    python bench/bow.py [--2d | --deformable] [--cells 3] [--markdown]
+The two-plate rows: ``--pair2d`` (2D, a bowed bottom wafer as thick as the top one,
+clamped at both ends, b from ``--bows``) and ``--spacer`` (1D, Tab. IV.4's bench: a flat
+bottom wafer clamped at both ends over a rigid spacer of height H at 85 mm, Ea =
+56 mJ/m², H from ``--heights``).
+
+    python bench/bow.py [--2d | --deformable | --pair2d | --spacer] [--cells 3]
+        [--bows 0,400] [--heights 0,350] [--t-end 5] [--markdown]
 """
 
 from __future__ import annotations
