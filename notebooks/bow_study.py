@@ -75,3 +75,26 @@ display(table.round(4))
 # %%
 worst = table.residual_rel.max()
 print(f"largest audit residual: {worst:.2e} of the adhesion work")
+
+# %% [markdown]
+# ## A deformable bottom wafer (the two-plate model, 1D and 2D)
+#
+# With `[substrate] deformable = true` the bottom wafer bends too (bondlab.sim.pair,
+# bondlab.sim.pair2d): the gap is u_top − u_bottom, and the bottom wafer feels −p, −Matt
+# and its own weight on its support (clamped at both ends, over a spacer, or free). The
+# audit then counts both wafers' bending. The runs are minutes long, so they are in
+# `bench/bow.py` rather than here:
+#
+# * `python bench/bow.py --pair2d --bows 0 --t-end 3 --cells 1.5 --markdown` (and
+#   `--bows 100`, `200`, `400`): the 2D thesis beam onto a bowed bottom wafer as thick as
+#   itself, clamped at both ends in its natural shape. At 400 µm the bottom wafer takes
+#   part of the bending (26 % of Ea is stored, against 35 % on a fixed bow), the weight
+#   pays 18 %, and the front is 1.06× the flat pair's.
+# * `python bench/bow.py --spacer --cells 1.5 --markdown` (one `--heights` each, in
+#   parallel): Tab. IV.4's spacer bench in 1D (a flat bottom wafer as thick as the top
+#   one, clamped at both ends, lifted by a rigid spacer of height H at 85 mm, Ea =
+#   56 mJ/m², conformed start). A rigid spacer (b = H) stops the front before the spacer
+#   (at 81, 76 and 72 mm for H = 350, 450, 600 µm, the Ea − El law's verdict); at the
+#   thesis's b ≈ H/3 (117, 150, 200 µm) it runs at 1.02, 1.01 and 0.98× the flat pair:
+#   the two wafers' bending (3–12 % of Ea) is largely paid back by the weight (3–6 %).
+#   The measured fronts (32–43 mm/s at every H) thus point at the compliant support.
