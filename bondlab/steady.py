@@ -23,9 +23,9 @@ import numpy as np
 from bondlab.errors import InputError
 
 __all__ = ["DRIFT_NOISE_DEGREE", "HEAVY_TAIL_RATIO", "THESIS_WINDOW_S", "SteadyFit",
-           "correlated_slope_u", "fit_steady_velocity", "heavy_tailed",
-           "heteroscedastic_slope_u", "local_velocity", "residual_autocorrelation",
-           "rho_estimable", "student_factor"]
+           "correlated_slope_u", "fit_residuals", "fit_steady_velocity", "heavy_tailed",
+           "heteroscedastic_slope_u", "local_velocity", "pooled_autocorrelation",
+           "residual_autocorrelation", "rho_estimable", "student_factor"]
 
 #: The thesis's fit window for simulated fronts (docs/physics.md §3).
 THESIS_WINDOW_S = (2.0, 4.5)
@@ -125,17 +125,55 @@ def residual_autocorrelation(t, r, degree: int = 1) -> float:
     -------
     float
     """
+    return pooled_autocorrelation([(t, r, degree)]) or 0.0
+
+
+def _lag_moments(t, r, degree: int) -> tuple[float, float, float] | None:
+    """``(Σ r_i r_{i+1}, ρ₀ Σ r², (1 − 3p/n) Σ r²)`` of one residual series, None where
+    ρ is not estimable from it (see :func:`residual_autocorrelation`)."""
     n = r.size
     p = degree + 1
     rr = float(np.dot(r, r))
     if not rho_estimable(n, degree) or rr <= 0:
-        return 0.0
-    rho_hat = float(np.dot(r[:-1], r[1:])) / rr
+        return None
     # tr(M A) = −Σ_i H_{i,i+1} for the hat matrix H of the design [1, t, …, t^degree]
     X = np.vander(t - t.mean(), p, increasing=True)
     H = X @ np.linalg.solve(X.T @ X, X.T)
     rho0 = -float(np.sum(np.diagonal(H, 1))) / (n - p)
-    return float(np.clip((rho_hat - rho0) / (1.0 - 3.0 * p / n), 0.0, 0.8))
+    return float(np.dot(r[:-1], r[1:])), rho0 * rr, (1.0 - 3.0 * p / n) * rr
+
+
+def pooled_autocorrelation(parts) -> float | None:
+    """Lag-1 autocorrelation ρ shared by several residual series (one AR(1) process).
+
+    The measuring lines of one recording see the same camera noise, timestamps and front:
+    their detection errors are one process, and ρ is better measured from all their
+    residuals than from each line's 8–60 alone. Each series ``j`` contributes, in
+    expectation, ``E[Σ r r₊₁] = E[Σ r²] (ρ₀ⱼ + ρ (1 − 3p/nⱼ))`` (see
+    :func:`residual_autocorrelation`), so ``ρ = Σ_j (Σ r r₊₁ − ρ₀ⱼ Σ r²) /
+    Σ_j (1 − 3p/nⱼ) Σ r²``, clipped to ``[0, 0.8]``. With one series this is
+    :func:`residual_autocorrelation`; with three its sampling error is √3 smaller. That
+    matters: a slope uncertainty widened by a noisy, clipped ``max(ρ̂, 0)`` over-covers
+    (white noise, 24 points: the line's pulls have std 0.97, and the mean of three lines
+    0.91, because the mean's ``u² = Σ u_i²/9`` is dominated by the line whose ρ̂ came out
+    large; pooled: 1.00 and 0.97; AR(1) ρ = 0.2–0.6: 1.02–1.07 and 1.00–1.02, simulated).
+
+    Parameters
+    ----------
+    parts : iterable of (t, r, degree)
+        Times, residuals (time order) and the degree of the polynomial fitted to each.
+
+    Returns
+    -------
+    float or None
+        None where no series is long enough (:func:`rho_estimable`).
+    """
+    moments = [m for t, r, degree in parts
+               if (m := _lag_moments(np.asarray(t, float), np.asarray(r, float), degree))]
+    if not moments:
+        return None
+    lag, base, scale = (float(sum(col)) for col in zip(*moments, strict=True))
+    return float(np.clip((lag - base) / scale, 0.0, 0.8))
 
 
 def rho_estimable(n: int, degree: int = 1) -> bool:
@@ -195,7 +233,7 @@ def heavy_tailed(r) -> bool:
     return r.size >= 8 and float(np.sqrt(np.mean(r * r))) > HEAVY_TAIL_RATIO * sigma
 
 
-def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
+def correlated_slope_u(t, x, rho: float | None = None) -> tuple[float, float, float, float]:
     """Slope of a straight-line fit and its standard uncertainty for AR(1) residuals.
 
     For errors ``e`` with lag-1 autocorrelation ρ (correlation matrix ``R_ij =
@@ -214,6 +252,9 @@ def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
     frame and understates it for an end one. The slope uncertainty is then the
     cluster-robust sandwich (:func:`heteroscedastic_slope_u`) and ρ is 0.
 
+    ``rho`` given (e.g. :func:`pooled_autocorrelation` over several lines): used instead
+    of this series' own estimate (not for heavy-tailed residuals).
+
     Returns
     -------
     (v, u, rms, rho)
@@ -222,9 +263,9 @@ def correlated_slope_u(t, x) -> tuple[float, float, float, float]:
     r = _residuals(t, x)
     if heavy_tailed(r):
         return v, heteroscedastic_slope_u(t, r), rms, 0.0
-    if not rho_estimable(t.size, 1):
+    if rho is None and not rho_estimable(t.size, 1):
         return v, u * student_factor(t.size - 2), rms, 0.0
-    rho = residual_autocorrelation(t, r)
+    rho = residual_autocorrelation(t, r) if rho is None else float(rho)
     if rho <= 0:
         return v, u, rms, 0.0
     n = t.size
@@ -254,7 +295,8 @@ def local_velocity(t: np.ndarray, x: np.ndarray, span: int = 7) -> np.ndarray:
 
 def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
                         min_points: int = 5, source: str = "front",
-                        correlated: bool = False, drift_z: float | None = None) -> SteadyFit:
+                        correlated: bool = False, drift_z: float | None = None,
+                        rho: float | None = None) -> SteadyFit:
     """Velocity of a front over its steady window.
 
     Parameters
@@ -281,6 +323,11 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         window that fails is shortened from its start (by a quarter each time, down to
         the last half of the record, and ``max(2 min_points, 8)`` points) until it
         passes; one that still fails is ``drifting``. None (default): no test.
+    rho : float, optional
+        With ``correlated``: the residuals' lag-1 autocorrelation, measured elsewhere
+        (:func:`pooled_autocorrelation` over the lines of a recording, from their
+        :func:`fit_residuals`) instead of from this window alone. The window, the
+        velocity and the drift test do not depend on it.
 
     Returns
     -------
@@ -318,20 +365,43 @@ def fit_steady_velocity(t, x, window="auto", *, tol_rel: float = 0.03,
         while ts.size > shortest and _half_drift(ts, xs)[1] > drift_z:
             keep = max(shortest, ts.size - max(1, ts.size // 4))
             ts, xs = ts[-keep:], xs[-keep:]
+    given = rho
     if correlated:
-        v, u, rms, rho = correlated_slope_u(ts, xs)
+        v, u, rms, rho = correlated_slope_u(ts, xs, given)
     else:
         (v, u, rms), rho = _linear_fit(ts, xs), 0.0
     dv, z = _half_drift(ts, xs)
     drifting = drift_z is not None and z > drift_z
     if drifting:
-        u, rho = _drifting_slope_u(ts, xs, correlated)
+        u, rho = _drifting_slope_u(ts, xs, correlated, given)
     drift = dv / max(abs(v), 1e-300)
     return SteadyFit(v, u, float(ts[0]), float(ts[-1]), int(ts.size), rms, float(drift),
                      float(z), bool(drifting), float(rho))
 
 
-def _drifting_slope_u(ts, xs, correlated: bool) -> tuple[float, float]:
+def fit_residuals(t, x, fit: SteadyFit) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """The residuals whose autocorrelation :func:`fit_steady_velocity` uses for ``fit``.
+
+    ``(t, r, degree)`` over the fit's window: about the line for a steady window, about
+    the cubic (:data:`DRIFT_NOISE_DEGREE`) for a drifting one; None for heavy-tailed
+    line residuals (their slope uncertainty uses no ρ) and for too few points. ``t, x``
+    sorted, finite, as passed to the fit. For :func:`pooled_autocorrelation`.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    sel = (t >= fit.t_start_s) & (t <= fit.t_end_s)
+    ts, xs = t[sel], x[sel]
+    if ts.size < 8:
+        return None
+    if fit.drifting:
+        d = ts - ts.mean()
+        return ts, xs - np.polyval(np.polyfit(d, xs, DRIFT_NOISE_DEGREE), d), DRIFT_NOISE_DEGREE
+    r = _residuals(ts, xs)
+    return None if heavy_tailed(r) else (ts, r, 1)
+
+
+def _drifting_slope_u(ts, xs, correlated: bool,
+                      given: float | None = None) -> tuple[float, float]:
     """Uncertainty of the line slope over a drifting window: its mean speed.
 
     The least-squares slope ``dᵀx / dᵀd`` of a curved x(t) estimates the same slope of
@@ -352,9 +422,12 @@ def _drifting_slope_u(ts, xs, correlated: bool) -> tuple[float, float]:
     r = xs - np.polyval(np.polyfit(d, xs, degree), d)
     s2 = float(np.dot(r, r)) / max(n - degree - 1, 1)
     u = float(np.sqrt(s2 / sxx))
-    if correlated and not rho_estimable(n, degree):
+    if correlated and given is None and not rho_estimable(n, degree):
         return u * student_factor(n - degree - 1), 0.0
-    rho = residual_autocorrelation(ts, r, degree) if correlated else 0.0
+    if not correlated:
+        rho = 0.0
+    else:
+        rho = residual_autocorrelation(ts, r, degree) if given is None else float(given)
     if rho > 0:
         R = rho ** np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
         X = np.vander(d, degree + 1, increasing=True)

@@ -5,9 +5,11 @@ import pytest
 
 from bondlab.steady import (
     correlated_slope_u,
+    fit_residuals,
     fit_steady_velocity,
     heavy_tailed,
     heteroscedastic_slope_u,
+    pooled_autocorrelation,
     residual_autocorrelation,
     student_factor,
 )
@@ -189,3 +191,71 @@ def test_bubble_events_use_the_cluster_robust_slope_u():
     # Gaussian residuals are rarely taken as heavy-tailed (0.3 % at 24 points)
     flagged = sum(heavy_tailed(rng.standard_normal(24)) for _ in range(2000))
     assert flagged < 30
+
+
+def _three_lines(rng, t, rho):
+    """Three lines' AR(1) position errors (unit variance), lag-1 correlation ρ."""
+    w = rng.standard_normal((3, t.size))
+    e = np.empty_like(w)
+    e[:, 0] = w[:, 0]
+    for i in range(1, t.size):
+        e[:, i] = rho * e[:, i - 1] + np.sqrt(1.0 - rho**2) * w[:, i]
+    return V0 * t + NOISE_M * e
+
+
+def _mean_pulls(rng, t, rho, runs):
+    """Pulls of the mean of three lines: with each line's own ρ̂, and with ρ pooled."""
+    own, pooled = [], []
+    for _ in range(runs):
+        x = _three_lines(rng, t, rho)
+        parts = [(t, xi - np.polyval(np.polyfit(t, xi, 1), t), 1) for xi in x]
+        rho_p = pooled_autocorrelation(parts)
+        for out, given in ((own, None), (pooled, rho_p)):
+            fits = [correlated_slope_u(t, xi, given) for xi in x]
+            err = np.mean([f[0] for f in fits]) - V0
+            out.append(err / (np.sqrt(sum(f[1] ** 2 for f in fits)) / 3.0))
+    return np.std(own), np.std(pooled)
+
+
+def test_pooled_autocorrelation_calibrates_the_mean_of_three_lines():
+    # 24 frames, three lines with one error process. With each line's own clipped ρ̂, the
+    # mean's u² = Σ u_i²/9 is dominated by the line whose ρ̂ came out large, and the
+    # mean's pulls are too narrow (white: std 0.91 over 3000 simulated recordings); with
+    # ρ pooled over the lines they are calibrated (0.97; AR(1) ρ = 0.4: 1.02).
+    # The two are compared on the same recordings (paired), so the gap is measured far
+    # better than either std (±0.03 at 600 recordings; 900 recordings take ~4 s).
+    t = np.arange(24) / 12.0
+    own, pooled = _mean_pulls(np.random.default_rng(11), t, 0.0, 600)
+    assert pooled - own > 0.03
+    assert 0.88 < pooled < 1.08                   # this seed: 0.85 → 0.92
+    own, pooled = _mean_pulls(np.random.default_rng(12), t, 0.4, 300)
+    assert 0.9 < pooled < 1.12                    # this seed: 0.92 → 1.00
+
+
+def test_pooled_autocorrelation_of_one_series_is_the_series_own():
+    t = np.arange(30) / 12.0
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        x = _three_lines(rng, t, 0.5)[0]
+        r = x - np.polyval(np.polyfit(t, x, 1), t)
+        assert pooled_autocorrelation([(t, r, 1)]) == pytest.approx(
+            residual_autocorrelation(t, r), abs=1e-12)
+    # too short to measure ρ: nothing to pool
+    assert pooled_autocorrelation([(t[:6], r[:6], 1)]) is None
+    # AR(1) ρ = 0.5 on 3 × 30 points: the pooled estimate is unbiased within its error
+    est = [pooled_autocorrelation([(t, xi - np.polyval(np.polyfit(t, xi, 1), t), 1)
+                                   for xi in _three_lines(rng, t, 0.5)]) for _ in range(300)]
+    assert np.mean(est) == pytest.approx(0.5, abs=0.04)
+
+
+def test_fit_with_a_given_rho_keeps_window_and_velocity():
+    t = np.arange(36) / 12.0
+    x = relaxing_front(t, 0.2, 0.3) + NOISE_M * np.random.default_rng(3).standard_normal(36)
+    own = fit_steady_velocity(t, x, correlated=True, drift_z=3.0)
+    given = fit_steady_velocity(t, x, correlated=True, drift_z=3.0, rho=0.5)
+    assert (given.t_start_s, given.t_end_s, given.velocity_m_s, given.drifting) == (
+        own.t_start_s, own.t_end_s, own.velocity_m_s, own.drifting)
+    assert given.autocorrelation == 0.5
+    part = fit_residuals(t, x, own)
+    assert part is not None and part[0].size == own.n_points
+    assert residual_autocorrelation(*part) == pytest.approx(own.autocorrelation, abs=1e-12)

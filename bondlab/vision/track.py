@@ -43,7 +43,11 @@ Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
 standard error (position noise and timestamp jitter both show in the residuals), for
 residuals with a lag-1 autocorrelation ρ > 0 (detection errors that persist over
 consecutive frames: fringes, bubbles, shading) the exact AR(1) slope variance, about
-``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for
+``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`), with
+ρ measured on the residuals of all the lines together
+(:func:`bondlab.steady.pooled_autocorrelation`: one camera, one front, one error
+process; a line's own 24 residuals give ρ̂ ± 0.25, and the mean's ``u`` then over-covers,
+see :func:`bondlab.steady.pooled_autocorrelation`); for
 heavy-tailed residuals (a few frames misdetected far beyond the noise, as on a bubble) the
 cluster-robust sandwich (:func:`bondlab.steady.heteroscedastic_slope_u`); for a
 ``drifting`` window it comes from the residuals about a cubic (the noise, not the
@@ -52,7 +56,7 @@ factor ``sqrt(ν/(ν − 2))`` (:func:`bondlab.steady.student_factor`). It is fl
 slope error that the timestamp jitter σ_t alone would
 cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
 is the pixel-locking term of a front that steps a near-integer number of pixels per frame
-(:func:`_pixel_locking_u`, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
+(:func:`_pixel_locking_u`, from the smooth part of the residuals only, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
 calibration. The overall velocity is the mean over lines,
 ``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
 the scatter between lines ``s² / n`` when a χ² test at 95 % says the lines scatter more
@@ -71,7 +75,12 @@ from scipy.ndimage import gaussian_filter, median_filter
 from scipy.stats import chi2
 
 from bondlab.errors import InputError
-from bondlab.steady import DRIFT_NOISE_DEGREE, fit_steady_velocity
+from bondlab.steady import (
+    DRIFT_NOISE_DEGREE,
+    fit_residuals,
+    fit_steady_velocity,
+    pooled_autocorrelation,
+)
 from bondlab.vision.front import FRONT_METHODS, front_contour, front_position, line_profile
 
 __all__ = [
@@ -846,25 +855,52 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
     window: ``b`` then varies slowly and smoothly in time, the residuals look like a
     gentle curve (not noise) and the error enters the slope, up to ``~(b_end − b_start)/T``.
     The phase sweep ``S = |Σ w_i|`` (``w_i``: the frame-to-frame steps less their nearest
-    integers) tells: for ``S < 1`` the slope error ``√2 · rms / T`` is added (rms: of the
-    residuals about a parabola, the scale of ``b`` without a drift's curvature; T: the
-    window); 0 otherwise.
+    integers) tells: for ``S < 1`` the slope error ``√2 · s_b / T`` is added (T: the
+    window; ``s_b``: the scale of ``b``, the RMS of the residuals about a parabola, without
+    a drift's curvature, less their white part, :func:`_smooth_rms`); 0 otherwise.
+
+    The white part must come off: at high noise (4 %) the residuals are the position
+    noise, which the fit's own ``u`` already counts, and ``b`` is a small part of them
+    (±0.01 px against 0.05 px, measured). Taken whole, the RMS more than doubled the ``u``
+    of the 8–9 % of lines whose steps happen to be near-integer (the 3-line mean's pull
+    std was 0.77 where it is 0.81 without that term).
     """
     if x_m.size < 4:
         return 0.0
     d = t_s - t_s.mean()
     degree = min(degree, x_m.size - 2)
-    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, degree), d)) ** 2)))
     steps = np.diff(x_m) / m_per_px
     sweep = abs(float(np.sum(steps - np.round(steps))))
     span = float(t_s[-1] - t_s[0])
     if sweep >= 1.0 or span <= 0:
         return 0.0
-    return math.sqrt(2.0) * rms_m / span
+    return math.sqrt(2.0) * _smooth_rms(d, x_m, degree) / span
+
+
+def _smooth_rms(d: np.ndarray, x: np.ndarray, degree: int) -> float:
+    """RMS of the part of polynomial-fit residuals that is smooth in time.
+
+    Residuals ``r = M x`` (M: the residual maker of the degree-``degree`` fit) of white
+    noise σ² have ``E[rᵀr] = σ² (n − p)`` and ``E[|Δr|²] = σ² tr(DᵀD M)`` (Δ = D: first
+    differences). A slowly varying error (pixel locking when the sub-pixel phase creeps)
+    adds to ``rᵀr`` but hardly to ``|Δr|²``. So σ² is estimated from the differences
+    (von Neumann) and the smooth part is ``max(rᵀr − σ̂² (n − p), 0) / n``.
+    """
+    n = x.size
+    p = degree + 1
+    X = np.vander(d, p, increasing=True)
+    M = np.eye(n) - X @ np.linalg.solve(X.T @ X, X.T)
+    r = M @ x
+    dr = np.diff(r)
+    D = np.diff(np.eye(n), axis=0)
+    denom = float(np.trace(D.T @ D @ M))
+    sigma2 = float(dr @ dr) / denom if denom > 0 else 0.0
+    return math.sqrt(max(float(r @ r) - sigma2 * (n - p), 0.0) / n)
 
 
 def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
-                   jitter_s, scale_u_rel, fraction=None) -> LineVelocity:
+                   jitter_s, scale_u_rel, fraction=None, rho=None,
+                   residuals=None) -> LineVelocity:
     seen = np.isfinite(x)
     t, x, frames = t[seen], x[seen], frames[seen]
     n_seen = int(t.size)
@@ -924,12 +960,16 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     if t.size >= 8:
         fit = fit_steady_velocity(t, x, window, tol_rel=tol_rel, min_points=5,
                                   source=f"line {line}", correlated=True,
-                                  drift_z=DRIFT_Z)
+                                  drift_z=DRIFT_Z, rho=rho)
     else:
         win = (float(t[0]), float(t[-1])) if isinstance(window, str) else window
         fit = fit_steady_velocity(t, x, win, tol_rel=tol_rel, min_points=3,
                                   source=f"line {line}", correlated=True,
-                                  drift_z=DRIFT_Z)
+                                  drift_z=DRIFT_Z, rho=rho)
+    if residuals is not None:
+        part = fit_residuals(t, x, fit)
+        if part is not None:
+            residuals.append(part)
     status = "stopped" if stopped else ("drifting" if fit.drifting else "steady")
     v = fit.velocity_m_s
     sel = (t >= fit.t_start_s) & (t <= fit.t_end_s)
@@ -1028,17 +1068,26 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
     fronts = track.fronts
     m_per_px = 1.0 / track.px_per_m[0]
     jitter = _timestamp_jitter(track.frame_numbers, track.times_s)
-    per_line = []
+    calls = []
     for geom in track.lines.itertuples(index=True):
         d = fronts[fronts["line"] == geom.line].sort_values("t_s")
-        per_line.append(_line_velocity(
-            int(geom.line), float(geom.y_m), d["t_s"].to_numpy(float),
-            d["x_m"].to_numpy(float), track.times_s, d["frame"].to_numpy(np.int64),
-            x_end=track.field_m[1], m_per_px=m_per_px, window=window, tol_rel=tol_rel,
-            jitter_s=jitter, scale_u_rel=track.scale_u_rel,
-            fraction=None if track.bonded_fraction is None or track.bonded_fraction.size == 0
-            else track.bonded_fraction[:, int(geom.Index)],
-        ))
+        calls.append(((int(geom.line), float(geom.y_m), d["t_s"].to_numpy(float),
+                       d["x_m"].to_numpy(float), track.times_s,
+                       d["frame"].to_numpy(np.int64)), {
+            "x_end": track.field_m[1], "m_per_px": m_per_px, "window": window,
+            "tol_rel": tol_rel, "jitter_s": jitter, "scale_u_rel": track.scale_u_rel,
+            "fraction": None if track.bonded_fraction is None
+            or track.bonded_fraction.size == 0
+            else track.bonded_fraction[:, int(geom.Index)]}))
+    # the lines' detection errors are one process: their residuals' lag-1
+    # autocorrelation is measured on all of them together, then each line's u redone
+    # with it (window, velocity and status do not depend on it)
+    residuals: list = []
+    per_line = [_line_velocity(*a, **k, residuals=residuals) for a, k in calls]
+    rho = pooled_autocorrelation(residuals)
+    if rho is not None and len(residuals) > 1:
+        per_line = [_line_velocity(*a, **k, rho=rho) if ln.velocity_m_s is not None else ln
+                    for (a, k), ln in zip(calls, per_line, strict=True)]
     with_v = [ln for ln in per_line if ln.velocity_m_s is not None]
     v = u = None
     if with_v:
