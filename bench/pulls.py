@@ -232,7 +232,8 @@ def unbonded_pull(name: str, seed: int) -> dict:
     out = {"status": "ok", "L_true_m": L_true, "L_m": res.L, "L_u_m": res.L_u,
            "pull_L": (res.L - L_true) / res.L_u if res.L_u > 0 else None,
            "pull_Lc": (res.Lc - Lc_true) / res.Lc_u if res.Lc_u > 0 else None,
-           "centre_L_m": float(sf.L_m[c])}
+           "centre_L_m": float(sf.L_m[c]), "Lc_true_m": Lc_true, "Lc_m": res.Lc,
+           "Lc_u_m": res.Lc_u}
     # the energy's budget with only the measured length uncertain (eq. I.3)
     e = energy_budget("rss", L=res.L, L_u=res.L_u, tb=tb, tb_u=0.0, tw=tw, tw_u=0.0,
                       Ee_u_rel=0.0)

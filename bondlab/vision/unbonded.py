@@ -37,6 +37,7 @@ import numpy as np
 import pandas as pd
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import find_peaks
+from scipy.stats import chi2 as chi2_dist
 
 from bondlab.energy.dcb import _cubic_fraction
 from bondlab.errors import InputError
@@ -280,7 +281,8 @@ def _edge_variance_u(p: np.ndarray, j: int, x_edge: float, noise: float, u_edge:
 
 def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
                   L_px: float, *, tb: float, wavelength: float, blur_var: float,
-                  finesse: float = FINESSE_SI, subsamples: int = 16) -> np.ndarray:
+                  finesse: float = FINESSE_SI, subsamples: int = 16,
+                  offsets: np.ndarray | None = None) -> np.ndarray:
     """Bias of the extremum locator on each fringe (px): located − true position.
 
     The locator is run on a model of the line: the Fabry–Perot fringes of the air gap
@@ -297,14 +299,25 @@ def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
     needs no intensities. To first order the shift does not depend on the fringe shape;
     beyond, the Airy shape matters (its dark fringes are broader than a cosine's, its
     bright ones narrower: a cosine model leaves ∓0.05 px on them).
+
+    ``offsets`` (px, zero mean): the contact point of each row of the band averaged into
+    the line, relative to the band's mean ``x_c`` (a front bowed across the beam; the
+    load point is the same for every row). The model is then the mean of the rows'
+    fringes, and the true position the rows' mean ``x_c + L u_m``: averaging fringes
+    displaced by δ moves the averaged extremum by about ``−½ (f‴/f″) Var(δ)`` (f: the
+    chirped, asymmetric fringe), which is +0.04–0.07 px on the first dark fringe of the
+    outer bands of a front bowed by 6 px (0.3 mm at 0.05 mm/px).
     """
     lo_all = min(lo for lo, _ in windows) - 8
     hi_all = max(hi for _, hi in windows) + 8
     k = np.arange(lo_all, hi_all, dtype=float)
     sub = (np.arange(subsamples) + 0.5) / subsamples - 0.5
-    u = np.clip((k[:, None] + sub[None, :] - x_c) / L_px, 0.0, 1.0)
+    shift = np.zeros(1) if offsets is None else np.asarray(offsets, dtype=float)
+    xc_rows = (x_c + shift)[:, None, None]
+    u = np.clip((k[None, :, None] + sub[None, None, :] - xc_rows)
+                / (L_px - shift)[:, None, None], 0.0, 1.0)
     half_phase = (math.pi * tb / wavelength) * (3.0 * u**2 - u**3)  # 2π g/λ
-    model = (1.0 / (1.0 + finesse * np.sin(half_phase) ** 2)).mean(axis=1)
+    model = (1.0 / (1.0 + finesse * np.sin(half_phase) ** 2)).mean(axis=(0, 2))
     optical = blur_var - 1.0 / 12.0
     if optical > 1e-6:
         model = gaussian_filter1d(model, math.sqrt(optical), mode="nearest")
@@ -320,7 +333,7 @@ def _locator_bias(windows: list[tuple[int, int]], ufrac: np.ndarray, x_c: float,
 
 
 def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
-                  max_extrema: int, source: str) -> dict:
+                  max_extrema: int, source: str, offsets: np.ndarray | None = None) -> dict:
     """Measure one band-averaged profile with the blade on the right (pixel units)."""
     n = p.size
     ps = gaussian_filter1d(p, 1.0, mode="nearest")
@@ -420,7 +433,7 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     for _ in range(3):  # the locator bias depends on x_c and L = x_load − x_c: iterate
         x_c = float(np.sum(w * c * (xs - x_load * ufrac)) / np.sum(w * c * c))
         xs = raw - _locator_bias(windows, ufrac, x_c, max(x_load - x_c, 1.0), tb=tb,
-                                 wavelength=wavelength, blur_var=blur2)
+                                 wavelength=wavelength, blur_var=blur2, offsets=offsets)
     # the first fringes are the widest: half period L (u₂ − u₁), tested against
     # _MIN_HALF_PERIOD_PX on the whole picture (in measure_unbonded: one line's wrong fit
     # must not keep its own wrong fringes while the others are refused)
@@ -441,22 +454,28 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     bias = raw - xs
     d_var = 0.05
     dbias = (_locator_bias(windows, ufrac, x_c, L_now, tb=tb, wavelength=wavelength,
-                           blur_var=blur2 + d_var) - bias) / d_var
+                           blur_var=blur2 + d_var, offsets=offsets) - bias) / d_var
     u_var = _edge_variance_u(p, j, x_edge, noise_u, u_edge)
     u_blur_contact = abs(float(K @ dbias)) * u_var
     u_blur_fringe = abs(float(dbias[0])) * u_var
     shape = _locator_bias(windows, ufrac, x_c, L_now, tb=tb, wavelength=wavelength,
-                          blur_var=blur2, finesse=1e-3 * FINESSE_SI) - bias
+                          blur_var=blur2, finesse=1e-3 * FINESSE_SI, offsets=offsets) - bias
     sys_contact = abs(float(K @ shape)) / math.sqrt(12.0)
     sys_fringe = abs(float(shape[0])) / math.sqrt(12.0)
     model = x_c + (x_load - x_c) * ufrac
     resid = xs - model
     rms = float(math.sqrt(np.mean(resid**2)))
     var_c = 1.0 / float(np.sum(w * c * c))
-    chi2 = 1.0
+    chi2, orders_wrong = 1.0, False
     if xs.size >= 2:  # one parameter (x_c): any second extremum tests the fringe orders
         chi2 = max(float(np.sum(w * resid**2)) / (xs.size - 1), 1.0)
         var_c *= chi2
+        orders_wrong = bool(chi2_dist.sf(chi2 * (xs.size - 1), xs.size - 1) < _LINES_ALPHA)
+    # the first dark fringe's vertex curvature (intensity/px²): its u is ∝ 1/|c₂|, shared
+    # with the other lines' (measure_unbonded)
+    lo0, hi0 = windows[0]
+    c2_first = (float(np.polyfit(np.arange(lo0, hi0) - 0.5 * (lo0 + hi0 - 1), p[lo0:hi0],
+                                 2)[0]) if hi0 - lo0 >= 3 else math.nan)
     dxc_dload = -float(np.sum(w * c * ufrac) / np.sum(w * c * c))
     u_c = math.sqrt(var_c + (dxc_dload * u_edge) ** 2 + u_blur_contact**2)
     L_fit = math.nan
@@ -466,12 +485,37 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         L_fit = float(sol[1])
     return {
         "x_edge": x_edge, "u_edge": u_edge, "x_fringe": float(xs[0]),
-        # wrong fringe orders show in χ²
-        "u_fringe": math.hypot(float(us[0]) * math.sqrt(chi2), u_blur_fringe),
+        # wrong fringe orders show in χ², and move the first fringe too; a smaller excess
+        # is the narrow fringes' (near the blade), not the first fringe's
+        "u_fringe_scale": math.sqrt(chi2) if orders_wrong else 1.0,
+        "c2_fringe": c2_first,
         "x_contact": x_c, "u_contact": u_c, "x_load": x_load, "extrema": xs,
         "sys_contact": sys_contact, "sys_fringe": sys_fringe, "blur_var": blur2,
         "rms": rms, "L_fit": L_fit, "n": int(xs.size), "half_period": half_period,
+        "u_fringe_noise": float(us[0]), "chi2": chi2, "u_blur_fringe": u_blur_fringe,
     }
+
+
+def _first_fringe_u(ms: list[dict]) -> list[float]:
+    """Standard uncertainty (px) of each line's first dark fringe.
+
+    The parabola vertex's u from the pixel noise is ``∝ 1/|c₂|`` (c₂: the fitted
+    curvature). At high noise one line's c₂ is off by ±30 %, and a noisy u is a
+    miscalibrated one: the lines with u too small have heavy-tailed pulls, and the mean
+    over the lines, whose u² = Σ u_i²/n² is dominated by those with u too large,
+    over-covers. The lines read the same fringe (a bow changes its curvature only to
+    second order), so the vertex u uses the lines' mean |c₂|. With the
+    blur's error (``u_blur_fringe``) and, where the fringe orders may be wrong (χ² test),
+    the χ² scale.
+    """
+    c2 = np.array([abs(m["c2_fringe"]) for m in ms])
+    ok = np.isfinite(c2) & (c2 > 0)
+    mean_c2 = float(c2[ok].mean()) if ok.any() else math.nan
+    out = []
+    for m, c, good in zip(ms, c2, ok, strict=True):
+        u = m["u_fringe_noise"] * (c / mean_c2 if good else 1.0)
+        out.append(math.hypot(u * m["u_fringe_scale"], m["u_blur_fringe"]))
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -481,6 +525,8 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
 
 #: Probability below which the lines' χ² says they disagree beyond their uncertainties.
 _LINES_ALPHA = 0.01
+#: Probability below which the lines' scatter scales the uncertainty of their mean.
+_BIRGE_ALPHA = 0.05
 
 
 def _chi2_about(values: np.ndarray, u: np.ndarray, design: np.ndarray) -> tuple[float, int]:
@@ -494,16 +540,17 @@ def _combine_lines(values: np.ndarray, u: np.ndarray, bow: np.ndarray) -> tuple[
     """Mean over the lines and its uncertainty (statistical part).
 
     Each line has its own noise, so the mean's uncertainty is ``√(Σ u_i²)/n``. The lines
-    also test their ``u_i``: their χ² about the mean (``n − 1`` degrees of freedom) scales
-    it by ``√(χ²/dof)`` where above 1 (Birge ratio). A front bowed across the beam
-    (symmetric about its mid-line) makes the lines differ for real: the mean still
+    also test their ``u_i``: where their χ² about the mean (``n − 1`` degrees of freedom)
+    says they disagree (probability under ``_BIRGE_ALPHA``), it scales ``u`` by
+    ``√(χ²/dof)`` (Birge ratio). Not where it is merely above 1: ``max(χ²/dof, 1)`` with
+    two degrees of freedom widens calibrated lines' ``u²`` by 1.37 on average (the mean's
+    pulls: std 0.92 at best). A front bowed across the beam (symmetric about its
+    mid-line) makes the lines differ for real: the mean still
     measures the mean over the bands, and that scatter is shape, not uncertainty. So where
     the lines disagree about their mean (χ² probability under ``_LINES_ALPHA``), the bow
     ``c₀ + c₂ (y − y₀)²`` (``bow``: the band's mean of ``(y − y₀)²``) is fitted, and if it
     explains them, the scatter about the bow (``n − 2`` dof) scales ``u`` instead.
     """
-    from scipy.stats import chi2 as chi2_dist
-
     n = values.size
     mean = float(values.mean())
     u_mean = float(np.sqrt(np.sum(u**2))) / n
@@ -514,7 +561,49 @@ def _combine_lines(values: np.ndarray, u: np.ndarray, bow: np.ndarray) -> tuple[
         chi2_b, dof_b = _chi2_about(values, u, np.vstack([np.ones(n), bow]).T)
         if chi2_dist.sf(chi2_b, dof_b) >= _LINES_ALPHA:
             chi2, dof = chi2_b, dof_b
+    if chi2_dist.sf(chi2, dof) >= _BIRGE_ALPHA:
+        return mean, u_mean
     return mean, u_mean * math.sqrt(max(chi2 / dof, 1.0))
+
+
+def _line_record(m: dict, i: int, yc: int, px: float, to_img, bow: float,
+                 u_fringe: float) -> dict:
+    """One line's row of :attr:`UnbondedLength.lines` from :func:`_line_measure`."""
+    return {
+        "line": i, "y_m": yc * px,
+        "x_blade_m": to_img(m["x_edge"]), "x_fringe_m": to_img(m["x_fringe"]),
+        "x_contact_m": to_img(m["x_contact"]),
+        "Lc_m": (m["x_edge"] - m["x_fringe"]) * px,
+        "Lc_u_m": math.hypot(m["u_edge"], u_fringe) * px,
+        "a_m": (m["x_fringe"] - m["x_contact"]) * px,
+        "L_m": (m["x_load"] - m["x_contact"]) * px,
+        "L_u_m": math.hypot(m["u_edge"], m["u_contact"]) * px,
+        "Lc_sys_u_m": m["sys_fringe"] * px, "L_sys_u_m": m["sys_contact"] * px,
+        "L_fit_m": m["L_fit"] * px if math.isfinite(m["L_fit"]) else None,
+        "n_extrema": m["n"], "profile_rms_m": m["rms"] * px,
+        "_half_period": m["half_period"],
+        # (y − y₀)² over the band, y₀ the beam's mid-line (image centre), for the bow
+        "_bow": bow,
+    }
+
+
+def _significant_bow(x_contact, u_contact, bow) -> float:
+    """Bow ``c₂`` (px/px²) of the lines' contact points, 0 unless it is needed.
+
+    The test of :func:`_combine_lines`: the lines disagree about a straight front
+    (χ² probability under ``_LINES_ALPHA``) and ``c₀ + c₂ (y − y₀)²`` explains them.
+    """
+    x, u, q = (np.asarray(a, dtype=float) for a in (x_contact, u_contact, bow))
+    if x.size < 3 or np.ptp(q) <= 0 or not np.all(u > 0):
+        return 0.0
+    chi2, dof = _chi2_about(x, u, np.ones((x.size, 1)))
+    design = np.vstack([np.ones(x.size), q]).T
+    chi2_b, dof_b = _chi2_about(x, u, design)
+    if chi2_dist.sf(chi2, dof) >= _LINES_ALPHA or chi2_dist.sf(chi2_b, dof_b) < _LINES_ALPHA:
+        return 0.0
+    w = 1.0 / u**2
+    sol = np.linalg.lstsq(design * np.sqrt(w)[:, None], x * np.sqrt(w), rcond=None)[0]
+    return float(sol[1])
 
 
 def measure_unbonded(
@@ -611,34 +700,37 @@ def measure_unbonded(
     def to_img(x: float) -> float:
         return x * px if blade_side == "right" else (cols - 1 - x) * px
 
-    records, extrema, failures = [], {}, []
-    for i, yc in enumerate(centres):
+    def measure(yc: int, bow_px: float = 0.0) -> tuple[dict, float]:
         lo, hi = max(0, yc - half), min(rows, yc + half + 1)
-        prof = work[lo:hi].mean(axis=0)
+        q = (np.arange(lo, hi) - 0.5 * (rows - 1)) ** 2  # (y − y₀)², y₀ the mid-line
+        m = _line_measure(work[lo:hi].mean(axis=0), tb=tb, wavelength=wavelength,
+                          b_px=b / px, max_extrema=max_extrema, source=source,
+                          offsets=None if bow_px == 0.0 else bow_px * (q - q.mean()))
+        return m, float(q.mean())
+
+    fits, failures = [], []
+    for i, yc in enumerate(centres):
         try:
-            m = _line_measure(prof, tb=tb, wavelength=wavelength, b_px=b / px,
-                              max_extrema=max_extrema, source=source)
+            fits.append((i, yc, *measure(yc)))
         except InputError as exc:
             failures.append(exc)
-            continue
-        Lc_px = m["x_edge"] - m["x_fringe"]
-        a_px = m["x_fringe"] - m["x_contact"]
-        L_px = m["x_load"] - m["x_contact"]
-        records.append({
-            "line": i, "y_m": yc * px,
-            "x_blade_m": to_img(m["x_edge"]), "x_fringe_m": to_img(m["x_fringe"]),
-            "x_contact_m": to_img(m["x_contact"]),
-            "Lc_m": Lc_px * px, "Lc_u_m": math.hypot(m["u_edge"], m["u_fringe"]) * px,
-            "a_m": a_px * px, "L_m": L_px * px,
-            "L_u_m": math.hypot(m["u_edge"], m["u_contact"]) * px,
-            "Lc_sys_u_m": m["sys_fringe"] * px, "L_sys_u_m": m["sys_contact"] * px,
-            "L_fit_m": m["L_fit"] * px if math.isfinite(m["L_fit"]) else None,
-            "n_extrema": m["n"], "profile_rms_m": m["rms"] * px,
-            "_half_period": m["half_period"],
-            # (y − y₀)² over the band, y₀ the beam's mid-line (image centre), for the bow
-            "_bow": float(np.mean((np.arange(lo, hi) - 0.5 * (rows - 1)) ** 2)),
-        })
-        extrema[i] = np.array([to_img(x) for x in m["extrema"]])
+    # a front bowed across the beam: each band averages rows whose fringes are displaced,
+    # which moves the averaged extrema (second order in the bow); measured again with the
+    # bow c₂ of the contact points (x_c = c₀ + c₂ (y − y₀)²) in the locator's model
+    c2 = _significant_bow([f[2]["x_contact"] for f in fits],
+                          [f[2]["u_contact"] for f in fits], [f[3] for f in fits])
+    if c2 != 0.0:
+        redone = []
+        for i, yc, m0, q in fits:
+            try:
+                redone.append((i, yc, measure(yc, c2)[0], q))
+            except InputError:  # the straight-front measurement stands
+                redone.append((i, yc, m0, q))
+        fits = redone
+    u_fringe = _first_fringe_u([f[2] for f in fits])
+    records = [_line_record(m, i, yc, px, to_img, q, uf)
+               for (i, yc, m, q), uf in zip(fits, u_fringe, strict=True)]
+    extrema = {i: np.array([to_img(x) for x in m["extrema"]]) for i, _, m, _ in fits}
     if not records:
         raise failures[0]
     df = pd.DataFrame(records)
