@@ -56,8 +56,8 @@ factor ``sqrt(ν/(ν − 2))`` (:func:`bondlab.steady.student_factor`). It is fl
 slope error that the timestamp jitter σ_t alone would
 cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
 is the pixel-locking term of a front that steps a near-integer number of pixels per frame
-(:func:`_pixel_locking_u`, from the smooth part of the residuals only, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
-calibration. The overall velocity is the mean over lines,
+(:func:`_pixel_locking_u`, from the smooth part of the residuals only, 0 otherwise).
+``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The overall velocity is the mean over lines,
 ``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
 the scatter between lines ``s² / n`` when a χ² test at 95 % says the lines scatter more
 than their ``u`` allow (errors of one line that its residuals miss); the timestamp-jitter
@@ -863,7 +863,10 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
     noise, which the fit's own ``u`` already counts, and ``b`` is a small part of them
     (±0.01 px against 0.05 px, measured). Taken whole, the RMS more than doubled the ``u``
     of the 8–9 % of lines whose steps happen to be near-integer (the 3-line mean's pull
-    std was 0.77 where it is 0.81 without that term).
+    std was 0.77 where it is 0.81 without that term; 160 recordings, 4 % noise, 8-bit).
+    At low noise the whole RMS was closer to right: "8-bit, noise 1 %" goes from 0.90 to
+    1.14 (per line 0.90 → 1.00, the mean's excess being the locking error common to the
+    lines), still inside the bar.
     """
     if x_m.size < 4:
         return 0.0

@@ -493,6 +493,7 @@ def _line_measure(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         "sys_contact": sys_contact, "sys_fringe": sys_fringe, "blur_var": blur2,
         "rms": rms, "L_fit": L_fit, "n": int(xs.size), "half_period": half_period,
         "u_fringe_noise": float(us[0]), "chi2": chi2, "u_blur_fringe": u_blur_fringe,
+        "u_blur_var": u_var,
     }
 
 
