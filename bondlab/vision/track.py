@@ -56,8 +56,8 @@ factor ``sqrt(ν/(ν − 2))`` (:func:`bondlab.steady.student_factor`). It is fl
 slope error that the timestamp jitter σ_t alone would
 cause (σ_t: robust scatter of the intervals between consecutive frames / √2). ``u_lock``
 is the pixel-locking term of a front that steps a near-integer number of pixels per frame
-(:func:`_pixel_locking_u`, from the smooth part of the residuals only, 0 otherwise).
-``u_cal = |v| u(px_mm)/px_mm`` from the calibration. The overall velocity is the mean over lines,
+(:func:`_pixel_locking_u`, 0 otherwise). ``u_cal = |v| u(px_mm)/px_mm`` from the
+calibration. The overall velocity is the mean over lines,
 ``u² = max(u_mean², u_jitter²) + u_cal²`` with ``u_mean² = Σ u_stat,i² / n²``, or
 the scatter between lines ``s² / n`` when a χ² test at 95 % says the lines scatter more
 than their ``u`` allow (errors of one line that its residuals miss); the timestamp-jitter
@@ -855,50 +855,31 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
     window: ``b`` then varies slowly and smoothly in time, the residuals look like a
     gentle curve (not noise) and the error enters the slope, up to ``~(b_end − b_start)/T``.
     The phase sweep ``S = |Σ w_i|`` (``w_i``: the frame-to-frame steps less their nearest
-    integers) tells: for ``S < 1`` the slope error ``√2 · s_b / T`` is added (T: the
-    window; ``s_b``: the scale of ``b``, the RMS of the residuals about a parabola, without
-    a drift's curvature, less their white part, :func:`_smooth_rms`); 0 otherwise.
+    integers) tells: for ``S < 1`` the slope error ``√2 · rms / T`` is added (rms: of the
+    residuals about a parabola, the scale of ``b`` without a drift's curvature; T: the
+    window); 0 otherwise.
 
-    The white part must come off: at high noise (4 %) the residuals are the position
-    noise, which the fit's own ``u`` already counts, and ``b`` is a small part of them
-    (±0.01 px against 0.05 px, measured). Taken whole, the RMS more than doubled the ``u``
-    of the 8–9 % of lines whose steps happen to be near-integer (the 3-line mean's pull
-    std was 0.77 where it is 0.81 without that term; 160 recordings, 4 % noise, 8-bit).
-    At low noise the whole RMS was closer to right: "8-bit, noise 1 %" goes from 0.90 to
-    1.14 (per line 0.90 → 1.00, the mean's excess being the locking error common to the
-    lines), still inside the bar.
+    The whole RMS is taken, white part included. Taking only its smooth part (variance
+    less the white part that first differences measure) was tried: at 4 % noise it
+    lifts the 3-line mean's pull std from 0.77 to 0.81 (the term fires on the 8–9 % of
+    lines whose steps happen to be near-integer, and there the RMS is the noise), but at
+    "8-bit, noise 1 %" it drops coverage (0.90 → 1.14 at 160 recordings, 1.34 at 40; per
+    line 0.90 → 1.00): there the locking error is common to the lines (one front, one
+    sub-pixel phase), which the mean's ``Σ u_i²/n²`` averages down as if independent;
+    the whole RMS happens to cover that. The right model (the lines' common residual
+    part as a term not averaged down) is not done yet.
     """
     if x_m.size < 4:
         return 0.0
     d = t_s - t_s.mean()
     degree = min(degree, x_m.size - 2)
+    rms_m = float(np.sqrt(np.mean((x_m - np.polyval(np.polyfit(d, x_m, degree), d)) ** 2)))
     steps = np.diff(x_m) / m_per_px
     sweep = abs(float(np.sum(steps - np.round(steps))))
     span = float(t_s[-1] - t_s[0])
     if sweep >= 1.0 or span <= 0:
         return 0.0
-    return math.sqrt(2.0) * _smooth_rms(d, x_m, degree) / span
-
-
-def _smooth_rms(d: np.ndarray, x: np.ndarray, degree: int) -> float:
-    """RMS of the part of polynomial-fit residuals that is smooth in time.
-
-    Residuals ``r = M x`` (M: the residual maker of the degree-``degree`` fit) of white
-    noise σ² have ``E[rᵀr] = σ² (n − p)`` and ``E[|Δr|²] = σ² tr(DᵀD M)`` (Δ = D: first
-    differences). A slowly varying error (pixel locking when the sub-pixel phase creeps)
-    adds to ``rᵀr`` but hardly to ``|Δr|²``. So σ² is estimated from the differences
-    (von Neumann) and the smooth part is ``max(rᵀr − σ̂² (n − p), 0) / n``.
-    """
-    n = x.size
-    p = degree + 1
-    X = np.vander(d, p, increasing=True)
-    M = np.eye(n) - X @ np.linalg.solve(X.T @ X, X.T)
-    r = M @ x
-    dr = np.diff(r)
-    D = np.diff(np.eye(n), axis=0)
-    denom = float(np.trace(D.T @ D @ M))
-    sigma2 = float(dr @ dr) / denom if denom > 0 else 0.0
-    return math.sqrt(max(float(r @ r) - sigma2 * (n - p), 0.0) / n)
+    return math.sqrt(2.0) * rms_m / span
 
 
 def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
