@@ -43,7 +43,11 @@ Uncertainty of a line velocity (k = 1): ``u = sqrt(u_stat² + u_cal²)`` with
 standard error (position noise and timestamp jitter both show in the residuals), for
 residuals with a lag-1 autocorrelation ρ > 0 (detection errors that persist over
 consecutive frames: fringes, bubbles, shading) the exact AR(1) slope variance, about
-``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`); for
+``(1 + ρ)/(1 − ρ)`` times the white one (:func:`bondlab.steady.correlated_slope_u`), with
+ρ measured on the residuals of all the lines together
+(:func:`bondlab.steady.pooled_autocorrelation`: one camera, one front, one error
+process; a line's own 24 residuals give ρ̂ ± 0.25, and the mean's ``u`` then over-covers,
+see :func:`bondlab.steady.pooled_autocorrelation`); for
 heavy-tailed residuals (a few frames misdetected far beyond the noise, as on a bubble) the
 cluster-robust sandwich (:func:`bondlab.steady.heteroscedastic_slope_u`); for a
 ``drifting`` window it comes from the residuals about a cubic (the noise, not the
@@ -71,7 +75,12 @@ from scipy.ndimage import gaussian_filter, median_filter
 from scipy.stats import chi2
 
 from bondlab.errors import InputError
-from bondlab.steady import DRIFT_NOISE_DEGREE, fit_steady_velocity
+from bondlab.steady import (
+    DRIFT_NOISE_DEGREE,
+    fit_residuals,
+    fit_steady_velocity,
+    pooled_autocorrelation,
+)
 from bondlab.vision.front import FRONT_METHODS, front_contour, front_position, line_profile
 
 __all__ = [
@@ -849,6 +858,16 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
     integers) tells: for ``S < 1`` the slope error ``√2 · rms / T`` is added (rms: of the
     residuals about a parabola, the scale of ``b`` without a drift's curvature; T: the
     window); 0 otherwise.
+
+    The whole RMS is taken, white part included. Taking only its smooth part (variance
+    less the white part that first differences measure) was tried: at 4 % noise it
+    lifts the 3-line mean's pull std from 0.77 to 0.81 (the term fires on the 8–9 % of
+    lines whose steps happen to be near-integer, and there the RMS is the noise), but at
+    "8-bit, noise 1 %" it drops coverage (0.90 → 1.14 at 160 recordings, 1.34 at 40; per
+    line 0.90 → 1.00): there the locking error is common to the lines (one front, one
+    sub-pixel phase), which the mean's ``Σ u_i²/n²`` averages down as if independent;
+    the whole RMS happens to cover that. The right model (the lines' common residual
+    part as a term not averaged down) is not done yet.
     """
     if x_m.size < 4:
         return 0.0
@@ -864,7 +883,8 @@ def _pixel_locking_u(x_m: np.ndarray, m_per_px: float, t_s: np.ndarray,
 
 
 def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, tol_rel,
-                   jitter_s, scale_u_rel, fraction=None) -> LineVelocity:
+                   jitter_s, scale_u_rel, fraction=None, rho=None,
+                   residuals=None) -> LineVelocity:
     seen = np.isfinite(x)
     t, x, frames = t[seen], x[seen], frames[seen]
     n_seen = int(t.size)
@@ -924,12 +944,16 @@ def _line_velocity(line, y_m, t, x, t_all, frames, *, x_end, m_per_px, window, t
     if t.size >= 8:
         fit = fit_steady_velocity(t, x, window, tol_rel=tol_rel, min_points=5,
                                   source=f"line {line}", correlated=True,
-                                  drift_z=DRIFT_Z)
+                                  drift_z=DRIFT_Z, rho=rho)
     else:
         win = (float(t[0]), float(t[-1])) if isinstance(window, str) else window
         fit = fit_steady_velocity(t, x, win, tol_rel=tol_rel, min_points=3,
                                   source=f"line {line}", correlated=True,
-                                  drift_z=DRIFT_Z)
+                                  drift_z=DRIFT_Z, rho=rho)
+    if residuals is not None:
+        part = fit_residuals(t, x, fit)
+        if part is not None:
+            residuals.append(part)
     status = "stopped" if stopped else ("drifting" if fit.drifting else "steady")
     v = fit.velocity_m_s
     sel = (t >= fit.t_start_s) & (t <= fit.t_end_s)
@@ -1028,17 +1052,26 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
     fronts = track.fronts
     m_per_px = 1.0 / track.px_per_m[0]
     jitter = _timestamp_jitter(track.frame_numbers, track.times_s)
-    per_line = []
+    calls = []
     for geom in track.lines.itertuples(index=True):
         d = fronts[fronts["line"] == geom.line].sort_values("t_s")
-        per_line.append(_line_velocity(
-            int(geom.line), float(geom.y_m), d["t_s"].to_numpy(float),
-            d["x_m"].to_numpy(float), track.times_s, d["frame"].to_numpy(np.int64),
-            x_end=track.field_m[1], m_per_px=m_per_px, window=window, tol_rel=tol_rel,
-            jitter_s=jitter, scale_u_rel=track.scale_u_rel,
-            fraction=None if track.bonded_fraction is None or track.bonded_fraction.size == 0
-            else track.bonded_fraction[:, int(geom.Index)],
-        ))
+        calls.append(((int(geom.line), float(geom.y_m), d["t_s"].to_numpy(float),
+                       d["x_m"].to_numpy(float), track.times_s,
+                       d["frame"].to_numpy(np.int64)), {
+            "x_end": track.field_m[1], "m_per_px": m_per_px, "window": window,
+            "tol_rel": tol_rel, "jitter_s": jitter, "scale_u_rel": track.scale_u_rel,
+            "fraction": None if track.bonded_fraction is None
+            or track.bonded_fraction.size == 0
+            else track.bonded_fraction[:, int(geom.Index)]}))
+    # the lines' detection errors are one process: their residuals' lag-1
+    # autocorrelation is measured on all of them together, then each line's u redone
+    # with it (window, velocity and status do not depend on it)
+    residuals: list = []
+    per_line = [_line_velocity(*a, **k, residuals=residuals) for a, k in calls]
+    rho = pooled_autocorrelation(residuals)
+    if rho is not None and len(residuals) > 1:
+        per_line = [_line_velocity(*a, **k, rho=rho) if ln.velocity_m_s is not None else ln
+                    for (a, k), ln in zip(calls, per_line, strict=True)]
     with_v = [ln for ln in per_line if ln.velocity_m_s is not None]
     v = u = None
     if with_v:
