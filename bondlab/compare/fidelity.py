@@ -194,6 +194,18 @@ class FidelityChoice:
 _RULES = {r.model: r for r in FIDELITY_RULES}
 
 
+def _cost(rule: FidelityRule, scene: Scene) -> float:
+    """Predicted cost of ``rule``'s model on ``scene``, s: from the scene's own grid for
+    1D and 2D time runs (:func:`bondlab.sim.cost.predicted_time_run_cost_s`: nodes, cells
+    per zone, t_end, pattern), from the wave's nodes for the travelling wave, the rule's
+    figure otherwise (closed forms, static blade solves)."""
+    if rule.model in ("1d", "2d") and scene.scenario == "wave":
+        from bondlab.sim.cost import predicted_time_run_cost_s
+
+        return predicted_time_run_cost_s(scene, rule.model)
+    return rule.predicted_cost_s(scene)
+
+
 def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
                  available: tuple[str, ...] = AVAILABLE_MODELS) -> FidelityChoice:
     """Choose the cheapest adequate model among the available ones.
@@ -233,7 +245,7 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
         if left:
             reason += f"; it leaves out {', '.join(left)} (adequate: {cheapest.model})"
         return FidelityChoice(model, cheapest.model, bool(left), True, reason, left,
-                              rule.predicted_cost_s(scene), rule.error_for(features),
+                              _cost(rule, scene), rule.error_for(features),
                               rule.measured, features)
     for rule in adequate:
         if rule.model in available:
@@ -249,7 +261,7 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
                 reason += "; cheaper models left out: " + "; ".join(
                     f"{r.model} ({', '.join(r.misfits(features))})" for r in inadequate)
             return FidelityChoice(rule.model, cheapest.model, False, False, reason, (),
-                                  rule.predicted_cost_s(scene), rule.error_for(features),
+                                  _cost(rule, scene), rule.error_for(features),
                                   rule.measured, features)
     # No adequate model can run: take the available one that leaves out the least.
     candidates = [r for r in FIDELITY_RULES if r.model in available]
@@ -265,7 +277,7 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
         reason = (f"no model is adequate for this scene; fallback: {best.model}, which "
                   f"leaves out the least ({', '.join(left)})")
     return FidelityChoice(best.model, cheapest.model, True, False, reason, left,
-                          best.predicted_cost_s(scene), best.error_for(features),
+                          _cost(best, scene), best.error_for(features),
                           best.measured, features)
 
 

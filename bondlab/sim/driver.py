@@ -154,7 +154,7 @@ def _initial_front(scene: Scene, h_fine: float) -> float:
 def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = False,
              snapshot_interval: float | None = None, solver_options: dict | None = None,
              make_problem: Callable[[Grid1D], DiscreteProblem] | None = None,
-             extra_trackers=()) -> WaveRun:
+             extra_trackers=(), zone: FineZonePolicy | None = None) -> WaveRun:
     """Time-integrate a wave scene from its initial plate.
 
     Parameters
@@ -173,6 +173,8 @@ def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = Fa
         ``make_problem(grid)`` builds the discrete problem on an x-grid (default: 1D).
     extra_trackers : iterable of Tracker
         Called after the driver's own trackers; returned in :attr:`WaveRun.trackers`.
+    zone : FineZonePolicy, optional
+        Where the fine zone goes (default :func:`fine_zone_policy`).
 
     Returns
     -------
@@ -185,7 +187,7 @@ def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = Fa
             return kind(scene, g)
     p, a = scene.plate, scene.adhesion
     ell = adhesive_zone_length(p.D, a.beta, a.Ea)
-    zone = fine_zone_policy(scene, res.h_fine, t_end)
+    zone = zone or fine_zone_policy(scene, res.h_fine, t_end)
     problem = make_problem(zone.initial(_initial_front(scene, res.h_fine)))
     opts = StepperOptions(rtol=res.rtol, atol=40.0 * a.z0 * res.rtol, **(solver_options or {}))
     stepper = BDF2Stepper(problem, problem.initial_state(), opts)

@@ -11,6 +11,7 @@ time run goes and when it moves.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
@@ -18,6 +19,7 @@ __all__ = [
     "FineZonePolicy",
     "Grid1D",
     "adhesive_zone_length",
+    "banded_nodes",
     "dual_cell_widths",
     "front_zone_grid",
     "graded_offsets",
@@ -123,6 +125,90 @@ def graded_offsets(h0: float, span: float, growth: float, h_max: float) -> np.nd
     if out.size > 1 and out[-1] - out[-2] < 0.5 * h0:
         out = np.delete(out, -2)
     return out
+
+
+def _two_sided_fill(a: float, b: float, ha: float, hb: float, growth: float,
+                    h_max: float) -> list[float]:
+    """Nodes strictly between ``a`` and ``b``: cells growing from ``ha`` at a and ``hb``
+    at b by ``growth`` (capped at ``h_max``) until they meet, rescaled to fit exactly."""
+    ha, hb = min(ha, h_max), min(hb, h_max)
+    left: list[float] = []
+    right: list[float] = []
+    rest = b - a
+    while rest > 1.5 * min(ha * growth, hb * growth, h_max):
+        if ha <= hb:
+            ha = min(ha * growth, h_max)
+            left.append(ha)
+            rest -= ha
+        else:
+            hb = min(hb * growth, h_max)
+            right.append(hb)
+            rest -= hb
+    middle = [min(ha * growth, hb * growth, h_max)] if rest > 0.5 * min(ha, hb) else []
+    cells = np.array(left + middle + right[::-1])
+    if cells.size == 0:
+        return []
+    cells *= (b - a) / cells.sum()
+    return list(a + np.cumsum(cells)[:-1])
+
+
+def banded_nodes(lo: float, hi: float, bands, growth: float = 1.2,
+                 h_max: float | None = None, h_ends: tuple[float, float] | None = None
+                 ) -> np.ndarray:
+    """Nodes on ``[lo, hi]``: fixed fine lattices inside bands, graded cells between them.
+
+    Every band ``(a, b, h, anchor)`` holds the lattice nodes ``anchor + k h`` (k integer)
+    that lie in ``[a, b]``: a lattice does not depend on where the band ends, so two grids
+    whose bands overlap share those nodes exactly (a moving zone keeps its fine nodes, and
+    whatever is sampled on them). Between bands the cells grow by ``growth`` from each
+    side's spacing up to ``h_max``; ``lo`` and ``hi`` are always nodes. Where lattices of
+    different bands come closer than half a cell, the later node is dropped.
+
+    Parameters
+    ----------
+    lo, hi : float
+        The interval, m.
+    bands : iterable of (float, float, float, float)
+        ``(a, b, h, anchor)`` per band, m.
+    growth : float
+        Ratio of successive cells between bands.
+    h_max : float, optional
+        Largest cell (default ``(hi − lo) / 6``).
+    h_ends : (float, float), optional
+        The spacing wanted next to ``lo`` and ``hi`` (default ``h_max``).
+
+    Returns
+    -------
+    ndarray
+        Increasing nodes, first ``lo``, last ``hi``.
+    """
+    h_max = (hi - lo) / 6.0 if h_max is None else h_max
+    h_lo, h_hi = (h_max, h_max) if h_ends is None else h_ends
+    pts = [(lo, min(h_lo, h_max)), (hi, min(h_hi, h_max))]
+    for a, b, h, anchor in bands:
+        a, b = max(a, lo), min(b, hi)
+        if b < a:
+            continue
+        k = np.arange(np.ceil((a - anchor) / h - 1e-9), np.floor((b - anchor) / h + 1e-9) + 1)
+        pts += [(float(anchor + kk * h), h) for kk in k]
+    pts.sort()
+    kept: list[tuple[float, float]] = []
+    for z, h in pts:
+        if z < lo or z > hi:
+            continue
+        if kept and z - kept[-1][0] < 0.5 * min(h, kept[-1][1]):
+            if z == hi:  # the end node wins
+                kept[-1] = (z, min(h, kept[-1][1]))
+            else:
+                kept[-1] = (kept[-1][0], min(h, kept[-1][1]))
+            continue
+        kept.append((z, h))
+    out = [kept[0][0]]
+    for (za, ha), (zb, hb) in pairwise(kept):
+        if zb - za > 1.5 * min(ha, hb):
+            out += _two_sided_fill(za, zb, ha, hb, growth, h_max)
+        out.append(zb)
+    return np.asarray(out)
 
 
 def zone_grid(length: float, h_fine: float, x_a: float, x_b: float, growth: float = 1.08,

@@ -3,12 +3,15 @@
 Half the beam is solved with a symmetry line on the centre when the scene is symmetric
 (no cavities, or a cavity pattern symmetric about the centre line), the full width
 otherwise. Across the beam the nodes are graded towards the free edges, where the air
-escapes sideways and the front bends; along the beam the front zone is the 1D one.
+escapes sideways and the front bends; along the beam the front zone is the 1D one. On a
+patterned flat beam the fine zone travels with the front as well, and the nodes across
+the beam are rebuilt with it, fine only where a cavity edge crosses the zone
+(:mod:`bondlab.sim.pattern_grid`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -17,9 +20,22 @@ from bondlab.errors import InputError, SolverError
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
 from bondlab.sim.blade import blade_window, clamped_length, without_gravity
-from bondlab.sim.driver import Resolution, WaveRun, companion_error, outcome, run_wave
+from bondlab.sim.driver import (
+    Resolution,
+    WaveRun,
+    companion_error,
+    fine_zone_policy,
+    outcome,
+    run_wave,
+)
 from bondlab.sim.energy import EnergyTracker
 from bondlab.sim.grid import graded_offsets
+from bondlab.sim.pattern_grid import (
+    cavity_spacing_y,
+    pattern_cross_nodes,
+    pattern_zone,
+    travels_over_patterns,
+)
 from bondlab.sim.problem import check_rigid_bottom
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.result import BladeResult, SimulationResult
@@ -79,9 +95,10 @@ def _line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
     return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"].to_numpy()})
 
 
-def _lines_table(tracker: LinesTracker, y: np.ndarray) -> pd.DataFrame:
-    t = np.repeat(tracker.t, y.size)
-    yy = np.tile(y, len(tracker.t))
+def _lines_table(tracker: LinesTracker) -> pd.DataFrame:
+    """The rows of every step (they change when a moving zone rebuilds them)."""
+    t = np.repeat(tracker.t, [r.size for r in tracker.rows])
+    yy = np.concatenate(tracker.ys)
     x = np.concatenate(tracker.rows)
     return pd.DataFrame({"t_s": t, "y_m": yy, "x_front_m": x})
 
@@ -146,7 +163,8 @@ class Run2D:
     @property
     def y_center(self) -> float:
         """The centre line's row, m."""
-        return float(self.y[0] if self.symmetric else self.y[self.y.size // 2])
+        return float(self.y[0] if self.symmetric else self.y[np.argmin(np.abs(
+            self.y - 0.5 * (self.y[0] + self.y[-1])))])
 
     @property
     def center_front(self) -> pd.DataFrame:
@@ -154,22 +172,65 @@ class Run2D:
         return _line(self.lines, self.y_center)
 
 
-def _run(scene, res, *, progress=False, snapshot_interval=None, solver_options=None,
-         y_edge_cells=2.0) -> Run2D:
+def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
+    """The fine-zone policy and ``make_problem(grid)`` of a 2D time run.
+
+    ``zone``: ``"auto"`` (the zone travels with the front on flat rigid beams, patterned
+    or not; it covers the whole predicted path on shaped substrates), ``"moving"`` or
+    ``"path"``. ``cross``: ``"auto"`` (with cavities, the y nodes of
+    :func:`~bondlab.sim.pattern_grid.pattern_cross_nodes` for the zone, rebuilt with it;
+    otherwise :func:`cross_nodes`) or ``"uniform"`` (:func:`cross_nodes` always: graded
+    to a quarter of the narrowest cavity or strip everywhere, the grid of patterned runs
+    before the zone travelled over them).
+
+    Returns
+    -------
+    policy : FineZonePolicy
+    make_problem : callable
+        ``make_problem(grid) -> BondingProblem2D``.
+    symmetric : bool
+    """
+    if zone not in ("auto", "moving", "path"):
+        raise InputError("simulate_2d", "zone", '"auto", "moving" or "path"', zone)
+    if cross not in ("auto", "uniform"):
+        raise InputError("simulate_2d", "cross", '"auto" or "uniform"', cross)
+    policy = fine_zone_policy(scene, res.h_fine, scene.run.t_end)
+    if zone == "auto" and travels_over_patterns(scene):
+        policy = pattern_zone(policy)
+    elif zone != "auto":
+        policy = replace(policy, moving=zone == "moving")
+    if scene.cavities and cross == "auto":
+        symmetric = is_symmetric(scene)
+        h_cav = cavity_spacing_y(scene, res.h_fine, y_edge_cells)
+
+        def make(g):
+            y = pattern_cross_nodes(scene, res.h_fine, g.x_fine_start, g.x_fine, symmetric,
+                                    y_edge_cells, h_cav)
+            return BondingProblem2D(scene, g, y, symmetric)
+        return policy, make, symmetric
     y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
+    return policy, (lambda g: BondingProblem2D(scene, g, y, symmetric)), symmetric
+
+
+def _run(scene, res, *, progress=False, snapshot_interval=None, solver_options=None,
+         y_edge_cells=2.0, zone="auto", cross="auto") -> Run2D:
+    policy, make, symmetric = _make_problem(scene, res, zone, y_edge_cells, cross)
     lines, energy = LinesTracker(), EnergyTracker()
     run = run_wave(scene, res, progress=progress, snapshot_interval=snapshot_interval,
                    t_end=scene.run.t_end, solver_options=solver_options,
-                   make_problem=lambda g: BondingProblem2D(scene, g, y, symmetric),
-                   extra_trackers=(lines, energy))
-    run.diagnostics.update({"ny": int(y.size), "symmetric": symmetric})
-    return Run2D(run, _lines_table(lines, y), y, symmetric, energy.audit.to_dict())
+                   make_problem=make, extra_trackers=(lines, energy), zone=policy)
+    y = lines.ys[-1]
+    run.diagnostics.update({"ny": int(y.size), "symmetric": symmetric,
+                            "nodes_max": int(lines.nodes_max), "zone": zone, "cross": cross,
+                            "moving_zone": policy.moving})
+    return Run2D(run, _lines_table(lines), y, symmetric, energy.audit.to_dict())
 
 
 def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="auto",
                 error_estimate: bool = True, progress: bool = False,
                 snapshot_interval: float | None = None, solver_options: dict | None = None,
-                y_edge_cells: float = 2.0) -> SimulationResult:
+                y_edge_cells: float = 2.0, zone: str = "auto",
+                cross: str = "auto") -> SimulationResult:
     """Front propagation on a beam of finite width (docs/physics.md §3, table II.1 edges).
 
     Parameters
@@ -181,6 +242,15 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
         at a free edge is ``y_edge_cells`` times the x cell.
     window, error_estimate, progress, snapshot_interval, solver_options
         As in :func:`bondlab.sim.run.simulate_1d`.
+    zone : {"auto", "moving", "path"}
+        Where the fine x zone goes: with the front (``auto`` on flat rigid beams,
+        patterned or not), or over the whole predicted path (``auto`` on shaped
+        substrates).
+    cross : {"auto", "uniform"}
+        Nodes across the beam: with cavities ``auto`` refines only where a cavity edge
+        crosses the fine zone (:mod:`bondlab.sim.pattern_grid`); ``uniform`` is
+        :func:`cross_nodes` (``zone="path", cross="uniform"`` is the grid patterned runs
+        had before the zone travelled over them).
 
     Returns
     -------
@@ -197,7 +267,8 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
     check_rigid_bottom(scene, "2d model")
     res = resolution or Resolution.for_scene(scene)
     r = _run(scene, res, progress=progress, snapshot_interval=snapshot_interval,
-             solver_options=solver_options, y_edge_cells=y_edge_cells)
+             solver_options=solver_options, y_edge_cells=y_edge_cells, zone=zone,
+             cross=cross)
     run, edge_y = r.run, float(r.y[-1])
     centre, edge = r.center_front, _line(r.lines, edge_y)
     extra = {"front_center_m": float(centre["x_front_m"].iloc[-1]),
@@ -217,7 +288,8 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
     result.lines, result.extra = r.lines, extra
     if error_estimate and out.velocity_m_s is not None:
         coarse = res.coarser()
-        c = _run(scene, coarse, solver_options=solver_options, y_edge_cells=y_edge_cells)
+        c = _run(scene, coarse, progress=progress, solver_options=solver_options,
+                 y_edge_cells=y_edge_cells, zone=zone, cross=cross)
         companion_error(result, c.run, coarse, c.center_front)
     return result
 

@@ -296,12 +296,19 @@ class RegridTracker(Tracker):
 
 
 class LinesTracker(Tracker):
-    """Records the front on every row of a 2D problem (centre, edge, strips)."""
+    """Records the front on every row of a 2D problem (centre, edge, strips).
+
+    The rows of each step are kept beside its fronts (:attr:`ys`): a moving fine zone over
+    a pattern rebuilds them (:mod:`bondlab.sim.pattern_grid`). :attr:`nodes_max` is the
+    largest problem seen.
+    """
 
     def __init__(self, interval: float | None = None):
         super().__init__(interval)
         self.t: list[float] = []
         self.rows: list[np.ndarray] = []
+        self.ys: list[np.ndarray] = []
+        self.nodes_max = 0
 
     def initialize(self, state):
         self.handle(state)
@@ -309,4 +316,6 @@ class LinesTracker(Tracker):
     def handle(self, state):
         self.t.append(state.t)
         self.rows.append(state.problem.row_fronts(state.gap))
+        self.ys.append(np.asarray(state.problem.y))
+        self.nodes_max = max(self.nodes_max, int(state.problem.n))
         return None
