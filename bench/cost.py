@@ -12,9 +12,9 @@ predicted_wave_cost_s` for the travelling wave, the rule's figure for the closed
 and the scene is then run as ``bondlab simulate`` runs it
 (:func:`bondlab.compare.fidelity.predict_scene`, default resolution, error estimate on)
 in a child process, one at a time, whose CPU time (``time.process_time``) is the
-measured cost; a scene that passes ``--cpu-limit`` is stopped and its row says so (the
-ratio is then a lower bound). A fallback (the chosen model failed, the next one answered)
-is marked.
+measured cost (a closed form: the mean of 200 calls after the first); a scene that
+passes ``--cpu-limit`` is stopped and its row says so (the ratio is then a lower bound).
+A fallback (the chosen model failed, the next one answered) is marked.
 
 ``--fit`` runs the calibration set of the time-run cost model (short runs of the flat
 beam in 1D and 2D at several cells, a patterned 2D run), prints the CPU per step against
@@ -48,9 +48,16 @@ def child(name: str) -> None:
     choice = choose_model(scene)
     c0, t0 = time.process_time(), time.perf_counter()
     used, pred = predict_scene(scene)
+    cpu, wall, reps = time.process_time() - c0, time.perf_counter() - t0, 1
+    if wall < 0.1:  # a closed form: after the first call (imports), the mean of many
+        reps = 200
+        c0, t0 = time.process_time(), time.perf_counter()
+        for _ in range(reps):
+            predict_scene(scene)
+        cpu, wall = (time.process_time() - c0) / reps, (time.perf_counter() - t0) / reps
     out = {"scene": name, "model": choice.model, "predicted_s": choice.predicted_cost_s,
            "used": used.model, "fallback": used.fallback, "status": pred.status,
-           "cpu_s": time.process_time() - c0, "wall_s": time.perf_counter() - t0}
+           "cpu_s": cpu, "wall_s": wall, "repeats": reps}
     print("RESULT " + json.dumps(out), flush=True)
 
 

@@ -35,7 +35,7 @@ __all__ = ["COST_CONSTANTS", "STEPS_START", "TimeRunCost", "predicted_time_run_c
 #: Steps to start a run (the first, small BDF2 steps before the front moves steadily).
 STEPS_START = 40
 #: (a s/step, b s/step, α) per model: CPU per step = a + b · (nodes / 10⁴)^α.
-COST_CONSTANTS = {"1d": (4.0e-4, 1.5e-3, 1.0), "2d": (8.0e-3, 0.11, 1.2)}
+COST_CONSTANTS = {"1d": (8.0e-4, 2.6e-2, 1.0), "2d": (3.2e-3, 0.154, 1.2)}
 
 
 @dataclass(frozen=True)

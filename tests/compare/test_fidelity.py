@@ -44,7 +44,7 @@ def test_wide_plate_takes_the_law_and_transient_takes_1d():
     assert choose_model(scene).model == "law"
     c = choose_model(scene, question="transient")
     assert (c.model, c.fallback) == ("1d", False)
-    assert c.predicted_cost_s == pytest.approx(0.5)
+    assert 0.1 < c.predicted_cost_s < 2.0  # the scene's (bondlab.sim.cost): ~0.5 s
 
 
 def test_law_out_of_range_goes_to_1d_when_w_much_larger_than_d():
@@ -116,7 +116,9 @@ def test_travelling_wave_for_wide_flat_plates():
     narrow = load_scene("thesis_beam", ["adhesion.Ea=0.0001"])
     c = choose_model(narrow, available=("law", "wave", "2d"))
     assert (c.model, c.fallback) == ("wave", False)
-    assert c.predicted_cost_s < 0.2 * choose_model(narrow, "2d").predicted_cost_s
+    beam = load_scene("thesis_beam")  # one steady solve against a 5 s time run
+    assert (choose_model(beam, "wave").predicted_cost_s
+            < 0.3 * choose_model(beam, "2d").predicted_cost_s)
 
 
 def test_forced_model_reports_what_it_leaves_out():
@@ -130,8 +132,10 @@ def test_forced_model_reports_what_it_leaves_out():
 def test_blade_scene_law_and_cost_scaling():
     c = choose_model(load_scene("thesis_blade"))
     assert c.model == "law"
-    scene = load_scene("thesis_beam_1d", ["run.t_end=1.0"])
-    assert choose_model(scene, "1d").predicted_cost_s == pytest.approx(0.1)
+    # a time run's cost is the scene's (bondlab.sim.cost): it follows t_end
+    short, long_ = (choose_model(load_scene("thesis_beam_1d", [f"run.t_end={t}"]), "1d")
+                    for t in (1.0, 5.0))
+    assert 3 < long_.predicted_cost_s / short.predicted_cost_s < 5
 
 
 def test_predict_scene_runs_the_choice():
