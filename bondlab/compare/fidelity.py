@@ -23,15 +23,15 @@ Scene features (:func:`scene_features`):
 * ``question`` — ``steady`` (the steady velocity or equilibrium) or ``transient``
   (initiation, stalls, x(t) itself).
 
-Costs and errors reported next to a choice are the rule's figures, measured on the base
-scene on the project's 2-core machine for ``law``, ``1d`` (BENCHMARKS.md: 0.5 s for 5 s
-simulated at 0.6 % error), ``wave`` (one steady solve: 0.8 s in 1D at 0.2 % error, 6 s
-in 2D on the 2 cm beam at 0.3 %, within 1 % of 2D time stepping) and ``2d``
-(~46 s for 5 s simulated on the 2 cm thesis beam with its Richardson companion, 0.62 %
-error, 14.03 mm/s against the law's 13.85 mm/s); time-stepping costs scale with
-``run.t_end``. The wave's cost is predicted from the scene instead: its nodes (window
-length, cells per adhesive zone, the y nodes of the stripes or of one period of them)
-through the fitted cost model :func:`bondlab.sim.wave.predicted_wave_cost_s`.
+Errors reported next to a choice are the rule's figures, measured on the base scene on
+the project's 2-core machine (BENCHMARKS.md: ``1d`` 0.6 %, ``wave`` 0.2 % in 1D and 0.3 %
+in 2D, within 1 % of 2D time stepping, ``2d`` 0.62 %). Costs come from the scene: a 1D or
+2D time run's from its own grid and path (:func:`bondlab.sim.cost.
+predicted_time_run_cost_s`: nodes, cells per adhesive zone, ``run.t_end``, the pattern's
+y nodes, the Richardson companion; CPU seconds on that machine), the wave's from its nodes
+(window length, cells per adhesive zone, the y nodes of the stripes or of one period of
+them) through the fitted cost model :func:`bondlab.sim.wave.predicted_wave_cost_s`; the
+closed forms' and the static blade solves' are the rule's figures.
 
 Patterns: cavity stripes over the whole length are x-invariant and go to the wave (the
 full width; error :data:`STRIPES_ERROR_REL`; one period in y on request, off the full
@@ -229,8 +229,8 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
     --------
     >>> from bondlab.params import load_scene
     >>> c = choose_model(load_scene("thesis_beam_1d"), "1d")
-    >>> c.model, c.forced, round(c.predicted_cost_s, 1)
-    ('1d', True, 0.5)
+    >>> c.model, c.forced, round(c.predicted_cost_s, 1)   # CPU s, bondlab.sim.cost
+    ('1d', True, 1.4)
     """
     features = scene_features(scene, question)
     adequate = [r for r in FIDELITY_RULES if not r.misfits(features)]

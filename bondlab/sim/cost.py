@@ -35,7 +35,7 @@ __all__ = ["COST_CONSTANTS", "STEPS_START", "TimeRunCost", "predicted_time_run_c
 #: Steps to start a run (the first, small BDF2 steps before the front moves steadily).
 STEPS_START = 40
 #: (a s/step, b s/step, α) per model: CPU per step = a + b · (nodes / 10⁴)^α.
-COST_CONSTANTS = {"1d": (8.0e-4, 2.6e-2, 1.0), "2d": (3.2e-3, 0.154, 1.2)}
+COST_CONSTANTS = {"1d": (1.08e-3, 0.125, 1.6), "2d": (1.42e-3, 0.181, 1.25)}
 
 
 @dataclass(frozen=True)
@@ -81,27 +81,23 @@ def _speed(scene: Scene, model: str) -> float:
 
 
 def _nodes_2d(scene: Scene, res, policy, x0: float, distance: float) -> float:
-    """Mean nodes of the 2D grids along the front's path (5 zones)."""
-    from bondlab.sim.run2d import _make_problem
+    """Mean nodes of the 2D grids along the front's path (5 zones; the y nodes as
+    :func:`bondlab.sim.run2d.simulate_2d` builds them)."""
+    from bondlab.sim.pattern_grid import pattern_cross_nodes, x_invariant
+    from bondlab.sim.run2d import cross_nodes, is_symmetric
 
-    _, make, _ = _make_problem(scene, res, "auto", 2.0)
     if policy.moving:
         fronts = x0 + np.linspace(0.0, 1.0, 5) * distance
         grids = [policy.grid(min(x, scene.plate.length)) for x in fronts]
     else:
         grids = [policy.initial(x0)]
-    sizes = []
-    for g in grids:
-        y = make(g).y if scene.cavities else None
-        ny = y.size if y is not None else _flat_ny(scene, res.h_fine)
-        sizes.append(g.n * ny)
+    banded = bool(scene.cavities) and not x_invariant(scene)
+    symmetric = is_symmetric(scene) if banded else False
+    ny_flat = 0 if banded else cross_nodes(scene, res.h_fine)[0].size
+    sizes = [g.n * (pattern_cross_nodes(scene, res.h_fine, g.x_fine_start, g.x_fine,
+                                        symmetric).size if banded else ny_flat)
+             for g in grids]
     return float(np.mean(sizes))
-
-
-def _flat_ny(scene: Scene, h_fine: float) -> int:
-    from bondlab.sim.run2d import cross_nodes
-
-    return int(cross_nodes(scene, h_fine)[0].size)
 
 
 def time_run_cost(scene: Scene, model: str, res=None) -> TimeRunCost:

@@ -15,11 +15,15 @@ Across the beam (docs/physics.md §5):
   the centre line;
 * elsewhere cells grow to a sixth of the half width.
 
+Stripes over the whole length (:func:`x_invariant`) keep the y nodes of
+:func:`bondlab.sim.run2d.cross_nodes` (a quarter of the narrowest stripe or strip
+everywhere): their edges cross every zone, and the fidelity table sends them to the wave.
+
 The lattices depend only on the scene (the edge, ``h_cav``), never on where the zone is,
 so two successive grids share their fine nodes where their bands overlap: what a cavity
 covers there does not change when the zone moves. ``h_cav`` is ``y_edge_cells`` x cells,
 or a quarter of the narrowest straight-edged cavity or bonded strip of the scene when
-that is smaller (not below half an x cell); oblique edges do not set it (their features
+that is smaller (not below a quarter of an x cell); oblique edges do not set it (their features
 shrink to nothing at a vertex).
 """
 
@@ -35,7 +39,7 @@ from bondlab.params import Scene
 from bondlab.sim.grid import FineZonePolicy, Grid1D, banded_nodes
 
 __all__ = ["cavity_edges_y", "cavity_spacing_y", "pattern_cross_nodes", "pattern_zone",
-           "travels_over_patterns"]
+           "travels_over_patterns", "x_invariant"]
 
 
 def _segments(scene: Scene):
@@ -111,7 +115,7 @@ def _narrowest_straight(scene: Scene, samples: int = 4000) -> float:
 def cavity_spacing_y(scene: Scene, h_fine: float, y_edge_cells: float = 2.0) -> float:
     """Node spacing at a cavity edge, ``h_cav`` (module notes), m."""
     h = y_edge_cells * h_fine
-    return float(max(min(h, _narrowest_straight(scene) / 4.0), 0.5 * h_fine))
+    return float(max(min(h, _narrowest_straight(scene) / 4.0), 0.25 * h_fine))
 
 
 def pattern_cross_nodes(scene: Scene, h_fine: float, x_a: float, x_b: float,
@@ -152,6 +156,14 @@ def pattern_cross_nodes(scene: Scene, h_fine: float, x_a: float, x_b: float,
         return banded_nodes(half, w, bands, h_max=h_max, h_ends=(h_max, h_edge))
     bands.append((half, half, h_max, half))  # the centre line is a row
     return banded_nodes(0.0, w, bands, h_max=h_max, h_ends=(h_edge, h_edge))
+
+
+def x_invariant(scene: Scene) -> bool:
+    """True when every cavity is a rectangle over the whole length (stripes along x): the
+    y nodes are then those of :func:`bondlab.sim.run2d.cross_nodes`, as the wave's."""
+    L = scene.plate.length
+    return bool(scene.cavities) and all(
+        c.kind == "rect" and c.x0 <= 0.0 and c.x1 >= L for c in scene.cavities)
 
 
 def travels_over_patterns(scene: Scene) -> bool:

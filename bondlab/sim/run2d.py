@@ -35,6 +35,7 @@ from bondlab.sim.pattern_grid import (
     pattern_cross_nodes,
     pattern_zone,
     travels_over_patterns,
+    x_invariant,
 )
 from bondlab.sim.problem import check_rigid_bottom
 from bondlab.sim.problem2d import BondingProblem2D
@@ -177,7 +178,7 @@ def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
 
     ``zone``: ``"auto"`` (the zone travels with the front on flat rigid beams, patterned
     or not; it covers the whole predicted path on shaped substrates), ``"moving"`` or
-    ``"path"``. ``cross``: ``"auto"`` (with cavities, the y nodes of
+    ``"path"``. ``cross``: ``"auto"`` (with cavities that change along x, the y nodes of
     :func:`~bondlab.sim.pattern_grid.pattern_cross_nodes` for the zone, rebuilt with it;
     otherwise :func:`cross_nodes`) or ``"uniform"`` (:func:`cross_nodes` always: graded
     to a quarter of the narrowest cavity or strip everywhere, the grid of patterned runs
@@ -199,7 +200,7 @@ def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
         policy = pattern_zone(policy)
     elif zone != "auto":
         policy = replace(policy, moving=zone == "moving")
-    if scene.cavities and cross == "auto":
+    if scene.cavities and cross == "auto" and not x_invariant(scene):
         symmetric = is_symmetric(scene)
         h_cav = cavity_spacing_y(scene, res.h_fine, y_edge_cells)
 
