@@ -63,6 +63,8 @@ def triangle() -> None:
     p, a = scene.plate, scene.adhesion
     res = Resolution.for_scene(scene)
     fine, cpu_f, wall_f = _timed(simulate_2d, scene, res, error_estimate=False)
+    print(f"fine run: CPU {cpu_f:.0f} s (wall {wall_f:.0f} s), status {fine.status}",
+          flush=True)
     coarse, cpu_c, wall_c = _timed(simulate_2d, scene, res.coarser(), error_estimate=False)
     d = fine.diagnostics
     print(f"triangle_S13B6: 2D time stepping, {d['nodes_max']} nodes at most, "
