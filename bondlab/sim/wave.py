@@ -282,7 +282,7 @@ def _front_aligned(out, step: Scene, h_fine: float):
                       min(behind + 12e-3, length)).x  # as _solve_2d's
     pin_new = x_new[int(np.argmin(np.abs(x_new - behind)))]
     x_old = prob.grid.x - (out[1] - lo) + pin_new  # the old pinned node onto the new one
-    moved = SimpleNamespace(nx=prob.nx, ny=prob.ny, y=prob.y, symmetric=prob.symmetric,
+    moved = SimpleNamespace(nx=prob.nx, ny=prob.ny, y=prob.y, s=prob.s, symmetric=prob.symmetric,
                             scene=prob.scene, grid=SimpleNamespace(x=x_old))
     return c, y, moved
 
