@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.linalg import solve_banded
+from scipy.sparse.linalg import splu
 
 from bondlab.errors import SolverError
 
-__all__ = ["BAND", "banded_solve"]
+__all__ = ["BAND", "banded_solve", "row_scaled_splu"]
 
 #: Band half-width of the 1D Jacobian with the unknowns interleaved (u, w, v per node).
 BAND = 5
@@ -33,3 +35,30 @@ def banded_solve(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
             ab[BAND - off, : n + off] = Js[-off:, col]
     return solve_banded((BAND, BAND), ab, rhs / scale, overwrite_ab=True, overwrite_b=True,
                         check_finite=False)
+
+
+def row_scaled_splu(J: sp.spmatrix):
+    """Sparse LU of the row-equilibrated Jacobian (the 2D Newton systems).
+
+    Rows are scaled to unit max for the reason given in :func:`banded_solve`.
+
+    Returns
+    -------
+    lu : scipy.sparse.linalg.SuperLU
+        Factors of ``diag(row_scale) @ J``; solve ``J x = b`` as ``lu.solve(b * row_scale)``.
+    row_scale : ndarray
+
+    Raises
+    ------
+    SolverError
+        An empty row, or a factorisation that fails (a singular Jacobian).
+    """
+    rs = np.asarray(abs(J).max(axis=1).todense()).ravel()
+    if not np.all(rs > 0):
+        raise SolverError("singular Jacobian: an empty row", {})
+    row_scale = 1.0 / rs
+    try:
+        lu = splu((sp.diags(row_scale) @ J).tocsc(), permc_spec="COLAMD")
+    except RuntimeError as exc:
+        raise SolverError(f"sparse LU failed: {exc}", {"unknowns": int(J.shape[0])}) from None
+    return lu, row_scale

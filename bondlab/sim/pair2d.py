@@ -26,12 +26,13 @@ from types import SimpleNamespace
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu, spsolve
+from scipy.sparse.linalg import spsolve
 
 from bondlab.errors import SolverError
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.grid import Grid1D
+from bondlab.sim.linalg import row_scaled_splu
 from bondlab.sim.pair import BondingPair1D
 from bondlab.sim.problem2d import BondingProblem2D
 
@@ -239,16 +240,7 @@ class BondingPair2D(AdhesionWell):
                       first: bool = True) -> np.ndarray:
         """−J⁻¹F with SuperLU (row-scaled; the factorisation kept within a step)."""
         if first or self._lu is None:
-            J = self.jacobian(y, c_udot)
-            rs = np.asarray(abs(J).max(axis=1).todense()).ravel()
-            if not np.all(rs > 0):
-                raise SolverError("singular Jacobian: an empty row", {})
-            self._row_scale = 1.0 / rs
-            try:
-                self._lu = splu((sp.diags(self._row_scale) @ J).tocsc(), permc_spec="COLAMD")
-            except RuntimeError as exc:
-                raise SolverError(f"sparse LU failed: {exc}", {"unknowns": 6 * self.N}) \
-                    from None
+            self._lu, self._row_scale = row_scaled_splu(self.jacobian(y, c_udot))
             self.factorizations += 1
         return self._lu.solve(-F * self._row_scale)
 

@@ -28,14 +28,13 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
-from bondlab.errors import SolverError
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D, dual_cell_widths
+from bondlab.sim.linalg import row_scaled_splu
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["BondingProblem2D"]
@@ -306,15 +305,7 @@ class BondingProblem2D(AdhesionWell):
                       first: bool = True) -> np.ndarray:
         """−J⁻¹F with SuperLU; the factorisation is reused after the first iteration."""
         if first or self._lu is None:
-            J = self.jacobian(y, c_udot)
-            rs = np.asarray(abs(J).max(axis=1).todense()).ravel()
-            if not np.all(rs > 0):
-                raise SolverError("singular Jacobian: an empty row", {})
-            self._row_scale = 1.0 / rs
-            try:
-                self._lu = splu((sp.diags(self._row_scale) @ J).tocsc(), permc_spec="COLAMD")
-            except RuntimeError as exc:
-                raise SolverError(f"sparse LU failed: {exc}", {"unknowns": 3 * self.n}) from None
+            self._lu, self._row_scale = row_scaled_splu(self.jacobian(y, c_udot))
             self.factorizations += 1
         return self._lu.solve(-F * self._row_scale)
 
