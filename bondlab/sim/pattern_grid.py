@@ -154,7 +154,7 @@ def pattern_cross_nodes(scene: Scene, h_fine: float, x_a: float, x_b: float,
     h_edge = min(y_edge_cells * h_fine, h_max) if free else h_max
     if symmetric:
         return banded_nodes(half, w, bands, h_max=h_max, h_ends=(h_max, h_edge))
-    bands.append((half, half, h_max, half))  # the centre line is a row
+    bands.append((half, half, h_cav, half))  # the centre line is a row, graded like an edge
     return banded_nodes(0.0, w, bands, h_max=h_max, h_ends=(h_edge, h_edge))
 
 
