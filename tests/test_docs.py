@@ -197,7 +197,7 @@ def test_design_map_names_functions_that_exist():
 def test_every_cited_physics_section_exists():
     headings = set(re.findall(r"^## §(\d+) ", (ROOT / "docs" / "physics.md").read_text(
         encoding="utf-8"), flags=re.M))
-    assert headings == {"1", "2", "3", "4", "5", "6"}
+    assert headings == {"1", "2", "3", "4", "5", "6", "7"}
     cited = set()
     for folder in ("bondlab", "tests", "bench", "notebooks", "docs"):
         for file in (ROOT / folder).rglob("*.py" if folder != "docs" else "*.md"):

@@ -14,11 +14,10 @@ The run itself goes through the simulator's shared time loop
 (:func:`bondlab.sim.driver.run_wave`: fine-zone policy, BDF2 stepper, stop and regrid
 trackers); nothing of the model is re-implemented here.
 
-``auto`` keeps the 2D model only when the fidelity table's predicted cost for the run's
-simulated time (46 s per 5 s simulated on the 2-core machine, measured with a fine zone
-travelling with the front; × :func:`fixed_zone_factor` where the fine zone must cover the
-whole path, as on a shaped substrate or with cavities) is within
-:data:`DYNAMIC_BUDGET_S`; otherwise it runs the 1D model and says so.
+``auto`` keeps the 2D model only when the fidelity table's predicted cost of the scene run
+to the run's simulated time (:mod:`bondlab.sim.cost`: the grid the run builds, moving or
+covering the whole path, its pattern and t_end) is within :data:`DYNAMIC_BUDGET_S`;
+otherwise it runs the 1D model and says so.
 ``model="1d"`` forces the 1D model on any scene, which is what the agreement test and the
 margin confirmations use when the width does not decide the verdict:
 
@@ -58,7 +57,7 @@ from bondlab.params import Cavity, Scene
 from bondlab.sim.driver import Resolution, run_wave
 
 __all__ = ["DYNAMIC_BUDGET_S", "DYNAMIC_MODELS", "T_END_MAX", "DynamicResult",
-           "choose_dynamic", "fixed_zone_factor", "has_pattern", "run_dynamic", "scene_1d",
+           "choose_dynamic", "has_pattern", "run_dynamic", "scene_1d",
            "sensible_t_end"]
 
 #: The models the dynamic tier can run (``auto``: the fidelity table's choice).
@@ -137,24 +136,6 @@ def has_pattern(path: BeamPath) -> bool:
     return any(min(s.wc0, s.wc1) < w for s in path.segments if not s.is_trench)
 
 
-def fixed_zone_factor(scene: Scene, t_end: float) -> float:
-    """How many times more fine nodes the run has than the fidelity table's measured one.
-
-    The table's 2D cost is measured on a flat, uniform beam, whose fine zone travels with
-    the front (``behind + ahead`` of it); on a shaped substrate or with cavities the fine
-    zone covers the whole predicted path instead (:func:`bondlab.sim.driver.
-    fine_zone_policy`), and the cost grows with its length.
-    """
-    from bondlab.sim.driver import fine_zone_policy
-
-    res = Resolution.for_scene(scene)
-    zone = fine_zone_policy(scene, res.h_fine, t_end)
-    if zone.moving:
-        return 1.0
-    covered = min(scene.plate.length, 1.3 * zone.v_scale * t_end + 2.0 * zone.margin)
-    return max(1.0, covered / (zone.behind + zone.ahead))
-
-
 def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = None,
                    expressible: bool = True, t_end: float | None = None) -> tuple[str, str]:
     """The model of the dynamic tier and why (module docstring).
@@ -169,8 +150,8 @@ def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = No
         Whether the scene expresses the design's substrate (else ``auto`` cannot take
         the 2D model).
     t_end : float, optional
-        The run's simulated time, s (scales the fidelity table's predicted cost; default
-        the scene's ``run.t_end``).
+        The run's simulated time, s (the fidelity table's predicted cost is that of the
+        scene run to it; default the scene's ``run.t_end``).
 
     Returns
     -------
@@ -187,12 +168,12 @@ def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = No
     if model == "auto":
         from bondlab.compare.fidelity import choose_model
 
-        c = choose_model(scene, question="transient", available=("1d", "2d"))
+        run = scene if t_end is None else scene.with_overrides([f"run.t_end={t_end!r}"])
+        c = choose_model(run, question="transient", available=("1d", "2d"))
         if c.model == "2d" and not expressible:
             return "1d", (f"fidelity table: {c.reason}; but the 2D model has the scene's "
                           f"own substrate only, which cannot express this one: 1d, {why_1d}")
-        cost = c.predicted_cost_s * (t_end or scene.run.t_end) / scene.run.t_end
-        cost *= fixed_zone_factor(scene, t_end or scene.run.t_end)
+        cost = c.predicted_cost_s  # from the scene: its grid, pattern and t_end (sim.cost)
         if c.model == "2d" and cost > DYNAMIC_BUDGET_S:
             return "1d", (f"fidelity table: {c.reason}; its predicted cost for this run, "
                           f"{cost:.0f} s, is over the {DYNAMIC_BUDGET_S:.0f} s budget "

@@ -16,7 +16,6 @@ from bondlab.design.dynamic import (
     DYNAMIC_BUDGET_S,
     T_END_MAX,
     choose_dynamic,
-    fixed_zone_factor,
     has_pattern,
     sensible_t_end,
 )
@@ -66,15 +65,13 @@ def test_model_choice_follows_the_fidelity_table_within_the_budget():
     assert has_pattern(path) and not has_pattern(BeamPath(trench))
     t_end = sensible_t_end(tri, substrate_of(tri), path)
     name, why = choose_dynamic(tri, path=path, t_end=t_end)
-    assert name == "1d" and "budget" in why and "2d" in why  # 46 s per 5 s simulated
-    assert 46.0 * t_end / 5.0 > DYNAMIC_BUDGET_S
+    assert name == "1d" and "budget" in why and "2d" in why  # the scene's cost, t_end
+    assert float(why.split("run, ")[1].split(" s,")[0]) > DYNAMIC_BUDGET_S
     assert choose_dynamic(tri, path=path, t_end=1.0)[0] == "2d"  # cheap enough: the 2D
     assert choose_dynamic(tri, "2d")[0] == "2d"
-    flat = load_scene("thesis_beam")  # its fine zone travels with the front: the table's
-    assert fixed_zone_factor(flat, 20.0) == 1.0  # own measurement, 46 s per 5 s: 184 s
+    flat = load_scene("thesis_beam")  # its fine zone travels with the front
     assert choose_dynamic(flat, t_end=20.0)[0] == "2d"
     bowed = with_substrate(flat, 300e-6, None, None)  # the zone covers the whole beam
-    assert fixed_zone_factor(bowed, 20.0) > 5.0
     assert choose_dynamic(bowed, t_end=20.0)[0] == "1d"
     assert choose_dynamic(tri, path=path, expressible=False, t_end=1.0)[0] == "1d"
     with pytest.raises(InputError):
