@@ -9,7 +9,7 @@ from scipy.sparse.linalg import splu
 
 from bondlab.errors import SolverError
 
-__all__ = ["BAND", "banded_solve", "row_scaled_splu"]
+__all__ = ["BAND", "SparseNewton", "banded_solve", "row_scaled_splu"]
 
 #: Band half-width of the 1D Jacobian with the unknowns interleaved (u, w, v per node).
 BAND = 5
@@ -62,3 +62,24 @@ def row_scaled_splu(J: sp.spmatrix):
     except RuntimeError as exc:
         raise SolverError(f"sparse LU failed: {exc}", {"unknowns": int(J.shape[0])}) from None
     return lu, row_scale
+
+
+class SparseNewton:
+    """The Newton update of a 2D problem: ``−J⁻¹F`` with the row-scaled sparse LU of
+    :func:`row_scaled_splu`, factorised on the first iteration of a step and reused after.
+
+    The class using it provides ``jacobian(y, c_udot)`` and sets ``_lu = None`` and
+    ``factorizations = 0``.
+    """
+
+    _lu: object
+    _row_scale: np.ndarray
+    factorizations: int
+
+    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
+                      first: bool = True) -> np.ndarray:
+        """−J⁻¹F; the factorisation is reused after the first iteration."""
+        if first or self._lu is None:
+            self._lu, self._row_scale = row_scaled_splu(self.jacobian(y, c_udot))  # type: ignore[attr-defined]
+            self.factorizations += 1
+        return self._lu.solve(-F * self._row_scale)  # type: ignore[attr-defined]

@@ -32,7 +32,7 @@ from bondlab.errors import SolverError
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.grid import Grid1D
-from bondlab.sim.linalg import row_scaled_splu
+from bondlab.sim.linalg import SparseNewton
 from bondlab.sim.pair import BondingPair1D
 from bondlab.sim.problem2d import BondingProblem2D
 
@@ -58,7 +58,7 @@ def _interleave(slots: list[sp.spmatrix]) -> sp.csr_matrix:
     return sp.vstack(slots, format="csr")[perm]
 
 
-class BondingPair2D(AdhesionWell):
+class BondingPair2D(SparseNewton, AdhesionWell):
     """Two plates on a tensor grid: the top wafer and a deformable bottom wafer (2D).
 
     Parameters
@@ -235,14 +235,6 @@ class BondingPair2D(AdhesionWell):
                                                          np.concatenate(c))),
                                     shape=(6 * N, 6 * N))
         return J.tocsc()
-
-    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
-                      first: bool = True) -> np.ndarray:
-        """−J⁻¹F with SuperLU (row-scaled; the factorisation kept within a step)."""
-        if first or self._lu is None:
-            self._lu, self._row_scale = row_scaled_splu(self.jacobian(y, c_udot))
-            self.factorizations += 1
-        return self._lu.solve(-F * self._row_scale)
 
     # -- start, fronts, profiles --------------------------------------------------------
     def initial_state(self) -> np.ndarray:

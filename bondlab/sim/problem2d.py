@@ -34,7 +34,7 @@ from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.fronts import front_position
 from bondlab.sim.grid import Grid1D, dual_cell_widths
-from bondlab.sim.linalg import row_scaled_splu
+from bondlab.sim.linalg import SparseNewton
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["BondingProblem2D"]
@@ -72,7 +72,7 @@ def _second_difference_1d(z: np.ndarray) -> sp.csr_matrix:
     return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
 
 
-class BondingProblem2D(AdhesionWell):
+class BondingProblem2D(SparseNewton, AdhesionWell):
     """The discrete 2D bonding problem of a scene.
 
     Parameters
@@ -300,14 +300,6 @@ class BondingProblem2D(AdhesionWell):
         d = np.concatenate([d, np.full(rr.sum(), -12.0 * self.eta * c_udot), -dmatt[pr]])
         J = self._A + sp.csr_matrix((d, (r, c)), shape=(3 * n, 3 * n))
         return J.tocsc()
-
-    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
-                      first: bool = True) -> np.ndarray:
-        """−J⁻¹F with SuperLU; the factorisation is reused after the first iteration."""
-        if first or self._lu is None:
-            self._lu, self._row_scale = row_scaled_splu(self.jacobian(y, c_udot))
-            self.factorizations += 1
-        return self._lu.solve(-F * self._row_scale)
 
     # -- fronts -------------------------------------------------------------------------
     def row_fronts(self, gap: np.ndarray) -> np.ndarray:
