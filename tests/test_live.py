@@ -5,6 +5,7 @@ The idle times (1 s) are long against the writer's pauses (under 0.1 s), so a lo
 machine does not end a live pass before the recording does."""
 
 import json
+import os
 import shutil
 import threading
 import time
@@ -290,6 +291,36 @@ def test_half_written_jpeg_is_not_taken(tmp_path):
     threading.Timer(0.3, lambda: (folder / "ir000001.jpg").write_bytes(data)).start()
     frames = list(FolderWatch(folder, idle_s=1.0, poll_s=0.01).frames())
     assert len(frames) == 1
+    np.testing.assert_array_equal(frames[0].image,
+                                  cv2.imread(str(tmp_path / "full.jpg"), cv2.IMREAD_UNCHANGED))
+
+
+def test_frame_completed_between_look_and_decode_is_not_a_restart(tmp_path, monkeypatch):
+    """The camera finishes a half-written frame after the poll's look at it and before its
+    decode: the frame is taken from its new state, not reported as a rewritten recording."""
+    import cv2
+
+    y, x = np.mgrid[0:48, 0:64]
+    cv2.imwrite(str(tmp_path / "full.jpg"), ((x * 4 + y) % 256).astype(np.uint8))
+    data = (tmp_path / "full.jpg").read_bytes()
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    frame = folder / "ir000001.jpg"
+    frame.write_bytes(data[: len(data) // 2])
+    (folder / "ir.txt").write_text("1 0.0\n")
+    decode = FolderWatch._decode
+    calls = []
+
+    def camera_finishes_first(self, path):
+        calls.append(path)
+        if len(calls) == 2:  # the second look: the half file was seen unchanged once
+            frame.write_bytes(data)
+            os.utime(frame, ns=(time.time_ns() + 10**9,) * 2)
+        return decode(self, path)
+
+    monkeypatch.setattr(FolderWatch, "_decode", camera_finishes_first)
+    frames = list(FolderWatch(folder, idle_s=0.3, poll_s=0.01).frames())
+    assert len(frames) == 1 and len(calls) >= 3
     np.testing.assert_array_equal(frames[0].image,
                                   cv2.imread(str(tmp_path / "full.jpg"), cv2.IMREAD_UNCHANGED))
 

@@ -358,6 +358,8 @@ class FolderWatch:
                 return
             if state.image is None:
                 state.image = self._decode(state.path)
+                if not self._unchanged(state):
+                    return  # written again between the poll's look and the decode
             image = state.image
             if image is None:
                 return
@@ -391,6 +393,20 @@ class FolderWatch:
             return self._times.get(number)
         k = len(self._returned)  # seconds-only: the k-th line is the k-th frame
         return self._ordered_times[k] if k < len(self._ordered_times) else None
+
+    @staticmethod
+    def _unchanged(state: _FileState) -> bool:
+        """The file is still the one the poll saw; if not, its state starts over."""
+        try:
+            st = state.path.stat()
+        except OSError:
+            st = None
+        if st is not None and (st.st_size, st.st_mtime_ns) == (state.size, state.mtime_ns):
+            return True
+        state.image, state.stable = None, 0
+        if st is not None:
+            state.size, state.mtime_ns = st.st_size, st.st_mtime_ns
+        return False
 
     def _decode(self, path: Path) -> np.ndarray | None:
         if not _ends_complete(path):
