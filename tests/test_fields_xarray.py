@@ -88,3 +88,30 @@ def test_simulate_out_writes_netcdf(tmp_path):
         np.testing.assert_array_equal(
             ds["gap_m"].isel(t_s=-1).sel(x_m=last["x_m"].to_numpy()), last["gap_m"])
         np.testing.assert_array_equal(ds["x_front_m"], front["x_front_m"])
+
+
+def test_2d_run_keeps_whole_fields_over_t_y_x():
+    """A 2D run's snapshots hold every row: the centre row is the profiles table, and the
+    front found on each row of the last snapshot is the lines table's front on that row."""
+    from bondlab.sim.fronts import front_position
+    from bondlab.sim.run import Resolution
+    from bondlab.sim.run2d import simulate_2d
+
+    scene = load_scene("thesis_beam").with_overrides(["run.t_end=0.3"])
+    res = simulate_2d(scene, Resolution.for_scene(scene, 1.5), error_estimate=False,
+                      snapshot_interval=0.1)
+    ds = res.to_xarray()
+    assert ds["gap_xy_m"].dims == ("t_s", "y_m", "x_m")
+    assert ds["pressure_xy_Pa"].attrs["units"] == "Pa"
+    assert ds["gap_xy_m"].attrs["rows"].startswith("centre line")  # symmetric: half beam
+    ny = res.fields["y_m"].nunique()
+    assert ds.sizes["t_s"] == 4 and ds.sizes["y_m"] == ny > 5
+    assert int(ds["gap_xy_m"].notnull().sum()) == len(res.fields)  # NaN at other nodes only
+    centre = ds["gap_xy_m"].sel(y_m=scene.plate.width / 2)
+    np.testing.assert_array_equal(centre.to_numpy(), ds["gap_m"].to_numpy())
+    last = ds.isel(t_s=-1)
+    z0 = scene.adhesion.z0
+    fronts = [front_position(ds["x_m"].to_numpy(), last["gap_xy_m"].sel(y_m=y).to_numpy(),
+                             z0, 15e-9) for y in ds["y_m"].to_numpy()]
+    np.testing.assert_allclose(fronts, ds["x_front_lines_m"].isel(t_lines_s=-1), atol=1e-12)
+    assert fronts[-1] > fronts[0]  # the free edge leads the centre line

@@ -132,6 +132,8 @@ def _write_prediction(pred, out_dir):
             write_table(raw.profiles, out_dir, "profiles")
         if raw.lines is not None:
             write_table(raw.lines, out_dir, "lines")
+        if raw.fields is not None:
+            write_table(raw.fields, out_dir, "fields")
         from bondlab.io.fields import write_netcdf
 
         write_netcdf(raw, out_dir / "simulation.nc")  # with the xarray extra

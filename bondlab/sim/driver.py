@@ -104,6 +104,9 @@ class WaveRun:
         Stepper statistics, grid, tolerances, regrids, versions.
     trackers : list of Tracker
         The extra trackers, after the run.
+    fields : DataFrame
+        2D: the whole snapshots (``t_s``, ``y_m``, ``x_m``, ``gap_m``, ``pressure_Pa``);
+        empty in 1D or without snapshots.
     """
 
     front: pd.DataFrame
@@ -112,6 +115,7 @@ class WaveRun:
     wall_s: float
     diagnostics: dict
     trackers: list[Tracker] = field(default_factory=list)
+    fields: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def fine_zone_policy(scene: Scene, h_fine: float, t_end: float) -> FineZonePolicy:
@@ -210,7 +214,8 @@ def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = Fa
     adh = adh[adh.shape[0] // 2 if adh.shape[0] > 1 and not run.problem.symmetric else 0]
     diag["bonded_spans_m"] = bonded_spans(x_c, gap_c, a.z0, problem.front_tol, adh)
     return WaveRun(front.data, profiles.data if profiles else pd.DataFrame(), run.reason,
-                   run.wall_s, diag, list(extra_trackers))
+                   run.wall_s, diag, list(extra_trackers),
+                   profiles.fields if profiles else pd.DataFrame())
 
 
 def fit_front(front: pd.DataFrame, window, length: float, reason: str | None) -> SteadyFit:

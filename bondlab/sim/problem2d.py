@@ -314,6 +314,12 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
         Y = y.reshape(self.ny, self.nx, 3)[j]
         return self.grid.x, Y[:, 0] - self._s1, Y[:, 2]
 
+    def field(self, y: np.ndarray):
+        """(x, y, gap, pressure) on every row: gap and pressure are (ny, nx) arrays (a
+        symmetric problem holds the rows from the centre line to the free edge)."""
+        Y = y.reshape(self.ny, self.nx, 3)
+        return self.grid.x, np.asarray(self.y), Y[:, :, 0] - self._s1, Y[:, :, 2]
+
     def leading_front(self, gap: np.ndarray) -> float:
         """The front furthest from the start edge, m."""
         return float(np.max(self.row_fronts(gap)))

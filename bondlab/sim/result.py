@@ -43,6 +43,9 @@ class SimulationResult:
         companion run with cells ×2 and step tolerance ×8), or None if not computed.
     diagnostics : dict
         Steps, rejected steps, Newton iterations, grid, tolerances, versions.
+    fields : DataFrame or None
+        2D: the whole snapshots, long table ``t_s``, ``y_m``, ``x_m``, ``gap_m``,
+        ``pressure_Pa`` (``profiles`` holds their centre row); None in 1D.
     energy_audit : dict or None
         1D: the run's energy balance (:class:`bondlab.sim.energy.EnergyAudit`, J per
         metre of width, with ``residual_rel``); None where it is not computed.
@@ -64,6 +67,7 @@ class SimulationResult:
     lines: pd.DataFrame | None = None
     extra: dict = field(default_factory=dict)
     energy_audit: dict | None = None
+    fields: pd.DataFrame | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready summary (unit-suffixed keys; no arrays but the front table's tail)."""
@@ -92,7 +96,8 @@ class SimulationResult:
     def to_xarray(self):
         """The fields as an ``xarray.Dataset``: ``gap_m``, ``pressure_Pa`` over
         (``t_s``, ``x_m``), ``x_front_m`` over ``t_front_s``, and in 2D
-        ``x_front_lines_m`` over (``t_lines_s``, ``y_m``); units in the attributes
+        ``x_front_lines_m`` over (``t_lines_s``, ``y_m``) and the whole snapshots
+        ``gap_xy_m``, ``pressure_xy_Pa`` over (``t_s``, ``y_m``, ``x_m``); units in the attributes
         (:func:`bondlab.io.fields.simulation_dataset`; needs ``bondlab[xarray]``)."""
         from bondlab.io.fields import simulation_dataset
 

@@ -288,6 +288,7 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
                               run.diagnostics, stopped_at_m=out.stopped_at_m,
                               energy_audit=r.energy_audit)
     result.lines, result.extra = r.lines, extra
+    result.fields = run.fields if len(run.fields) else None
     if error_estimate and out.velocity_m_s is not None:
         coarse = res.coarser()
         c = _run(scene, coarse, progress=progress, solver_options=solver_options,

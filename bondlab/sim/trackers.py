@@ -173,11 +173,13 @@ class FrontTracker(Tracker):
 
 
 class ProfileTracker(Tracker):
-    """Keeps snapshots of the gap and pressure profiles every ``interval`` seconds."""
+    """Keeps snapshots of the gap and pressure profiles every ``interval`` seconds; a 2D
+    problem (one with a ``field`` method) also gives its whole (x, y) fields."""
 
     def __init__(self, interval: float):
         super().__init__(interval)
         self.frames: list[pd.DataFrame] = []
+        self.field_frames: list[pd.DataFrame] = []
 
     def initialize(self, state):
         self.handle(state)
@@ -187,6 +189,11 @@ class ProfileTracker(Tracker):
         x, gap, pressure = state.problem.profile(state.y)
         self.frames.append(pd.DataFrame({"t_s": state.t, "x_m": x, "gap_m": gap,
                                          "pressure_Pa": pressure}))
+        if hasattr(state.problem, "field"):
+            x, y, gap, pressure = state.problem.field(state.y)
+            self.field_frames.append(pd.DataFrame({
+                "t_s": state.t, "y_m": np.repeat(y, x.size), "x_m": np.tile(x, y.size),
+                "gap_m": gap.ravel(), "pressure_Pa": pressure.ravel()}))
         return None
 
     def finalize(self, state):
@@ -196,6 +203,12 @@ class ProfileTracker(Tracker):
     @property
     def data(self) -> pd.DataFrame:
         return pd.concat(self.frames, ignore_index=True) if self.frames else pd.DataFrame()
+
+    @property
+    def fields(self) -> pd.DataFrame:
+        """2D: long table ``t_s``, ``y_m``, ``x_m``, ``gap_m``, ``pressure_Pa`` (else empty)."""
+        return (pd.concat(self.field_frames, ignore_index=True) if self.field_frames
+                else pd.DataFrame())
 
 
 class ProgressTracker(Tracker):
