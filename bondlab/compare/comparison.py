@@ -30,6 +30,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -87,7 +88,7 @@ class Comparison:
 
     def to_dict(self) -> dict:
         """JSON-ready dict: experiments, fit and metadata (SI units)."""
-        out = {"experiments": [_clean(r) for r in self.table.to_dict("records")],
+        out: dict[str, Any] = {"experiments": [_clean(r) for r in self.table.to_dict("records")],
                "metadata": self.metadata}
         if self.calibration is not None:
             out["fit"] = self.calibration.to_dict()

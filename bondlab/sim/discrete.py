@@ -37,6 +37,8 @@ class DiscreteProblem(Protocol):
         Nodes in all, along x, and rows across the beam (1 in 1D).
     s : ndarray
         Substrate altitude at every node, m (the gap is ``u − s``).
+    adhesive : ndarray
+        1 where the surfaces can bond (no cavity), 0 in a cavity, at every node.
     z0, beta, Ea, eta, front_tol : float
         Well position and width, adhesion energy, air viscosity, front threshold.
     """
@@ -47,6 +49,7 @@ class DiscreteProblem(Protocol):
     nx: int
     ny: int
     s: np.ndarray
+    adhesive: np.ndarray
     z0: float
     beta: float
     Ea: float

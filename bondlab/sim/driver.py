@@ -211,7 +211,8 @@ def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = Fa
             "moving_zone": zone.moving, "adhesive_zone_m": ell, "versions": versions()}
     x_c, gap_c, _ = run.problem.profile(run.y)  # islands bonded ahead of the front
     adh = np.reshape(run.problem.adhesive, (-1, x_c.size))
-    adh = adh[adh.shape[0] // 2 if adh.shape[0] > 1 and not run.problem.symmetric else 0]
+    symmetric = getattr(run.problem, "symmetric", True)  # a 1D problem has one row
+    adh = adh[adh.shape[0] // 2 if adh.shape[0] > 1 and not symmetric else 0]
     diag["bonded_spans_m"] = bonded_spans(x_c, gap_c, a.z0, problem.front_tol, adh)
     return WaveRun(front.data, profiles.data if profiles else pd.DataFrame(), run.reason,
                    run.wall_s, diag, list(extra_trackers),
@@ -311,7 +312,7 @@ def companion_error(result: SimulationResult, companion: WaveRun, coarse: Resolu
     companion_front : DataFrame, optional
         The companion's front to fit (default its leading front; 2D: the centre line).
     """
-    if companion.reason == "stopped":
+    if companion.reason == "stopped" or result.velocity_m_s is None:
         return
     front = companion.front if companion_front is None else companion_front
     v_c = fit_front(front, result.window_s, result.scene.plate.length,

@@ -116,12 +116,12 @@ def graded_offsets(h0: float, span: float, growth: float, h_max: float) -> np.nd
     """
     if span <= 0:
         return np.zeros(0)
-    d, h, out = 0.0, h0, []
+    d, h, offsets = 0.0, h0, []
     while d < span:
         h = min(h * growth, h_max)
         d += h
-        out.append(d)
-    out = np.asarray(out) * (span / out[-1])  # last node exactly at the edge
+        offsets.append(d)
+    out = np.asarray(offsets) * (span / offsets[-1])  # last node exactly at the edge
     if out.size > 1 and out[-1] - out[-2] < 0.5 * h0:
         out = np.delete(out, -2)
     return out

@@ -117,9 +117,9 @@ class _WaveSystem:
 
     #: pseudo-time step and the state it relaxes from (pseudo-transient continuation)
     dtau = math.inf
-    u_old = None
+    u_old: np.ndarray | None = None
     #: nodes well ahead of the front, where a gap of a few z0 means a second contact
-    ahead = None
+    ahead: np.ndarray | None = None
 
     def residual(self, y, c):
         u = y.reshape(-1, 3)[:, 0]
