@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 import tifffile
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 
 __all__ = ["IMAGE_EXTENSIONS", "read_image"]
@@ -93,22 +94,30 @@ def _check_gray(image: np.ndarray | None, source: str) -> np.ndarray:
     return image
 
 
-def read_image(path: str | Path) -> np.ndarray:
+def read_image(path: str | Path, *, colour: str = "refuse") -> np.ndarray:
     """Read one 8- or 16-bit grayscale image (TIFF with tifffile, others with OpenCV).
 
     Parameters
     ----------
     path : str or Path
         Image file (tif, tiff, png, bmp, jpg).
+    colour : {"refuse", "mean"}
+        What a picture of 3 or 4 channels (RGB, RGBA; 8- or 16-bit) gives: an InputError
+        (the default: the frames of a sequence), or the unweighted mean of its first three
+        channels, alpha dropped, as float64 (an IR camera that writes its gray level into
+        three equal channels gives back exactly that level; a true colour picture gives
+        that mean, not a luminance).
 
     Returns
     -------
     ndarray of uint8 or uint16, shape (rows, cols)
+        float64 for a colour picture read with ``colour="mean"``.
 
     Raises
     ------
     InputError
-        Missing, corrupt or truncated file; not 2D grayscale; not 8/16-bit.
+        Missing, corrupt or truncated file; not 2D grayscale (nor colour under
+        ``colour="mean"``); not 8/16-bit; ``colour`` not one of the policies.
 
     Examples
     --------
@@ -120,6 +129,8 @@ def read_image(path: str | Path) -> np.ndarray:
     """
     path = Path(path)
     source = str(path)
+    if colour not in ("refuse", "mean"):
+        raise InputError(ARGUMENT, "colour", "one of refuse, mean", colour)
     if not path.is_file():
         raise InputError(source, "file", "an existing image file")
     ext = path.suffix.lower().lstrip(".")
@@ -136,5 +147,8 @@ def read_image(path: str | Path) -> np.ndarray:
         image = cv2.imread(source, cv2.IMREAD_UNCHANGED)
     else:
         raise InputError(source, "extension", f"one of {IMAGE_EXTENSIONS}", got=ext)
+    if colour == "mean" and image is not None and image.ndim == 3 and image.shape[-1] in (3, 4):
+        _check_gray(image[..., 0], source)  # 8- or 16-bit channels
+        return image[..., :3].mean(axis=-1)
     return _check_gray(image, source)
 
