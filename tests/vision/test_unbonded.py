@@ -36,7 +36,7 @@ def test_L_within_0p1_mm_on_rendered_fronts(L, noise, bit_depth, blur, supersamp
                               supersample=supersample, blade_side=side, rows=90,
                               rng=int(L * 1e4) + bit_depth)
     assert sf.image.dtype == (np.uint8 if bit_depth == 8 else np.uint16)
-    r = measure_unbonded(sf.image, px_mm=PX_MM, tb=TB, b_mm=1.0)
+    r = measure_unbonded(sf.image, mm_per_px=PX_MM, tb=TB, b=1e-3)
     assert r.blade_side == side
     assert abs(r.L - L) < TOL_L
     assert abs(r.Lc - float(np.mean(sf.Lc_m))) < TOL_L
@@ -54,7 +54,7 @@ def test_L_within_0p1_mm_on_rendered_fronts(L, noise, bit_depth, blur, supersamp
 def test_fringe_sequence_tests_the_beam_profile():
     L = 0.0625
     sf = render_stopped_front(L, noise_rel=0.02, rows=60, rng=5)
-    r = measure_unbonded(sf.image, px_mm=PX_MM, tb=TB, b_mm=1.0, lines=2)
+    r = measure_unbonded(sf.image, mm_per_px=PX_MM, tb=TB, b=1e-3, lines=2)
     for rec in r.lines.to_dict("records"):
         assert rec["n_extrema"] >= 10
         assert rec["profile_rms_m"] < 0.25 * PX_MM * 1e-3  # sub-pixel fit of the cubic
@@ -68,7 +68,7 @@ def test_fringe_sequence_tests_the_beam_profile():
 
 def test_bowed_front_per_line():
     sf = render_stopped_front(0.05, front_sag_m=0.5e-3, noise_rel=0.02, rows=120, rng=9)
-    r = measure_unbonded(sf.image, px_mm=PX_MM, tb=TB, b_mm=1.0, lines=3)
+    r = measure_unbonded(sf.image, mm_per_px=PX_MM, tb=TB, b=1e-3, lines=3)
     rows = [30, 60, 90]
     for rec, row in zip(r.lines.to_dict("records"), rows, strict=True):
         assert abs(rec["L_m"] - sf.L_m[row]) < TOL_L
@@ -78,19 +78,19 @@ def test_bowed_front_per_line():
 def test_no_fringe_and_no_blade_are_input_errors():
     washed = render_stopped_front(0.04, coherence_gap_m=1e-8, rows=40, rng=1)
     with pytest.raises(InputError) as info:
-        measure_unbonded(washed.image, px_mm=PX_MM, tb=TB)
+        measure_unbonded(washed.image, mm_per_px=PX_MM, tb=TB)
     assert info.value.field == "fringe"
     sf = render_stopped_front(0.04, rows=40, rng=1)
     j_blade = int(sf.x_blade_m / sf.px_m)
     with pytest.raises(InputError) as info:
-        measure_unbonded(sf.image[:, : j_blade - 20], px_mm=PX_MM, tb=TB)
+        measure_unbonded(sf.image[:, : j_blade - 20], mm_per_px=PX_MM, tb=TB)
     assert info.value.field == "blade"
     with pytest.raises(InputError):
-        measure_unbonded(np.zeros((10, 100)), px_mm=PX_MM, tb=TB)
+        measure_unbonded(np.zeros((10, 100)), mm_per_px=PX_MM, tb=TB)
     with pytest.raises(InputError):
-        measure_unbonded(sf.image, px_mm=0.0, tb=TB)
+        measure_unbonded(sf.image, mm_per_px=0.0, tb=TB)
     with pytest.raises(InputError):
-        measure_unbonded(sf.image, px_mm=PX_MM, tb=TB, blade_side="top")
+        measure_unbonded(sf.image, mm_per_px=PX_MM, tb=TB, blade_side="top")
     with pytest.raises(InputError):
         render_stopped_front(-0.01)
 
@@ -101,7 +101,7 @@ def test_read_image_and_annotation(tmp_path):
     tifffile.imwrite(path, sf.image)
     img = read_image(path)
     assert img.dtype == np.uint8 and img.shape == sf.image.shape
-    r = measure_unbonded(img, px_mm=PX_MM, tb=TB)
+    r = measure_unbonded(img, mm_per_px=PX_MM, tb=TB)
     png = annotate_unbonded(img, r, tmp_path / "out" / "front_lc.png")
     assert png.is_file() and png.read_bytes()[:4] == b"\x89PNG"
     assert not list((tmp_path / "out").glob(".tmp_*"))
