@@ -224,7 +224,7 @@ def unbonded_pull(name: str, seed: int) -> dict:
     rows = sf.image.shape[0]
     c = rows // 2
     try:
-        res = measure_unbonded(sf.image, px_mm=px_mm, tb=tb, b_mm=b * 1e3, b_u_mm=0.0)
+        res = measure_unbonded(sf.image, mm_per_px=px_mm, tb=tb, b=b, b_u=0.0)
     except InputError as exc:  # refused (e.g. fringes not resolved): no pull, counted
         return {"status": "refused", "reason": str(exc), "L_true_m": float(sf.L_m[c]),
                 "pull_L": None, "pull_Lc": None, "pull_E": None}

@@ -259,8 +259,8 @@ def _blade(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, l
         px_mm = cfg.px_mm
     assert cfg.image is not None  # read_experiment: a blade experiment has its image
     img = read_image(cfg.image)
-    res = measure_unbonded(img, px_mm=px_mm, tb=cfg.tb_m, b_mm=cfg.b_m * 1e3,
-                           b_u_mm=cfg.b_u_m * 1e3, lines=cfg.lines, source=str(cfg.image))
+    res = measure_unbonded(img, mm_per_px=px_mm, tb=cfg.tb_m, b=cfg.b_m, b_u=cfg.b_u_m,
+                           lines=cfg.lines, source=str(cfg.image))
     bud = energy_budget("rss", tb=cfg.tb_m, tb_u=cfg.tb_u_m, tw=cfg.tw_m, tw_u=cfg.tw_u_m,
                         L=res.L, L_u=res.L_u, material=cfg.material)
     exp = {"exp_status": "stopped", "L_m": res.L, "L_u_m": res.L_u, "Lc_m": res.Lc,
