@@ -40,7 +40,7 @@ import numpy as np
 import pandas as pd
 
 from bondlab._deprecated import renamed_keyword
-from bondlab._validate import finite_number
+from bondlab._validate import ARGUMENT, finite_number
 from bondlab.energy.profile import fringe_offset
 from bondlab.errors import InputError
 from bondlab.io.images import read_image as _read_gray
@@ -169,19 +169,26 @@ class _Settings:
     wavelength: float
 
 
+#: Keywords whose errors name the ``lc`` flag as their source (as before the renames).
+_FLAG_NAMED = ("px_mm", "tb", "wavelength", "b_mm", "b_u_mm")
+
+
 def _settings(scale: tuple[float, str], tb, bevel: tuple[float, str],
               bevel_u: tuple[float, str], wavelength) -> _Settings:
     """Check the numbers (each as given, under the name given) and convert them to SI.
 
     ``scale``, ``bevel``, ``bevel_u``: (value, keyword) from :func:`renamed_keyword`; the
     keywords ending in ``_mm`` are in mm (``mm_per_px`` and its alias ``px_mm`` alike).
+    An error names the keyword as its field; its source is the ``lc`` flag for the names
+    ``lc`` has always passed (``--px-mm``, ``--tb``, ...: unchanged messages), and
+    ``"argument"`` for the new keywords (the CLI turns it into its flag: ``flag_error``).
     """
     checked = {}
     for (value, name), sign in ((scale, "positive"), ((tb, "tb"), "positive"),
                                 ((wavelength, "wavelength"), "positive"),
                                 (bevel, "non-negative"), (bevel_u, "non-negative")):
-        checked[name] = finite_number(value, f"--{name.replace('_', '-')}", name,
-                                      positive=sign == "positive",
+        source = f"--{name.replace('_', '-')}" if name in _FLAG_NAMED else ARGUMENT
+        checked[name] = finite_number(value, source, name, positive=sign == "positive",
                                       non_negative=sign == "non-negative",
                                       expected=f"a {sign} number")
     mm = {"b_mm": 1e-3, "b_u_mm": 1e-3}

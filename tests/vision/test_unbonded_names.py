@@ -74,13 +74,13 @@ def test_a_keyword_and_its_alias_together_are_an_input_error(front, kwargs, fiel
 def test_errors_name_the_keyword_given(front):
     with pytest.raises(InputError) as info:
         measure_unbonded(front.image, mm_per_px=0.0, tb=TB)
-    assert info.value.field == "mm_per_px"
+    assert str(info.value) == "argument: mm_per_px: expected a positive number, got 0.0"
     with pytest.warns(DeprecationWarning), pytest.raises(InputError) as info:
         measure_unbonded(front.image, px_mm=-1.0, tb=TB)
     assert str(info.value) == "--px-mm: px_mm: expected a positive number, got -1.0"
     with pytest.raises(InputError) as info:
         measure_unbonded(front.image, mm_per_px=0.05, tb=TB, b=-1e-3)
-    assert info.value.field == "b"
+    assert (info.value.source, info.value.field) == ("argument", "b")
     with pytest.raises(TypeError, match="mm_per_px"):
         measure_unbonded(front.image, tb=TB)
 
