@@ -35,6 +35,7 @@ import math
 import os
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -155,7 +156,7 @@ def read_image(path: str | os.PathLike, *, colour: str = "mean") -> np.ndarray:
     Traceback (most recent call last):
     InputError: missing.tif: file: expected an existing image file
     """
-    return _read_gray(path, colour=colour)
+    return _read_gray(Path(path), colour=colour)
 
 
 @dataclass(frozen=True)
