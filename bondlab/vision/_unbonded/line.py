@@ -6,8 +6,8 @@ the right: the profile's levels and the blade edge (:mod:`.edge`), the fringe ex
 the DCB opening profile (eq. II.9) ``x_m = x_c + (x_load − x_c) u_m``, linear in ``x_c``
 given the exact cubic roots ``u_m`` and the load point ``x_load = x_blade + b``
 (:func:`fit_contact`), and its uncertainties (:func:`bias_uncertainties`,
-:func:`order_test`). A free fit of ``(x_c, L)`` tests the beam-theory profile
-(:func:`free_length`).
+:func:`order_test`, :func:`contact_u`). A free fit of ``(x_c, L)`` tests the beam-theory
+profile (:func:`free_length`).
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ from bondlab.vision._unbonded.fringes import (
     subpixel_extrema,
 )
 
-__all__ = ["LINES_ALPHA", "ContactFit", "LineFit", "bias_uncertainties", "first_curvature",
-           "fit_contact", "free_length", "measure_line", "order_test"]
+__all__ = ["LINES_ALPHA", "ContactFit", "LineFit", "bias_uncertainties", "contact_u",
+           "first_curvature", "fit_contact", "free_length", "measure_line", "order_test"]
 
 #: Probability below which a χ² says the extrema (or the lines) disagree beyond their
 #: uncertainties.
@@ -200,6 +200,21 @@ def order_test(fit: ContactFit, x_load: float, ufrac: np.ndarray) -> tuple[float
     return rms, chi2, orders_wrong
 
 
+def contact_u(fit: ContactFit, ufrac: np.ndarray, chi2: float, u_edge: float,
+              u_blur: float) -> float:
+    """Standard uncertainty (px) of ``x_c``.
+
+    Its linear fit's ``1/Σ w c²`` (times χ²/dof where a second extremum tests it), the
+    load point's through ``∂x_c/∂x_load = −Σ w c u / Σ w c²`` (``x_load = x_edge + b``)
+    and the blur's (:func:`bias_uncertainties`).
+    """
+    var_c = 1.0 / float(np.sum(fit.w * fit.c * fit.c))
+    if fit.xs.size >= 2:
+        var_c *= chi2
+    dxc_dload = -float(np.sum(fit.w * fit.c * ufrac) / np.sum(fit.w * fit.c * fit.c))
+    return math.sqrt(var_c + (dxc_dload * u_edge) ** 2 + u_blur**2)
+
+
 def first_curvature(p: np.ndarray, window: tuple[int, int]) -> float:
     """Curvature (intensity/px²) of the first dark fringe's parabola (nan under 3 pixels).
 
@@ -264,10 +279,6 @@ def measure_line(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
     u_blur_contact, u_blur_fringe, sys_contact, sys_fringe = bias_uncertainties(
         fit, windows, ufrac, x_load, model, u_var)
     rms, chi2, orders_wrong = order_test(fit, x_load, ufrac)
-    var_c = 1.0 / float(np.sum(fit.w * fit.c * fit.c))
-    if raw.size >= 2:
-        var_c *= chi2
-    dxc_dload = -float(np.sum(fit.w * fit.c * ufrac) / np.sum(fit.w * fit.c * fit.c))
     return LineFit(
         x_edge=edge.x, u_edge=u_edge, x_fringe=float(fit.xs[0]),
         u_fringe_noise=float(us[0]),
@@ -276,7 +287,7 @@ def measure_line(p: np.ndarray, *, tb: float, wavelength: float, b_px: float,
         u_fringe_scale=math.sqrt(chi2) if orders_wrong else 1.0,
         u_blur_fringe=u_blur_fringe, c2_fringe=first_curvature(p, windows[0]),
         x_contact=fit.x_c,
-        u_contact=math.sqrt(var_c + (dxc_dload * u_edge) ** 2 + u_blur_contact**2),
+        u_contact=contact_u(fit, ufrac, chi2, u_edge, u_blur_contact),
         x_load=x_load, extrema=fit.xs, sys_contact=sys_contact, sys_fringe=sys_fringe,
         blur_var=edge.blur_var, u_blur_var=u_var, rms=rms, L_fit=free_length(fit, ufrac),
         # the first fringes are the widest; tested against MIN_HALF_PERIOD_PX on the whole
