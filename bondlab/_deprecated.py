@@ -1,13 +1,17 @@
-"""Deprecated module paths kept for one release (docs/design.md, "where things are").
+"""Deprecated module paths and keyword arguments kept for one release (docs/design.md,
+"where things are").
 
 A shim module calls :func:`moved_module` and assigns the result to its ``__getattr__``: the
 old path then resolves every public name of the new module, with a
 :class:`DeprecationWarning` at the first use of each name, and nothing is warned at import
-(``pytest --doctest-modules`` imports every module of the package).
+(``pytest --doctest-modules`` imports every module of the package). A renamed keyword
+argument goes through :func:`renamed_argument`, a renamed dataclass field through
+:func:`renamed_fields`.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
 import warnings
 from collections.abc import Callable
@@ -38,3 +42,99 @@ def moved_module(old: str, new: str) -> Callable[[str], Any]:
         return getattr(target, name)
 
     return __getattr__
+
+
+#: Renamed keyword arguments still accepted without a warning, because code or tests outside
+#: this change (bondlab/vision, tests/vision) still pass them: each entry goes, and its
+#: DeprecationWarning with it, once those callers use the new name.
+QUIET_ALIASES = frozenset({
+    "open_sequence(px_mm=)",
+    "Sequence.from_frames(px_mm=)",
+    "WaveSpec(px_mm_x=)",
+    "WaveSpec(px_mm_y=)",
+    "render_stopped_front(px_mm=)",
+})
+
+
+def renamed_argument(where: str, old: str, new: str, old_value: Any, new_value: Any, *,
+                     stacklevel: int = 3) -> Any:
+    """The value of a renamed keyword argument, given under its new or its old name.
+
+    Parameters
+    ----------
+    where : str
+        The function (``"open_sequence"``), for the warning and the error line.
+    old, new : str
+        The deprecated and the current keyword (same meaning, same unit).
+    old_value, new_value : object
+        What was passed under each (None: not given).
+    stacklevel : int
+        Of the warning: 3 names the line that called ``where`` when ``where`` calls this.
+
+    Returns
+    -------
+    object
+        ``new_value``, or ``old_value`` with a :class:`DeprecationWarning` (none for the
+        entries of :data:`QUIET_ALIASES`) when only the old name was given.
+
+    Raises
+    ------
+    InputError
+        Both names given.
+
+    Examples
+    --------
+    >>> renamed_argument("render_disk", "px_mm_x", "px_per_mm_x", None, 12.0)
+    12.0
+    """
+    if old_value is None:
+        return new_value
+    if new_value is not None:
+        from bondlab._validate import ARGUMENT
+        from bondlab.errors import InputError
+
+        raise InputError(ARGUMENT, new, f"{new} or its deprecated spelling {old} ({where}), "
+                         "not both", "both")
+    if f"{where}({old}=)" not in QUIET_ALIASES:
+        warnings.warn(f"{where}({old}=...) is deprecated and will be removed in the next "
+                      f"release; use {new}=", DeprecationWarning, stacklevel=stacklevel)
+    return old_value
+
+
+def renamed_fields(renames: dict[str, str]) -> Callable[[type], type]:
+    """Class decorator of a dataclass whose fields were renamed (old name → new name).
+
+    The old names are still accepted as keyword arguments of the constructor (through
+    :func:`renamed_argument`: a DeprecationWarning) and read as properties; the fields,
+    :func:`dataclasses.replace` and :func:`dataclasses.asdict` know only the new names.
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> @renamed_fields({"px_mm": "px_per_mm"})
+    ... @dataclass(frozen=True)
+    ... class Spec:
+    ...     px_per_mm: float = 10.0
+    >>> Spec(px_per_mm=4.0).px_mm
+    4.0
+    """
+
+    def decorate(cls: type) -> type:
+        init = cls.__init__  # type: ignore[misc]
+
+        @functools.wraps(init)
+        def __init__(self, *args, **kwargs):
+            for old, new in renames.items():
+                if kwargs.get(old) is not None:
+                    kwargs[new] = renamed_argument(cls.__name__, old, new, kwargs.pop(old),
+                                                   kwargs.get(new))
+                kwargs.pop(old, None)
+            init(self, *args, **kwargs)
+
+        cls.__init__ = __init__  # type: ignore[misc]
+        for old, new in renames.items():
+            setattr(cls, old, property(lambda self, new=new: getattr(self, new),
+                                       doc=f"Deprecated name of ``{new}``, for one release."))
+        return cls
+
+    return decorate

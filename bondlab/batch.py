@@ -36,7 +36,8 @@ metres unless the key says otherwise; paths relative to the experiment folder::
     thickness_u_m = 5e-6
 
     [calibration]             # exactly one of:
-    px_mm = 0.2               #   pixel size in mm per pixel (as ``bondlab track --px-mm``)
+    mm_per_px = 0.2           #   pixel size in mm per pixel (as ``bondlab track --mm-per-px``;
+                              #   ``px_mm``, its name before, is read for one release)
     disk = "../disk.tif"      #   or a calibration disk image ...
     diameter_mm = 8.0         #   ... and its true diameter
 

@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from bondlab import __version__
+from bondlab._deprecated import renamed_fields
 from bondlab._files import atomic_write, json_text, write_table
 from bondlab._toml import read_toml
 from bondlab._validate import Key, read_keys
@@ -33,7 +35,10 @@ __all__ = [
 #: Name of the file that marks an experiment folder.
 EXPERIMENT_FILE = "experiment.toml"
 
+logger = logging.getLogger(__name__)
 
+
+@renamed_fields({"px_mm": "mm_per_px"})
 @dataclass(frozen=True)
 class ExperimentConfig:
     """A parsed ``experiment.toml`` (see the module docstring), SI units.
@@ -52,8 +57,8 @@ class ExperimentConfig:
     time_s : float or None
     material : str
     tw_m, tw_u_m : float
-    px_mm : float or None
-        Pixel size (mm per pixel).
+    mm_per_px : float or None
+        Pixel size, mm per pixel (``px_mm``: its deprecated name, one release).
     disk : Path or None
     diameter_mm : float or None
     scene_base : str
@@ -77,7 +82,7 @@ class ExperimentConfig:
     material: str = "thesis"
     tw_m: float = 725e-6
     tw_u_m: float = 5e-6
-    px_mm: float | None = None
+    mm_per_px: float | None = None
     disk: Path | None = None
     diameter_mm: float | None = None
     scene_base: str = "thesis_beam"
@@ -110,7 +115,8 @@ _WAFER_KEYS = (
     Key("thickness_u_m", "positive", 5e-6),
 )
 _CALIBRATION_KEYS = (
-    Key("px_mm", "positive"),
+    Key("mm_per_px", "positive"),
+    Key("px_mm", "positive"),  # the name of mm_per_px before, accepted for one release
     Key("disk", "str", expected="a file name"),
     Key("diameter_mm", "positive"),
 )
@@ -149,9 +155,10 @@ def read_experiment(folder: str | Path) -> ExperimentConfig:
     kind = data["kind"] or ("blade" if image else "wave")
     if kind == "blade" and not image:
         raise InputError(src, "image", "the stopped-front picture of a blade experiment")
-    if (cal["px_mm"] is None) == (disk is None):
-        raise InputError(src, "calibration", "exactly one of px_mm (mm per pixel) and disk "
-                         "(+ diameter_mm)", "both" if disk is not None else "neither")
+    mm_per_px = _mm_per_px(cal, src)
+    if (mm_per_px is None) == (disk is None):
+        raise InputError(src, "calibration", "exactly one of mm_per_px (mm per pixel) and "
+                         "disk (+ diameter_mm)", "both" if disk is not None else "neither")
     if disk is not None and cal["diameter_mm"] is None:
         raise InputError(src, "calibration.diameter_mm", "the disk diameter in mm")
     width, tw = data["width_m"], wafers["thickness_m"]
@@ -164,11 +171,23 @@ def read_experiment(folder: str | Path) -> ExperimentConfig:
         image=folder / image if image else None,
         tb_m=data["tb_m"], tb_u_m=data["tb_u_m"], b_m=data["b_m"], b_u_m=data["b_u_m"],
         time_s=data["time_s"], material=wafers["material"], tw_m=tw,
-        tw_u_m=wafers["thickness_u_m"], px_mm=cal["px_mm"],
+        tw_u_m=wafers["thickness_u_m"], mm_per_px=mm_per_px,
         disk=folder / disk if disk is not None else None, diameter_mm=cal["diameter_mm"],
         scene_base=str(base_file) if base_file.is_file() else scene["base"],
         scene_set=tuple(scene["set"]) + tuple(extra),
     )
+
+
+def _mm_per_px(cal: dict, src: str) -> float | None:
+    """``calibration.mm_per_px``, or its deprecated name ``px_mm`` (logged)."""
+    if cal["px_mm"] is None:
+        return cal["mm_per_px"]
+    if cal["mm_per_px"] is not None:
+        raise InputError(src, "calibration.mm_per_px", "mm_per_px or its deprecated name "
+                         "px_mm, not both", "both")
+    logger.warning("%s: calibration.px_mm is deprecated and will be removed in the next "
+                   "release; write calibration.mm_per_px (the same value, mm per pixel)", src)
+    return cal["px_mm"]
 
 
 def find_experiments(root: str | Path) -> list[Path]:
@@ -213,8 +232,15 @@ def _calibration(cfg: ExperimentConfig):
     if cfg.disk is not None:
         assert cfg.diameter_mm is not None  # read_experiment: a disk comes with its diameter
         return calibrate_disk_file(cfg.disk, cfg.diameter_mm)
-    assert cfg.px_mm is not None  # read_experiment: exactly one of disk and px_mm
-    return manual_calibration(1.0 / cfg.px_mm, source=f"{cfg.folder / EXPERIMENT_FILE}: px_mm")
+    assert cfg.mm_per_px is not None  # read_experiment: exactly one of disk and mm_per_px
+    return manual_calibration(mm_per_px_x=cfg.mm_per_px,
+                              source=f"{cfg.folder / EXPERIMENT_FILE}: calibration.mm_per_px")
+
+
+def _scale_columns(cal) -> dict:
+    """The results table's pixel scale: ``px_per_mm_x``, and ``px_mm_x`` (its name before,
+    pixels per mm too) for one release."""
+    return {"px_per_mm_x": cal.px_per_mm_x, "px_mm_x": cal.px_per_mm_x}
 
 
 def _wave(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, list, dict]:
@@ -222,13 +248,13 @@ def _wave(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, li
     from bondlab.vision.track import front_velocity, track_fronts
 
     cal = _calibration(cfg)
-    with open_sequence(cfg.folder, direction=cfg.direction, px_mm=cal) as seq:
+    with open_sequence(cfg.folder, direction=cfg.direction, px_per_mm=cal) as seq:
         tracked = track_fronts(seq, lines=cfg.lines)
     vel = front_velocity(tracked)
     exp = {"exp_status": vel.status, "exp_velocity_m_s": vel.velocity_m_s,
            "exp_velocity_u_m_s": vel.velocity_u_m_s,
            "velocity_lower_bound_m_s": vel.velocity_lower_bound_m_s,
-           "px_mm_x": cal.px_mm_x, "calibration_method": cal.method,
+           **_scale_columns(cal), "calibration_method": cal.method,
            "dropped_frames": len(vel.dropped_frames), "frames_used": vel.frames_used}
     rows = []
     for ln in vel.lines:
@@ -252,20 +278,16 @@ def _blade(cfg: ExperimentConfig, base: dict, out: Path | None) -> tuple[list, l
     from bondlab.energy import energy_budget
     from bondlab.vision.unbonded import measure_unbonded, read_image
 
-    if cfg.disk is not None:
-        cal = _calibration(cfg)
-        px_mm = 1.0 / cal.px_mm_x
-    else:
-        px_mm = cfg.px_mm
+    cal = _calibration(cfg)
     assert cfg.image is not None  # read_experiment: a blade experiment has its image
     img = read_image(cfg.image)
-    res = measure_unbonded(img, px_mm=px_mm, tb=cfg.tb_m, b_mm=cfg.b_m * 1e3,
+    res = measure_unbonded(img, px_mm=cal.mm_per_px_x, tb=cfg.tb_m, b_mm=cfg.b_m * 1e3,
                            b_u_mm=cfg.b_u_m * 1e3, lines=cfg.lines, source=str(cfg.image))
     bud = energy_budget("rss", tb=cfg.tb_m, tb_u=cfg.tb_u_m, tw=cfg.tw_m, tw_u=cfg.tw_u_m,
                         L=res.L, L_u=res.L_u, material=cfg.material)
     exp = {"exp_status": "stopped", "L_m": res.L, "L_u_m": res.L_u, "Lc_m": res.Lc,
            "a_m": res.a, "energy_J_m2": bud.energy, "energy_u_J_m2": bud.u,
-           "energy_u_rel": bud.u_rel, "px_mm_x": 1.0 / px_mm}
+           "energy_u_rel": bud.u_rel, **_scale_columns(cal)}
     rows = []
     for rec in res.lines.to_dict("records"):
         rows.append({**base, **exp, "line": int(rec["line"]), "y_m": rec["y_m"],

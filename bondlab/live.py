@@ -103,7 +103,7 @@ class LiveTracker:
 
     def _start(self, image: np.ndarray) -> None:
         self._seq = Sequence.from_frames([image], [0.0], roi=self._roi,
-                                         direction=self._direction, px_mm=self._calibration)
+                                         direction=self._direction, px_per_mm=self._calibration)
         px_x, px_y, u_rel, _ = _scale(self._seq, None)
         self.px_per_m, self.scale_u_rel = (px_x, px_y), u_rel
         first = self._seq[0]

@@ -80,7 +80,7 @@ _SCENE_FILES = {
     "scene_type": '[plate]\nE = "hard"\n',
     "scene_nan": "[fluid]\neta = nan\n",
 }
-_EXPERIMENT = 'sample = "a"\n[calibration]\npx_mm = 0.2\n'
+_EXPERIMENT = 'sample = "a"\n[calibration]\nmm_per_px = 0.2\n'
 
 
 def _timestamps(folder: Path, edit) -> None:
@@ -166,8 +166,8 @@ def _digest(folder: Path) -> dict[str, str]:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-TRACK = ["track", "{seq}", "--px-mm", "0.1"]
-LC = ["lc", "{blade}", "--px-mm", "0.05", "--tb", "310e-6"]
+TRACK = ["track", "{seq}", "--mm-per-px", "0.1"]
+LC = ["lc", "{blade}", "--mm-per-px", "0.05", "--tb", "310e-6"]
 ENERGY = ["energy", "--tb", "310e-6"]
 
 #: (id, command line, expected exit code, text the stderr line must contain)
@@ -189,11 +189,11 @@ CASES = [
     ("info-no-frames", ["info", "{noframes}"], 2, "noframes"),
     ("info-fps-word", ["info", "{stack}", "--fps", "fast"], 2, "--fps"),
     # -- track -------------------------------------------------------------------------
-    ("track-no-scale", ["track", "{seq}"], 2, "--px-mm/--calib"),
-    ("track-both-scales", [*TRACK, "--calib", "{disk}"], 2, "--px-mm/--calib"),
-    ("track-px-0", ["track", "{seq}", "--px-mm", "0"], 2, "--px-mm"),
-    ("track-px-nan", ["track", "{seq}", "--px-mm", "nan"], 2, "--px-mm"),
-    ("track-px-inf", ["track", "{seq}", "--px-mm", "inf"], 2, "--px-mm"),
+    ("track-no-scale", ["track", "{seq}"], 2, "--mm-per-px/--calib"),
+    ("track-both-scales", [*TRACK, "--calib", "{disk}"], 2, "--mm-per-px/--calib"),
+    ("track-px-0", ["track", "{seq}", "--mm-per-px", "0"], 2, "--mm-per-px"),
+    ("track-px-nan", ["track", "{seq}", "--mm-per-px", "nan"], 2, "--mm-per-px"),
+    ("track-px-inf", ["track", "{seq}", "--mm-per-px", "inf"], 2, "--mm-per-px"),
     ("track-calib-no-diameter", ["track", "{seq}", "--calib", "{disk}"], 2, "--diameter-mm"),
     ("track-direction", [*TRACK, "--direction", "up"], 2, "direction"),
     ("track-roi-3", [*TRACK, "--roi", "1,2,3"], 2, "roi"),
@@ -204,49 +204,67 @@ CASES = [
     ("track-out-immutable", [*TRACK, "--out", "{ro}"], 2, "--out"),
     ("track-out-is-input", [*TRACK, "--out", "{seq}"], 2, "--out"),
     ("track-out-is-file", [*TRACK, "--out", "{afile}"], 2, "--out"),
-    ("track-equal-times-out", ["track", "{eq}", "--px-mm", "0.1", "--out", "{out}"], 2,
+    ("track-equal-times-out", ["track", "{eq}", "--mm-per-px", "0.1", "--out", "{out}"], 2,
      "line 3"),
-    ("track-backwards-out", ["track", "{swapped}", "--px-mm", "0.1", "--out", "{out}"], 2,
+    ("track-backwards-out", ["track", "{swapped}", "--mm-per-px", "0.1", "--out", "{out}"], 2,
      "frame 7"),
-    ("track-garbage-avi-out", ["track", "{garbage}", "--fps", "10", "--px-mm", "0.1",
+    ("track-garbage-avi-out", ["track", "{garbage}", "--fps", "10", "--mm-per-px", "0.1",
                                "--out", "{out}"], 2, "garbage.avi"),
-    ("track-truncated-out", ["track", "{trunc}", "--fps", "10", "--px-mm", "0.1",
+    ("track-truncated-out", ["track", "{trunc}", "--fps", "10", "--mm-per-px", "0.1",
                              "--out", "{out}"], 2, "trunc.tif"),
-    ("track-missing-seq", ["track", "{inputs}/nothing", "--px-mm", "0.1"], 2, "nothing"),
-    ("track-px-word", ["track", "{seq}", "--px-mm", "small"], 2, "--px-mm"),
+    ("track-missing-seq", ["track", "{inputs}/nothing", "--mm-per-px", "0.1"], 2, "nothing"),
+    ("track-px-word", ["track", "{seq}", "--mm-per-px", "small"], 2, "--mm-per-px"),
+    ("track-old-px-0", ["track", "{seq}", "--px-mm", "0"], 2, "--px-mm: mm_per_px"),
+    ("track-old-no-calib", ["track", "{seq}", "--px-mm", "0.1", "--calib", "{disk}"], 2,
+     "--px-mm/--calib: scale: expected exactly one of --px-mm and --calib, got 'both' "
+     "(warning: --px-mm is deprecated and will be removed in the next release; use "
+     "--mm-per-px)"),
+    ("track-old-and-new", [*TRACK, "--px-mm", "0.1"], 2, "--mm-per-px/--px-mm"),
     # -- lc ----------------------------------------------------------------------------
-    ("lc-missing", ["lc", "{inputs}/none.tif", "--px-mm", "0.05", "--tb", "310e-6"], 2,
+    ("lc-missing", ["lc", "{inputs}/none.tif", "--mm-per-px", "0.05", "--tb", "310e-6"], 2,
      "none.tif"),
-    ("lc-extension", ["lc", "{picture}", "--px-mm", "0.05", "--tb", "310e-6"], 2,
+    ("lc-extension", ["lc", "{picture}", "--mm-per-px", "0.05", "--tb", "310e-6"], 2,
      "picture.gif"),
-    ("lc-truncated", ["lc", "{blade_cut}", "--px-mm", "0.05", "--tb", "310e-6"], 2,
+    ("lc-truncated", ["lc", "{blade_cut}", "--mm-per-px", "0.05", "--tb", "310e-6"], 2,
      "blade_cut.tif"),
-    ("lc-px-0", ["lc", "{blade}", "--px-mm", "0", "--tb", "310e-6"], 2, "px_mm"),
-    ("lc-tb-0", ["lc", "{blade}", "--px-mm", "0.05", "--tb", "0"], 2, "tb"),
-    ("lc-tb-nan", ["lc", "{blade}", "--px-mm", "0.05", "--tb", "nan"], 2, "tb"),
+    ("lc-px-0", ["lc", "{blade}", "--mm-per-px", "0", "--tb", "310e-6"], 2,
+     "--mm-per-px: mm_per_px"),
+    ("lc-no-scale", ["lc", "{blade}", "--tb", "310e-6"], 2, "--mm-per-px"),
+    ("lc-b-negative", [*LC, "--b", "-1e-3"], 2, "--b: b"),
+    ("lc-old-px-0", ["lc", "{blade}", "--px-mm", "0", "--tb", "310e-6"], 2,
+     "--px-mm: mm_per_px: expected a positive pixel size in mm per pixel, got 0.0 (warning: "
+     "--px-mm is deprecated"),
+    ("lc-old-and-new-b", [*LC, "--b", "1e-3", "--b-mm", "1.0"], 2, "--b/--b-mm"),
+    ("lc-tb-0", ["lc", "{blade}", "--mm-per-px", "0.05", "--tb", "0"], 2, "tb"),
+    ("lc-tb-nan", ["lc", "{blade}", "--mm-per-px", "0.05", "--tb", "nan"], 2, "tb"),
     ("lc-blade-side", [*LC, "--blade-side", "up"], 2, "blade_side"),
     ("lc-lines-0", [*LC, "--lines", "0"], 2, "lines"),
     ("lc-wavelength", [*LC, "--wavelength", "-1"], 2, "wavelength"),
-    ("lc-no-blade", ["lc", "{blank}", "--px-mm", "0.05", "--tb", "310e-6", "--out", "{out}"],
+    ("lc-no-blade", ["lc", "{blank}", "--mm-per-px", "0.05", "--tb", "310e-6", "--out", "{out}"],
      2, "blank.tif"),
     ("lc-out-proc", [*LC, "--out", "/proc/bondlab/x"], 2, "--out"),
     ("lc-out-immutable", [*LC, "--out", "{ro}"], 2, "--out"),
     ("lc-out-is-file", [*LC, "--out", "{afile}"], 2, "--out"),
-    ("lc-no-tb", ["lc", "{blade}", "--px-mm", "0.05"], 2, "--tb"),
+    ("lc-no-tb", ["lc", "{blade}", "--mm-per-px", "0.05"], 2, "--tb"),
     # -- energy ------------------------------------------------------------------------
-    ("energy-no-length", ENERGY, 2, "--L/--Lc"),
-    ("energy-both-lengths", [*ENERGY, "--L", "0.06", "--Lc", "0.05"], 2, "--L/--Lc"),
-    ("energy-tb-0", ["energy", "--tb", "0", "--L", "0.06"], 2, "tb"),
-    ("energy-L-negative", [*ENERGY, "--L", "-0.06"], 2, "L"),
-    ("energy-L-nan", [*ENERGY, "--L", "nan"], 2, "L"),
-    ("energy-material", [*ENERGY, "--L", "0.06", "--material", "unobtainium"], 2,
+    ("energy-no-length", ENERGY, 2, "--length/--lc"),
+    ("energy-both-lengths", [*ENERGY, "--length", "0.06", "--lc", "0.05"], 2, "--length/--lc"),
+    ("energy-tb-0", ["energy", "--tb", "0", "--length", "0.06"], 2, "tb"),
+    ("energy-L-negative", [*ENERGY, "--length", "-0.06"], 2, "L"),
+    ("energy-L-nan", [*ENERGY, "--length", "nan"], 2, "L"),
+    ("energy-material", [*ENERGY, "--length", "0.06", "--material", "unobtainium"], 2,
      "material"),
-    ("energy-custom-no-E", [*ENERGY, "--L", "0.06", "--material", "custom"], 2, "--material"),
-    ("energy-E-not-custom", [*ENERGY, "--L", "0.06", "--E", "1e9"], 2, "--E/--nu"),
-    ("energy-budget", [*ENERGY, "--L", "0.06", "--budget", "guess"], 2, "budget"),
-    ("energy-wavelength", [*ENERGY, "--L", "0.06", "--wavelength", "0"], 2, "--wavelength"),
-    ("energy-tw-inf", [*ENERGY, "--L", "0.06", "--tw", "inf"], 2, "tw"),
-    ("energy-tb-word", ["energy", "--tb", "thin", "--L", "0.06"], 2, "--tb"),
+    ("energy-custom-no-E", [*ENERGY, "--length", "0.06", "--material", "custom"], 2, "--material"),
+    ("energy-E-not-custom", [*ENERGY, "--length", "0.06", "--modulus", "1e9"], 2,
+     "--modulus/--nu"),
+    ("energy-old-L-negative", [*ENERGY, "--L", "-0.06"], 2,
+     "--length: L: expected"),
+    ("energy-old-and-new-L", [*ENERGY, "--L", "0.06", "--length", "0.06"], 2,
+     "--length/--L"),
+    ("energy-budget", [*ENERGY, "--length", "0.06", "--budget", "guess"], 2, "budget"),
+    ("energy-wavelength", [*ENERGY, "--length", "0.06", "--wavelength", "0"], 2, "--wavelength"),
+    ("energy-tw-inf", [*ENERGY, "--length", "0.06", "--tw", "inf"], 2, "tw"),
+    ("energy-tb-word", ["energy", "--tb", "thin", "--length", "0.06"], 2, "--tb"),
     # -- laws --------------------------------------------------------------------------
     ("laws-missing", ["laws", "{inputs}/nothing.toml"], 2, "nothing.toml"),
     ("laws-syntax", ["laws", "{scene_syntax}"], 2, "syntax"),

@@ -146,18 +146,18 @@ def test_dask_local_cluster(tmp_path):
 
 
 @pytest.mark.parametrize(("text", "match"), [
-    ('cycle = 1\n[calibration]\npx_mm = 0.2\n', "sample: expected a sample id"),
-    ('sample = "a"\n', "calibration: expected exactly one of px_mm"),
-    ('sample = "a"\ncolour = 1\n[calibration]\npx_mm = 0.2\n', "colour: expected one of"),
-    ('sample = "a"\nwidth_m = "2 cm"\n[calibration]\npx_mm = 0.2\n',
+    ('cycle = 1\n[calibration]\nmm_per_px = 0.2\n', "sample: expected a sample id"),
+    ('sample = "a"\n', "calibration: expected exactly one of mm_per_px"),
+    ('sample = "a"\ncolour = 1\n[calibration]\nmm_per_px = 0.2\n', "colour: expected one of"),
+    ('sample = "a"\nwidth_m = "2 cm"\n[calibration]\nmm_per_px = 0.2\n',
      "width_m: expected a finite number > 0"),
-    ('sample = "a"\nkind = "blade"\n[calibration]\npx_mm = 0.2\n', "image: expected"),
+    ('sample = "a"\nkind = "blade"\n[calibration]\nmm_per_px = 0.2\n', "image: expected"),
     ('sample = "a"\n[calibration]\ndisk = "d.tif"\n', "diameter_mm: expected"),
     ('sample = \n', "syntax: expected valid TOML"),
     # not a string: refused by the schema (was a TypeError traceback before)
     ('sample = "a"\n[calibration]\ndisk = 3\ndiameter_mm = 8.0\n',
      "calibration.disk: expected a file name, got 3"),
-    ('sample = "a"\n[calibration]\npx_mm = 0.2\n[scene]\nbase = 1\n',
+    ('sample = "a"\n[calibration]\nmm_per_px = 0.2\n[scene]\nbase = 1\n',
      "scene.base: expected a scene TOML file or bundled name, got 1"),
 ])
 def test_experiment_toml_refusals(tmp_path, text, match):

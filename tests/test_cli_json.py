@@ -59,17 +59,17 @@ def test_laws_and_simulate_on_an_infinitely_wide_plate():
 def test_info_track_energy_are_strict():
     seq = str(FIXTURES / "wave_tif16")
     assert _json(["info", seq])["frames"] > 0
-    track = _json(["track", seq, "--px-mm", "0.1"])
+    track = _json(["track", seq, "--mm-per-px", "0.1"])
     assert track["velocity_m_s"] > 0
-    for args in (["--L", "0.06"], ["--Lc", "0.058"], ["--L", "0.06", "--budget", "mc",
-                                                       "--draws", "2000"]):
+    for args in (["--length", "0.06"], ["--lc", "0.058"], ["--length", "0.06", "--budget",
+                                                           "mc", "--draws", "2000"]):
         assert _json(["energy", "--tb", "310e-6", *args])["energy_J_m2"] > 0
 
 
 def test_lc_out_files_are_ordinary_files(tmp_path):
     image = tmp_path / "stopped.tif"
     tifffile.imwrite(image, render_stopped_front(0.04, rows=40, rng=1).image)
-    out = _json(["lc", str(image), "--px-mm", "0.05", "--tb", "310e-6", "--out",
+    out = _json(["lc", str(image), "--mm-per-px", "0.05", "--tb", "310e-6", "--out",
                  str(tmp_path / "o")])
     assert out["L_m"] == pytest.approx(0.04, abs=1e-3)
     files = [Path(f) for f in out["files"]]

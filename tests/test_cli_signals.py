@@ -117,7 +117,7 @@ def test_ctrl_c_stops_the_batch_saves_what_finished_and_resumes(campaign, tmp_pa
 def test_sigterm_during_track_out_leaves_nothing(tmp_path):
     out = tmp_path / "made" / "track"
     proc = subprocess.run([sys.executable, "-c", _TRACK_SCRIPT, str(FIXTURES / "wave_tif16"),
-                           "--px-mm", "0.1", "--out", str(out)], env=_env(), text=True,
+                           "--mm-per-px", "0.1", "--out", str(out)], env=_env(), text=True,
                           capture_output=True, timeout=300)
     assert proc.returncode == 128 + signal.SIGTERM, proc.stderr
     lines = proc.stderr.strip().splitlines()

@@ -94,11 +94,11 @@ class CameraReplay(threading.Thread):
 
 def _mm_per_px(fixture: str) -> str:
     truth = json.loads((FIXTURES / fixture / "truth.json").read_text())
-    return repr(1.0 / truth["spec"]["px_mm_x"])
+    return repr(1.0 / truth["spec"]["px_per_mm_x"])
 
 
 def _offline(folder: Path, out: Path, mm_per_px: str):
-    res = runner.invoke(app, ["track", str(folder), "--px-mm", mm_per_px, "--json",
+    res = runner.invoke(app, ["track", str(folder), "--mm-per-px", mm_per_px, "--json",
                               "--out", str(out)])
     assert res.exit_code == 0, res.output
     return json.loads(res.stdout)
@@ -110,7 +110,7 @@ def test_live_equals_offline(tmp_path, fixture, fps):
     folder = tmp_path / "rec"
     writer = CameraReplay(FIXTURES / fixture, folder, fps, seed=int(fps))
     writer.start()
-    res = runner.invoke(app, ["track", str(folder), "--watch", "--px-mm", _mm_per_px(fixture),
+    res = runner.invoke(app, ["track", str(folder), "--watch", "--mm-per-px", _mm_per_px(fixture),
                               "--json", "--idle", "1.0", "--every", "4",
                               "--out", str(tmp_path / "live")])
     writer.join(timeout=30)
@@ -212,7 +212,7 @@ def test_restart_of_the_numbering_stops_with_one_line(tmp_path):
         (folder / "ir.txt").write_text("1 5.0\n")
 
     threading.Thread(target=restart, daemon=True).start()
-    res = runner.invoke(app, ["track", str(folder), "--watch", "--px-mm", "0.1", "--idle",
+    res = runner.invoke(app, ["track", str(folder), "--watch", "--mm-per-px", "0.1", "--idle",
                               "2", "--out", str(tmp_path / "out")])
     assert res.exit_code == 2
     lines = res.stderr.strip().splitlines()
@@ -256,7 +256,7 @@ def test_live_fronts_follow_the_offline_tracker(tmp_path):
 
     assert run.frames == 22 and "mm/s" in run.last_line
     assert run.last_line.split()[-1] in STATUSES
-    offline = track_fronts(open_sequence(tmp_path / "rec", px_mm=10.0)).fronts.dropna()
+    offline = track_fronts(open_sequence(tmp_path / "rec", px_per_mm=10.0)).fronts.dropna()
     both = offline.merge(tracker.fronts.dropna(), on=["frame", "line"])
     assert len(both) >= 0.9 * len(offline) and len(offline) >= 30
     diff = np.abs(both["x_m_x"] - both["x_m_y"])
@@ -268,10 +268,10 @@ def test_live_fronts_follow_the_offline_tracker(tmp_path):
 
 def test_watch_needs_a_folder(tmp_path):
     tifffile.imwrite(tmp_path / "stack.tif", np.zeros((3, 4, 4), np.uint16))
-    res = runner.invoke(app, ["track", str(tmp_path / "stack.tif"), "--watch", "--px-mm",
+    res = runner.invoke(app, ["track", str(tmp_path / "stack.tif"), "--watch", "--mm-per-px",
                               "0.1", "--fps", "10"])
     assert res.exit_code == 2 and "stack.tif: SEQ" in res.stderr
-    res = runner.invoke(app, ["track", str(tmp_path / "empty"), "--watch", "--px-mm", "0.1",
+    res = runner.invoke(app, ["track", str(tmp_path / "empty"), "--watch", "--mm-per-px", "0.1",
                               "--idle", "0.2"])
     assert res.exit_code == 2 and "error: " in res.stderr  # nothing arrived: no frames
 

@@ -60,13 +60,13 @@ def test_material_and_renderers_keep_their_messages():
 
 
 def test_calibration_scale_messages():
-    with pytest.raises(InputError, match=r"px_mm_x: expected a number, got 'x'"):
+    with pytest.raises(InputError, match=r"px_per_mm_x: expected a number, got 'x'"):
         manual_calibration("x")
-    with pytest.raises(InputError, match=r"px_mm_x: expected a positive finite number, got 0"):
+    with pytest.raises(InputError, match=r"px_per_mm_x: expected a positive finite number, got 0"):
         manual_calibration(0)
     with pytest.raises(InputError, match=r"u_x: expected a finite number >= 0, got -0.1"):
         manual_calibration(5.0, u_x=-0.1)
-    assert manual_calibration("5").px_mm_x == 5.0
+    assert manual_calibration("5").px_per_mm_x == 5.0
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import typer
 
-from bondlab.cli._app import JsonOpt, app, command, emit
+from bondlab.cli._app import JsonOpt, app, command, emit, renamed_option
 from bondlab.cli.campaign import batch, compare_cmd, demo
 from bondlab.cli.dcb import energy, lc
 from bondlab.cli.scene import laws, simulate
@@ -43,7 +43,8 @@ def design(
     bow: float = typer.Option(None, "--bow", help="Bow height b, m (eq. II.17)."),
     waviness: str = typer.Option(None, "--waviness", help='Sinusoid "A,N": m, half periods '
                                  "(eq. II.18)."),
-    Ea: float = typer.Option(None, "--Ea", help="Adhesion energy, J/m² (default: scene's)."),
+    Ea: float = typer.Option(None, "--ea", help="Adhesion energy Ea, J/m² (default: "
+                             "scene's)."),
     margin: str = typer.Option(None, "--margin", help="Bisect a margin: bow or Ea "
                               "(depth: not defined by the screen, says why)."),
     out: Path = typer.Option(None, "--out", help="Write design.png and the tables (CSV, "
@@ -52,10 +53,14 @@ def design(
     screen_only: bool = typer.Option(False, "--screen-only", help="Skip the simulation."),
     dynamic: str = typer.Option("auto", help="Simulation model: auto (fidelity), 1d, 2d."),
     cells: float = typer.Option(3.0, help="Cells per adhesive zone in the simulation."),
+    Ea_old: float = typer.Option(None, "--Ea", hidden=True, help="Deprecated spelling of "
+                                 "--ea."),
 ):
     """Will this pattern bond? Static screen (Eac = Ea·wc/w against El, IV.15, IV.16), then
     one simulation for the times and velocities."""
     from bondlab.design.command import design as design_screen
+
+    Ea, _ = renamed_option("--ea", Ea, "--Ea", Ea_old, "Ea")
 
     emit(design_screen(target, bow, waviness, Ea, margin, as_json, out, None, screen_only=
                        screen_only, dynamic=dynamic, cells_per_zone=cells), as_json)

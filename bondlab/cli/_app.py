@@ -82,8 +82,51 @@ _FLAGS = {
     "idle_s": "--idle", "fps": "--fps", "tb": "--tb", "model": "--model", "kind": "--kind",
     "level": "--level", "draws": "--draws", "levels": "--levels", "every": "--every",
     "question": "--question", "lines": "--lines", "strips": "--strips",
-    "blade_side": "--blade-side", "band_px": "--band-px", "Ee_u_rel": "--Ee-u-rel",
+    "blade_side": "--blade-side", "band_px": "--band-px", "Ee_u_rel": "--ee-u-rel",
+    "mm_per_px": "--mm-per-px",
 }
+
+
+def renamed_option(new_flag: str, new_value, old_flag: str, old_value, field: str):
+    """The value of an option given under its flag or under its deprecated spelling.
+
+    The old spelling (a hidden option, kept for one release) is noted: one warning line on
+    stderr when the command ends, or a note at the end of its one error line (the one-line
+    contract of a failed command holds). Giving both is an InputError naming both flags.
+
+    Parameters
+    ----------
+    new_flag, old_flag : str
+        The option's flag and its deprecated spelling (``"--mm-per-px"``, ``"--px-mm"``).
+    new_value, old_value : object
+        What each was given (None: not given).
+    field : str
+        The library field the value goes to, for the error line.
+
+    Returns
+    -------
+    (value, flag)
+        The value given (None: neither) and the flag it came under, for error lines.
+    """
+    if old_value is None:
+        return new_value, new_flag
+    if new_value is not None:
+        raise InputError(f"{new_flag}/{old_flag}", field, f"{new_flag} or its deprecated "
+                         f"spelling {old_flag}, not both", "both")
+    _NOTICES.append(f"{old_flag} is deprecated and will be removed in the next release; "
+                    f"use {new_flag}")
+    return old_value, old_flag
+
+
+#: The deprecation notes of the command running (:func:`renamed_option`), said when it ends.
+_NOTICES: list[str] = []
+
+
+def _say(line: str) -> None:
+    """The command's last stderr line: ``line`` with the deprecation notes appended."""
+    notes = "".join(f" (warning: {n})" for n in _NOTICES)
+    _NOTICES.clear()
+    typer.echo(line + notes, err=True)
 
 
 def _one_line(text: str) -> str:
@@ -110,23 +153,28 @@ def command(func=None, *, keep_written: bool = False, flags: dict[str, str] | No
     def wrapper(*args, **kwargs):
         from bondlab._files import output_session, signals_raise
 
+        _NOTICES.clear()
         try:
             with signals_raise(), output_session(keep_written=keep_written):
-                return func(*args, **kwargs)
+                result = func(*args, **kwargs)
+            for note in _NOTICES:
+                typer.echo(f"warning: {note}", err=True)
+            _NOTICES.clear()
+            return result
         except InputError as exc:
-            typer.echo(f"error: {_one_line(flag_error(exc, known))}", err=True)
+            _say(f"error: {_one_line(flag_error(exc, known))}")
             raise typer.Exit(code=2) from None
         except SolverError as exc:
-            typer.echo(f"solver error: {_one_line(exc)}", err=True)
+            _say(f"solver error: {_one_line(exc)}")
             raise typer.Exit(code=3) from None
         except BatchInterrupted as exc:
-            typer.echo(f"interrupted: {_one_line(exc)}", err=True)
+            _say(f"interrupted: {_one_line(exc)}")
             raise typer.Exit(code=130) from None
         except KeyboardInterrupt:
-            typer.echo(f"interrupted: {kept}", err=True)
+            _say(f"interrupted: {kept}")
             raise typer.Exit(code=130) from None
         except Terminated as exc:
-            typer.echo(f"terminated by signal {exc.signum}: {kept}", err=True)
+            _say(f"terminated by signal {exc.signum}: {kept}")
             raise typer.Exit(code=128 + exc.signum) from None
 
     return wrapper

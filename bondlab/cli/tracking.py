@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from bondlab._validate import finite_number
-from bondlab.cli._app import command, emit, parse_window
+from bondlab.cli._app import command, emit, parse_window, renamed_option
 from bondlab.errors import InputError
 
 _TRACK_SEQ_ARG = typer.Argument(..., help="Sequence folder, multi-page TIFF or AVI.")
@@ -19,8 +19,10 @@ _TRACK_OUT_OPT = typer.Option(None, "--out", help="Write fronts (CSV, Parquet), 
 @command
 def track(
     seq: Path = _TRACK_SEQ_ARG,
+    mm_per_px: float | None = typer.Option(
+        None, "--mm-per-px", help="Pixel size (mm per pixel), as for `bondlab lc`."),
     px_mm: float | None = typer.Option(
-        None, "--px-mm", help="Pixel size (mm per pixel), as for `bondlab lc`."),
+        None, "--px-mm", hidden=True, help="Deprecated spelling of --mm-per-px."),
     calib: Path | None = _TRACK_CALIB_OPT,
     diameter_mm: float | None = typer.Option(
         None, "--diameter-mm", help="Disk diameter (mm), with --calib."),
@@ -48,17 +50,19 @@ def track(
     from bondlab.io.sequence import open_sequence
     from bondlab.vision.track import front_velocity, track_fronts
 
-    if (px_mm is None) == (calib is None):
-        raise InputError("--px-mm/--calib", "scale", "exactly one of --px-mm and --calib",
-                         "both" if px_mm is not None else "neither")
+    mm_per_px, scale_flag = renamed_option("--mm-per-px", mm_per_px, "--px-mm", px_mm,
+                                           "mm_per_px")
+    if (mm_per_px is None) == (calib is None):
+        raise InputError(f"{scale_flag}/--calib", "scale", f"exactly one of {scale_flag} and "
+                         "--calib", "both" if mm_per_px is not None else "neither")
     if calib is not None:
         if diameter_mm is None:
             raise InputError("--diameter-mm", "diameter_mm", "the disk diameter with --calib")
         cal = calibrate_disk_file(calib, diameter_mm)
     else:
-        mm_per_px = finite_number(px_mm, "--px-mm", "px_mm", positive=True,
-                                  expected="a positive pixel size in mm")
-        cal = manual_calibration(1.0 / mm_per_px, source="--px-mm")
+        mm_per_px = finite_number(mm_per_px, scale_flag, "mm_per_px", positive=True,
+                                  expected="a positive pixel size in mm per pixel")
+        cal = manual_calibration(mm_per_px_x=mm_per_px, source=scale_flag)
     velocity_window = parse_window(window)  # refused before any tracking
     roi_box = None
     if roi is not None:
@@ -75,7 +79,8 @@ def track(
         _track_live(seq, cal, fps=fps, roi=roi_box, direction=direction, lines=lines,
                     width_px=width_px, method=method, window=velocity_window,
                     out_dir=out_dir, idle=idle, every=every, quiet=as_json)
-    with open_sequence(seq, fps=fps, roi=roi_box, direction=direction, px_mm=cal) as sequence:
+    with open_sequence(seq, fps=fps, roi=roi_box, direction=direction,
+                       px_per_mm=cal) as sequence:
         tracked = track_fronts(sequence, lines=lines, width_px=width_px, strips=strips,
                                method=method, contour=out_dir is not None)
     result = front_velocity(tracked, window=velocity_window)

@@ -64,6 +64,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
+from bondlab._validate import ARGUMENT
 from bondlab.compare.rules import (
     CLOSED_FORM_RANGE_WEIGHT,
     FIDELITY_RULES,
@@ -125,7 +126,7 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
         :func:`bondlab.laws.law_parameters`.
     """
     if question not in ("steady", "transient"):
-        raise InputError("--question", "question", "'steady' or 'transient'", question)
+        raise InputError(ARGUMENT, "question", "'steady' or 'transient'", question)
     a, p = scene.adhesion, scene.plate
     values = law_parameters(scene)
     d = float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 else math.inf
@@ -237,7 +238,7 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
     cheapest = adequate[0] if adequate else _RULES["2d"]
     if model != "auto":
         if model not in available:
-            raise InputError("--model", "model", "auto or one of " + ", ".join(available),
+            raise InputError(ARGUMENT, "model", "auto or one of " + ", ".join(available),
                              model)
         rule = _RULES[model]
         left = tuple(rule.misfits(features))

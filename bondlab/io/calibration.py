@@ -11,8 +11,8 @@ The disk method (sub-pixel edge + ellipse fit):
 4. An ellipse is fitted to the edge points with scikit-image's
    ``EllipseModel.from_estimate`` (total least squares, Halir & Flusser), points farther
    than 4 robust standard deviations are dropped and the fit is repeated once.
-5. The half extents of the ellipse along x and y give ``px_mm_x = 2 r_x / D`` and
-   ``px_mm_y = 2 r_y / D`` (the disk is a circle; unequal scales make it an ellipse).
+5. The half extents of the ellipse along x and y give ``px_per_mm_x = 2 r_x / D`` and
+   ``px_per_mm_y = 2 r_y / D`` (the disk is a circle; unequal scales make it an ellipse).
 
 6. Refinement by the pixels themselves (:func:`_edge_profile`): an edge model
    ``c₀ + c₁ Φ((δ(φ) − d)/σ)`` fitted to every pixel near the ellipse (``d`` its signed
@@ -28,7 +28,7 @@ The disk method (sub-pixel edge + ellipse fit):
 Uncertainty (one standard deviation) of each half extent: the pixel fit's (white pixel
 noise, fit covariance), that of the curvature correction (from u(σ²)), and a systematic
 0.005 px (the residual bias on rendered disks); with the relative uncertainty of the
-diameter: ``u_x = px_mm_x · sqrt((u_r / r_x)² + (u_D / D)²)``.
+diameter: ``u_x = px_per_mm_x · sqrt((u_r / r_x)² + (u_D / D)²)``.
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ from scipy.special import ndtr
 from skimage.filters import threshold_otsu
 from skimage.measure import EllipseModel
 
+from bondlab._deprecated import renamed_argument, renamed_fields
 from bondlab._validate import finite_number
 from bondlab.errors import InputError
 
@@ -60,32 +61,41 @@ __all__ = [
 _EDGE_BIAS_PX = 0.005
 
 
+@renamed_fields({"px_mm_x": "px_per_mm_x", "px_mm_y": "px_per_mm_y"})
 @dataclass(frozen=True)
 class Calibration:
-    """Pixel scale of an image, stored with every result that uses it.
+    """The pixel scale of an image (bondlab's one pixel scale), stored with every result
+    that uses it.
+
+    The scale is stored as pixels per millimetre (what a disk fit measures); every other
+    form is a property: :attr:`mm_per_px_x` (the ``--mm-per-px`` of the CLI and the
+    ``mm_per_px`` of ``experiment.toml``), :attr:`m_per_px_x` and :attr:`px_per_m_x` (SI,
+    inside the pipeline).
 
     Attributes
     ----------
-    px_mm_x, px_mm_y : float
+    px_per_mm_x, px_per_mm_y : float
         Pixels per millimetre along image x (columns) and y (rows).
     u_x, u_y : float
-        Standard uncertainties of ``px_mm_x`` and ``px_mm_y`` (pixels per mm).
+        Standard uncertainties of ``px_per_mm_x`` and ``px_per_mm_y`` (pixels per mm).
     method : str
         ``"manual"`` or ``"disk-ellipse"``.
     source : str
         Where the scale came from (calibration image path, or the option given).
     details : dict
         Method details (fit centre, axes, number of edge points, residual), for provenance.
+    px_mm_x, px_mm_y : float
+        Deprecated names of ``px_per_mm_x`` and ``px_per_mm_y``, for one release.
 
     Examples
     --------
-    >>> cal = Calibration(20.0, 20.5, 0.01, 0.01, "manual", "--px-mm")
-    >>> cal.to_dict()["px_mm_y"], round(cal.m_per_px_x, 8)
-    (20.5, 5e-05)
+    >>> cal = Calibration(20.0, 20.5, 0.01, 0.01, "manual", "--mm-per-px")
+    >>> cal.mm_per_px_x, round(cal.m_per_px_y, 10), cal.to_dict()["px_per_mm_y"]
+    (0.05, 4.87805e-05, 20.5)
     """
 
-    px_mm_x: float
-    px_mm_y: float
+    px_per_mm_x: float
+    px_per_mm_y: float
     u_x: float = 0.0
     u_y: float = 0.0
     method: str = "manual"
@@ -93,22 +103,54 @@ class Calibration:
     details: dict = field(default_factory=dict, compare=False)
 
     @property
+    def mm_per_px_x(self) -> float:
+        """Millimetres per pixel along x (the pixel size)."""
+        return 1.0 / self.px_per_mm_x
+
+    @property
+    def mm_per_px_y(self) -> float:
+        """Millimetres per pixel along y."""
+        return 1.0 / self.px_per_mm_y
+
+    @property
     def m_per_px_x(self) -> float:
         """Metres per pixel along x (SI, for use inside the pipeline)."""
-        return 1e-3 / self.px_mm_x
+        return 1e-3 / self.px_per_mm_x
 
     @property
     def m_per_px_y(self) -> float:
         """Metres per pixel along y."""
-        return 1e-3 / self.px_mm_y
+        return 1e-3 / self.px_per_mm_y
+
+    @property
+    def px_per_m_x(self) -> float:
+        """Pixels per metre along x."""
+        return 1e3 * self.px_per_mm_x
+
+    @property
+    def px_per_m_y(self) -> float:
+        """Pixels per metre along y."""
+        return 1e3 * self.px_per_mm_y
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready dict of every field."""
-        return asdict(self)
+        """Plain JSON-ready dict of every field, with the scale also in mm per pixel.
+
+        ``px_mm_x``/``px_mm_y`` (pixels per mm, the names before ``px_per_mm_x``) are
+        written too, for one release: ``track --json`` reports this record.
+        """
+        out = asdict(self)
+        out.update(mm_per_px_x=self.mm_per_px_x, mm_per_px_y=self.mm_per_px_y,
+                   px_mm_x=self.px_per_mm_x, px_mm_y=self.px_per_mm_y)
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> Calibration:
-        """Rebuild a calibration written by :meth:`to_dict`."""
+        """Rebuild a calibration written by :meth:`to_dict` (or by an earlier release)."""
+        data = dict(data)
+        for axis in ("x", "y"):
+            old = data.pop(f"px_mm_{axis}", None)
+            data.pop(f"mm_per_px_{axis}", None)
+            data.setdefault(f"px_per_mm_{axis}", old)
         return cls(**data)
 
 
@@ -123,37 +165,67 @@ def _positive(value, source: str, name: str, allow_zero: bool = False) -> float:
 
 
 def manual_calibration(
-    px_mm_x: float,
-    px_mm_y: float | None = None,
+    px_per_mm_x: float | None = None,
+    px_per_mm_y: float | None = None,
     *,
+    mm_per_px_x: float | None = None,
+    mm_per_px_y: float | None = None,
     u_x: float = 0.0,
     u_y: float | None = None,
     source: str = "manual",
+    px_mm_x: float | None = None,
+    px_mm_y: float | None = None,
 ) -> Calibration:
-    """Calibration from a scale given by hand.
+    """Calibration from a scale given by hand: pixels per mm, or the pixel size in mm.
 
     Parameters
     ----------
-    px_mm_x : float
-        Pixels per mm along x.
-    px_mm_y : float, optional
-        Pixels per mm along y (default: same as x).
+    px_per_mm_x, px_per_mm_y : float, optional
+        Pixels per mm along x and y (y default: same as x).
+    mm_per_px_x, mm_per_px_y : float, optional
+        Or the pixel size, mm per pixel (``--mm-per-px``); exactly one of
+        ``px_per_mm_x`` and ``mm_per_px_x``.
     u_x, u_y : float, optional
-        Their standard uncertainties (``u_y`` defaults to ``u_x``).
+        Standard uncertainties of the pixels per mm (``u_y`` defaults to ``u_x``).
     source : str, optional
-        Where the value came from (e.g. ``"--px-mm"``).
+        Where the value came from (e.g. ``"--mm-per-px"``).
+    px_mm_x, px_mm_y : float, optional
+        Deprecated names of ``px_per_mm_x`` and ``px_per_mm_y`` (DeprecationWarning).
 
     Returns
     -------
     Calibration
 
+    Raises
+    ------
+    InputError
+        Neither or both scales, or a value that is not a positive finite number.
+
     Examples
     --------
-    >>> manual_calibration(12.5, u_x=0.05).px_mm_y
+    >>> manual_calibration(12.5, u_x=0.05).px_per_mm_y
+    12.5
+    >>> manual_calibration(mm_per_px_x=0.08).px_per_mm_x
     12.5
     """
-    px_x = _positive(px_mm_x, source, "px_mm_x")
-    px_y = px_x if px_mm_y is None else _positive(px_mm_y, source, "px_mm_y")
+    px_per_mm_x = renamed_argument("manual_calibration", "px_mm_x", "px_per_mm_x", px_mm_x,
+                                   px_per_mm_x)
+    px_per_mm_y = renamed_argument("manual_calibration", "px_mm_y", "px_per_mm_y", px_mm_y,
+                                   px_per_mm_y)
+    if (px_per_mm_x is None) == (mm_per_px_x is None):
+        raise InputError(source, "px_per_mm_x", "exactly one of px_per_mm_x and mm_per_px_x",
+                         "both" if px_per_mm_x is not None else "neither")
+    if mm_per_px_x is not None:
+        if px_per_mm_y is not None:
+            raise InputError(source, "px_per_mm_y", "mm_per_px_y with mm_per_px_x", "both")
+        px_x = 1.0 / _positive(mm_per_px_x, source, "mm_per_px_x")
+        px_y = px_x if mm_per_px_y is None else 1.0 / _positive(mm_per_px_y, source,
+                                                                 "mm_per_px_y")
+    else:
+        if mm_per_px_y is not None:
+            raise InputError(source, "mm_per_px_y", "px_per_mm_y with px_per_mm_x", "both")
+        px_x = _positive(px_per_mm_x, source, "px_per_mm_x")
+        px_y = px_x if px_per_mm_y is None else _positive(px_per_mm_y, source, "px_per_mm_y")
     ux = _positive(u_x, source, "u_x", allow_zero=True)
     uy = ux if u_y is None else _positive(u_y, source, "u_y", allow_zero=True)
     return Calibration(px_x, px_y, ux, uy, "manual", str(source))
@@ -330,9 +402,10 @@ def calibrate_disk(
     Examples
     --------
     >>> from bondlab.synth import render_disk
-    >>> img = render_disk((200, 220), diameter_mm=10.0, px_mm_x=15.0, px_mm_y=14.0, rng=1)
+    >>> img = render_disk((200, 220), diameter_mm=10.0, px_per_mm_x=15.0, px_per_mm_y=14.0,
+    ...                   rng=1)
     >>> cal = calibrate_disk(img, 10.0)
-    >>> round(cal.px_mm_x, 1), round(cal.px_mm_y, 1)
+    >>> round(cal.px_per_mm_x, 1), round(cal.px_per_mm_y, 1)
     (15.0, 14.0)
     """
     data = np.asarray(image)
@@ -381,8 +454,8 @@ def calibrate_disk(
         "curvature_shift_px": [shift_x, shift_y],
     }
     return Calibration(
-        px_mm_x=px_x,
-        px_mm_y=px_y,
+        px_per_mm_x=px_x,
+        px_per_mm_y=px_y,
         u_x=px_x * math.hypot(u_rx / r_x, rel_d),
         u_y=px_y * math.hypot(u_ry / r_y, rel_d),
         method="disk-ellipse",
@@ -413,7 +486,7 @@ def calibrate_disk_file(
     >>> from bondlab.synth import render_disk
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "disk.tif"
     >>> tifffile.imwrite(p, render_disk((160, 160), 8.0, 15.0, rng=0))
-    >>> round(calibrate_disk_file(p, 8.0).px_mm_x, 1)
+    >>> round(calibrate_disk_file(p, 8.0).px_per_mm_x, 1)
     15.0
     """
     from bondlab.io.sequence import read_image

@@ -10,6 +10,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from bondlab._deprecated import renamed_argument
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 from bondlab.io.pairing import TimestampReport, detect_long_intervals, missing_numbers
 from bondlab.io.readers import _ArrayReader
@@ -36,22 +38,42 @@ def _parse_roi(roi, shape: tuple[int, int], source: str) -> tuple[int, int, int,
     return x0, y0, x1, y1
 
 
-def _parse_px_mm(px_mm, source: str) -> tuple[float | None, float | None]:
-    if px_mm is None:
-        return None, None
-    if hasattr(px_mm, "px_mm_x"):
-        values = (px_mm.px_mm_x, px_mm.px_mm_y)
-    elif np.ndim(px_mm) == 0:
-        values = (px_mm, px_mm)
-    else:
-        values = tuple(px_mm)
+def pixel_scale_argument(where: str, px_per_mm=None, mm_per_px=None, px_mm=None):
+    """The ``px_per_mm`` a sequence keeps, from the scale keywords of ``where``.
+
+    ``px_per_mm``: a number, an (x, y) pair or a :class:`~bondlab.io.calibration.
+    Calibration`; ``mm_per_px``: a number or an (x, y) pair, inverted here; ``px_mm``: the
+    deprecated name of ``px_per_mm``. At most one of them.
+    """
+    px_per_mm = renamed_argument(where, "px_mm", "px_per_mm", px_mm, px_per_mm, stacklevel=4)
+    if mm_per_px is None:
+        return px_per_mm
+    if px_per_mm is not None:
+        raise InputError(ARGUMENT, "mm_per_px", f"px_per_mm or mm_per_px ({where}), not both",
+                         "both")
+    values = _scale_pair(mm_per_px, ARGUMENT, "mm_per_px", "mm per pixel")
+    return (1.0 / values[0], 1.0 / values[1])
+
+
+def _scale_pair(value, source: str, field: str, unit: str) -> tuple[float, float]:
+    values = (value, value) if np.ndim(value) == 0 else tuple(value)
     try:
-        px_x, px_y = (float(v) for v in values)
+        x, y = (float(v) for v in values)
     except (TypeError, ValueError):
-        raise InputError(source, "px_mm", "a positive number or (px_mm_x, px_mm_y)") from None
-    if not (math.isfinite(px_x) and math.isfinite(px_y) and px_x > 0 and px_y > 0):
-        raise InputError(source, "px_mm", "positive finite pixels per mm", got=px_mm)
-    return px_x, px_y
+        raise InputError(source, field, f"a positive number or an (x, y) pair, {unit}",
+                         got=value) from None
+    if not (math.isfinite(x) and math.isfinite(y) and x > 0 and y > 0):
+        raise InputError(source, field, f"positive finite {unit}", got=value)
+    return x, y
+
+
+def _parse_px_per_mm(px_per_mm, source: str) -> tuple[float | None, float | None]:
+    if px_per_mm is None:
+        return None, None
+    if hasattr(px_per_mm, "px_per_mm_x"):
+        return _scale_pair((px_per_mm.px_per_mm_x, px_per_mm.px_per_mm_y), source,
+                           "px_per_mm", "pixels per mm")
+    return _scale_pair(px_per_mm, source, "px_per_mm", "pixels per mm")
 
 
 class Sequence:
@@ -72,11 +94,12 @@ class Sequence:
         Folder, stack or video path.
     kind : str
         ``"folder"``, ``"stack"``, ``"video"`` or ``"frames"`` (:meth:`from_frames`).
-    px_mm_x, px_mm_y : float or None
-        Pixels per mm along the (oriented) x and y axes, when known.
-    calibration : object or None
-        The calibration record given as ``px_mm`` (e.g. a
-        :class:`~bondlab.io.calibration.Calibration`), kept for provenance.
+    px_per_mm_x, px_per_mm_y : float or None
+        Pixels per mm along the (oriented) x and y axes, when known (``px_mm_x`` and
+        ``px_mm_y``: their deprecated names, for one release).
+    calibration : Calibration or None
+        The :class:`~bondlab.io.calibration.Calibration` given as ``px_per_mm``, kept for
+        provenance.
 
     Examples
     --------
@@ -107,7 +130,7 @@ class Sequence:
         kind: str,
         roi=None,
         direction: str = "+x",
-        px_mm=None,
+        px_per_mm=None,
     ):
         if direction not in DIRECTIONS:
             raise InputError(source, "direction", f"one of {DIRECTIONS}", got=direction)
@@ -123,10 +146,20 @@ class Sequence:
         self.kind = kind
         self.roi = _parse_roi(roi, self.raw_shape, self.source)
         self.direction = direction
-        self.calibration = px_mm if hasattr(px_mm, "px_mm_x") else None
-        self.px_mm_x, self.px_mm_y = _parse_px_mm(px_mm, self.source)
-        if direction in ("+y", "-y") and self.px_mm_x is not None:
-            self.px_mm_x, self.px_mm_y = self.px_mm_y, self.px_mm_x
+        self.calibration = px_per_mm if hasattr(px_per_mm, "px_per_mm_x") else None
+        self.px_per_mm_x, self.px_per_mm_y = _parse_px_per_mm(px_per_mm, self.source)
+        if direction in ("+y", "-y") and self.px_per_mm_x is not None:
+            self.px_per_mm_x, self.px_per_mm_y = self.px_per_mm_y, self.px_per_mm_x
+
+    @property
+    def px_mm_x(self) -> float | None:
+        """Deprecated name of :attr:`px_per_mm_x`, for one release."""
+        return self.px_per_mm_x
+
+    @property
+    def px_mm_y(self) -> float | None:
+        """Deprecated name of :attr:`px_per_mm_y`, for one release."""
+        return self.px_per_mm_y
 
     # -- geometry --
     @property
@@ -157,7 +190,8 @@ class Sequence:
 
     @classmethod
     def from_frames(cls, frames, times_s, *, frame_numbers=None, source: str = "<frames>",
-                    roi=None, direction: str = "+x", px_mm=None) -> Sequence:
+                    roi=None, direction: str = "+x", px_per_mm=None, mm_per_px=None,
+                    px_mm=None) -> Sequence:
         """A sequence over frames already in hand, so that they can be tracked.
 
         Parameters
@@ -174,7 +208,7 @@ class Sequence:
             1, 2, 3 ...
         source : str, optional
             Name used in messages and metadata.
-        roi, direction, px_mm
+        roi, direction, px_per_mm, mm_per_px, px_mm
             As for :func:`open_sequence`.
 
         Returns
@@ -191,10 +225,11 @@ class Sequence:
         Examples
         --------
         >>> frames = [np.full((4, 6), k, np.uint16) for k in range(5)]
-        >>> seq = Sequence.from_frames(frames, [0.5, 0.6, 0.7, 0.8, 0.9], px_mm=10.0)
+        >>> seq = Sequence.from_frames(frames, [0.5, 0.6, 0.7, 0.8, 0.9], mm_per_px=0.1)
         >>> len(seq), seq.shape, round(seq.fps, 6), seq.times_s[1].round(6)
         (5, (4, 6), 10.0, np.float64(0.1))
         """
+        px_per_mm = pixel_scale_argument("Sequence.from_frames", px_per_mm, mm_per_px, px_mm)
         reader = _ArrayReader(frames, str(source))
         n = len(reader)
         if n == 0:
@@ -220,7 +255,7 @@ class Sequence:
         first = reader.read(0)
         return cls(reader, numbers, times - times[0], report, positions=np.arange(n),
                    raw_shape=first.shape, dtype=first.dtype, source=str(source),
-                   kind="frames", roi=roi, direction=direction, px_mm=px_mm)
+                   kind="frames", roi=roi, direction=direction, px_per_mm=px_per_mm)
 
     # -- frame access --
     def __len__(self) -> int:
@@ -332,9 +367,11 @@ class Sequence:
             "roi": None if self.roi is None else list(self.roi),
             "direction": self.direction,
         }
-        if self.px_mm_x is not None:
-            result["px_mm_x"] = self.px_mm_x
-            result["px_mm_y"] = self.px_mm_y
+        if self.px_per_mm_x is not None:
+            result["px_per_mm_x"] = self.px_per_mm_x
+            result["px_per_mm_y"] = self.px_per_mm_y
+            result["px_mm_x"] = self.px_per_mm_x  # the names before px_per_mm, one release
+            result["px_mm_y"] = self.px_per_mm_y
         return result
 
     def close(self) -> None:

@@ -326,7 +326,7 @@ def pair_in_order(
     """
     if table is None:
         if fps is None or not (math.isfinite(fps) and fps > 0):
-            raise InputError(source, "fps", "a timestamp file or a positive --fps", got=fps)
+            raise InputError(source, "fps", "a timestamp file or a positive fps", got=fps)
         numbers = np.arange(1, n_frames + 1, dtype=np.int64)
         times = (numbers - 1) / float(fps)
         report = TimestampReport(

@@ -41,7 +41,7 @@ import tifffile  # noqa: F401  (the readers' TIFF library: tests reach it from h
 from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError
 from bondlab.io.dialects import read_timestamps
-from bondlab.io.frames import DIRECTIONS, Sequence
+from bondlab.io.frames import DIRECTIONS, Sequence, pixel_scale_argument
 from bondlab.io.images import IMAGE_EXTENSIONS, read_image
 from bondlab.io.pairing import (
     TimestampReport,
@@ -188,6 +188,8 @@ def open_sequence(
     name: str | None = None,
     roi=None,
     direction: str = "+x",
+    px_per_mm=None,
+    mm_per_px=None,
     px_mm=None,
 ) -> Sequence:
     """Open a sequence folder, a multi-page TIFF or an AVI, lazily.
@@ -209,8 +211,13 @@ def open_sequence(
     direction : {"+x", "-x", "+y", "-y"}, optional
         Direction the front runs in the raw image (+y = towards higher rows); frames are
         turned so it runs along +x.
-    px_mm : float, (float, float) or Calibration, optional
-        Pixels per mm (raw x and y); kept as metadata.
+    px_per_mm : float, (float, float) or Calibration, optional
+        The pixel scale, pixels per mm (raw x and y), kept as metadata.
+    mm_per_px : float or (float, float), optional
+        Or the pixel size in mm per pixel (as ``bondlab track --mm-per-px``); at most one
+        of ``px_per_mm`` and ``mm_per_px``.
+    px_mm : optional
+        Deprecated name of ``px_per_mm`` (pixels per mm), for one release.
 
     Returns
     -------
@@ -231,13 +238,14 @@ def open_sequence(
     >>> seq.shape, len(seq), round(seq.duration_s, 3)
     ((10, 8), 5, 0.32)
     """
+    px_per_mm = pixel_scale_argument("open_sequence", px_per_mm, mm_per_px, px_mm)
     return _log_report(_open_path(Path(path), fps=fps, timestamps=timestamps, name=name,
-                                  roi=roi, direction=direction, px_mm=px_mm))
+                                  roi=roi, direction=direction, px_per_mm=px_per_mm))
 
 
-def _open_path(path: Path, *, fps, timestamps, name, roi, direction, px_mm) -> Sequence:
+def _open_path(path: Path, *, fps, timestamps, name, roi, direction, px_per_mm) -> Sequence:
     """:func:`open_sequence` on a folder, a stack, a video or one frame of a folder."""
-    kwargs = {"roi": roi, "direction": direction, "px_mm": px_mm}
+    kwargs = {"roi": roi, "direction": direction, "px_per_mm": px_per_mm}
     if path.is_dir():
         return _open_folder(path, fps=fps, timestamps=timestamps, name=name, **kwargs)
     if not path.exists():

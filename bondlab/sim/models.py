@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError, SolverError
 from bondlab.laws import scene_laws
 from bondlab.params import Scene
@@ -188,7 +189,7 @@ def _check_wave_range(scene: Scene) -> None:
     if not scene.plate.is_1d and not lo <= z0 <= hi:
         raise SolverError(f"the 2D travelling wave is not validated at z0 = {z0:g} m (checked "
                           f"against 2D time stepping for z0 in [{lo:g}, {hi:g}] m; at 5 nm it "
-                          f"is 26 % off): use --model 2d or --model auto",
+                          f"is 26 % off): use the model 2d or auto",
                           {"z0_m": z0})
 
 
@@ -201,7 +202,7 @@ def _predict(scene: Scene, model: str, **options) -> Prediction:
     if model == "law":
         return _law(scene)
     if model not in AVAILABLE_MODELS:
-        raise InputError("--model", "model", "one of " + ", ".join(AVAILABLE_MODELS), model)
+        raise InputError(ARGUMENT, "model", "one of " + ", ".join(AVAILABLE_MODELS), model)
     if model == "wave":
         from bondlab.sim.wave import travelling_wave
 

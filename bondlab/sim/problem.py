@@ -90,7 +90,7 @@ def check_rigid_bottom(scene: Scene, model: str) -> None:
     """
     if scene.substrate.deformable:
         raise InputError(scene.source, "substrate.deformable", f"false for the {model} "
-                         "(the two-plate model is 1D or 2D time stepping: --model 1d or "
+                         "(the two-plate model is 1D or 2D time stepping: model 1d or "
                          "2d)", True)
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError, SolverError
 from bondlab.params import Scene
 from bondlab.sim.blade import blade_equilibrium_1d
@@ -116,7 +117,7 @@ def convergence_study_1d(scene: Scene, levels: int = 4, finest: Resolution | Non
         order when it is sane, else 2) and ``error_rel`` (against the finest extrapolation).
     """
     if levels < 2:
-        raise InputError("--levels", "levels", "at least 2", levels)
+        raise InputError(ARGUMENT, "levels", "at least 2", levels)
     finest = finest or Resolution(Resolution.for_scene(scene).h_fine / 4.0, 3e-5 / 64)
     res_list = [finest.coarser(2.0**k) for k in range(levels - 1, -1, -1)]
     rows = []

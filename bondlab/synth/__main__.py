@@ -6,7 +6,7 @@ Writes (deterministic, < 1 MB in all):
   10 % dropped frames in runs, timestamp jitter, one particle bubble;
 * ``DIR/wave_png8/``: 8-bit PNG frames, ``index HH:MM:SS,ffffff`` timestamps with a
   semicolon and a decimal comma, crossing midnight; tilted, curved front, one cavity;
-* ``DIR/disk.tif`` + ``DIR/disk.json``: a calibration disk with unequal px_mm_x/px_mm_y.
+* ``DIR/disk.tif`` + ``DIR/disk.json``: a calibration disk with unequal px_per_mm_x/px_per_mm_y.
 """
 
 from __future__ import annotations
@@ -28,19 +28,20 @@ __all__ = ["DISK_FIXTURE", "FIXTURE_SPECS", "main", "write_fixtures"]
 FIXTURE_SPECS = {
     "wave_tif16": WaveSpec(
         name="wave", shape=(64, 200), n_frames=24, fps=12.0, velocity_m_s=0.02,
-        px_mm_x=10.0, drop_fraction=0.1, drop_run_max=2, jitter_s=0.002,
+        px_per_mm_x=10.0, drop_fraction=0.1, drop_run_max=2, jitter_s=0.002,
         bubbles=((3e-3, 3.2e-3, 0.5e-3, 1.5e-6),), seed=1,
     ),
     "wave_png8": WaveSpec(
         name="ir", shape=(60, 160), n_frames=16, fps=12.0, velocity_m_s=0.015,
-        px_mm_x=8.0, px_mm_y=8.4, bit_depth=8, ext="png", tilt_rad=0.03, bow_m=0.2e-3,
+        px_per_mm_x=8.0, px_per_mm_y=8.4, bit_depth=8, ext="png", tilt_rad=0.03, bow_m=0.2e-3,
         cavities=((3.0e-3, 3.6e-3, 10e-6),), timestamp_layout="index clock",
         separator=";", decimal_comma=True, clock_start_s=86399.5, seed=2,
     ),
 }
 #: The calibration disk fixture: render_disk keyword arguments.
 DISK_FIXTURE = {
-    "shape": (160, 180), "diameter_mm": 10.0, "px_mm_x": 12.0, "px_mm_y": 12.3,
+    "shape": (160, 180), "diameter_mm": 10.0, "px_per_mm_x": 12.0,
+    "px_per_mm_y": 12.3,
     "blur_px": 1.5, "noise_rel": 0.01, "bit_depth": 16, "rng": 3,
 }
 

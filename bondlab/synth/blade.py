@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bondlab._deprecated import renamed_argument, renamed_fields
 from bondlab._validate import finite_number
 from bondlab.energy.dcb import fringe_offset, opening_profile
 from bondlab.errors import InputError
@@ -30,6 +31,7 @@ from bondlab.synth.render import OPAQUE_LEVEL, REFLECTANCE_SI, expose, pixel_tra
 __all__ = ["StoppedFront", "render_stopped_front"]
 
 
+@renamed_fields({"px_m": "m_per_px"})
 @dataclass(frozen=True)
 class StoppedFront:
     """A rendered stopped front and its ground truth (SI units).
@@ -38,8 +40,8 @@ class StoppedFront:
     ----------
     image : ndarray
         uint8 or uint16 picture, rows = y, columns = x.
-    px_m : float
-        Pixel size (m).
+    m_per_px : float
+        Pixel size, metres per pixel (``px_m``: its deprecated name, one release).
     blade_side : str
         ``"right"`` or ``"left"``.
     x_blade_m : float
@@ -56,7 +58,7 @@ class StoppedFront:
     """
 
     image: np.ndarray
-    px_m: float
+    m_per_px: float
     blade_side: str
     x_blade_m: float
     x_load_m: float
@@ -74,7 +76,7 @@ def render_stopped_front(
     *,
     tb_m: float = 310e-6,
     b_m: float = 1e-3,
-    px_mm: float = 0.05,
+    mm_per_px: float | None = None,
     rows: int = 120,
     bonded_margin_m: float = 4e-3,
     blade_margin_m: float = 3e-3,
@@ -87,6 +89,7 @@ def render_stopped_front(
     bit_depth: int = 16,
     supersample: int = 3,
     rng=None,
+    px_mm: float | None = None,
 ) -> StoppedFront:
     """Render a stopped bonding front in front of a blade, with its ground truth.
 
@@ -99,8 +102,8 @@ def render_stopped_front(
     b_m : float
         Bevelled blade edge (m): the visible edge is ``b`` closer to the front than the
         load point.
-    px_mm : float
-        Pixel size (mm).
+    mm_per_px : float
+        Pixel size, mm per pixel (default 0.05, as ``bondlab lc --mm-per-px``).
     rows : int
         Image height (pixels).
     bonded_margin_m, blade_margin_m : float
@@ -118,6 +121,8 @@ def render_stopped_front(
         Sub-pixels per pixel and axis (1: render the pixel-centre gaps directly).
     rng : Generator, int or None
         Noise source.
+    px_mm : float, optional
+        Deprecated name of ``mm_per_px``, for one release.
 
     Returns
     -------
@@ -135,7 +140,10 @@ def render_stopped_front(
     >>> round(float(sf.L_m[10]) * 1e3, 3)
     30.0
     """
-    for name, value in (("L_m", L_m), ("tb_m", tb_m), ("px_mm", px_mm),
+    mm_per_px = renamed_argument("render_stopped_front", "px_mm", "mm_per_px", px_mm,
+                                 mm_per_px)
+    mm_per_px = 0.05 if mm_per_px is None else mm_per_px
+    for name, value in (("L_m", L_m), ("tb_m", tb_m), ("mm_per_px", mm_per_px),
                         ("wavelength_m", wavelength_m)):
         finite_number(value, "render_stopped_front", name, positive=True,
                       expected="a positive number")
@@ -152,7 +160,7 @@ def render_stopped_front(
     if int(supersample) != supersample or supersample < 1:
         raise InputError("render_stopped_front", "supersample", "an integer ≥ 1", supersample)
     rows, ss = int(rows), int(supersample)
-    px = px_mm * 1e-3
+    px = mm_per_px * 1e-3  # metres per pixel
 
     # geometry along the beam, blade on the right (mirrored at the end for "left")
     x_c0 = bonded_margin_m + front_sag_m
@@ -188,7 +196,7 @@ def render_stopped_front(
     if blade_side == "left":
         width = (cols - 1) * px
         x_blade, x_load, x_contact = width - x_blade, width - x_load, width - x_contact
-    return StoppedFront(image=image, px_m=px, blade_side=blade_side, x_blade_m=x_blade,
+    return StoppedFront(image=image, m_per_px=px, blade_side=blade_side, x_blade_m=x_blade,
                         x_load_m=x_load, x_contact_m=x_contact, L_m=L_rows, Lc_m=Lc_rows,
                         a_m=a_rows, b_m=float(b_m), tb_m=float(tb_m),
                         wavelength_m=float(wavelength_m))

@@ -76,7 +76,7 @@ def _render_wave(folder: Path, sample: str, cycle: int, w: float, Ea: float, v: 
     """One wave experiment: a sequence at true velocity ``v`` and its experiment.toml."""
     rows = round(w * 1e3 * _PX_PER_MM / 0.8)  # the beam (80 % of the rows) is w wide
     spec = WaveSpec(name="wave", shape=(rows, 240), n_frames=n_frames, fps=12.0,
-                    velocity_m_s=v, x0_m=3e-3, px_mm_x=_PX_PER_MM, ramp_m=6e-3,
+                    velocity_m_s=v, x0_m=3e-3, px_per_mm_x=_PX_PER_MM, ramp_m=6e-3,
                     supersample=1, noise_rel=0.01, jitter_s=0.002,
                     drop_fraction=0.1, seed=int(rng.integers(1 << 31)))
     render_sequence(spec, folder)
@@ -94,7 +94,7 @@ def _render_blade(folder: Path, cycle: int, t_s: float, rng: np.random.Generator
     tb, tw, b = 310e-6, 725e-6, 1e-3
     E = float(energy_at_time(t_s))
     L = float(_length_for_energy(E, tb, tw))
-    sf = render_stopped_front(L, tb_m=tb, b_m=b, px_mm=0.05, rows=60, supersample=1,
+    sf = render_stopped_front(L, tb_m=tb, b_m=b, mm_per_px=0.05, rows=60, supersample=1,
                               rng=int(rng.integers(1 << 31)))
     folder.mkdir(parents=True, exist_ok=True)
     tifffile.imwrite(folder / "stopped.tif", sf.image)
@@ -102,7 +102,7 @@ def _render_blade(folder: Path, cycle: int, t_s: float, rng: np.random.Generator
         'sample = "BLADE-1"', f"cycle = {cycle}", 'image = "stopped.tif"',
         f"tb_m = {tb!r}", f"b_m = {b!r}", f"time_s = {float(t_s)!r}", "",
         "[wafers]", 'material = "thesis"', f"thickness_m = {tw!r}", "",
-        "[calibration]", "px_mm = 0.05",
+        "[calibration]", "mm_per_px = 0.05",
     ])
     return {"sample": "BLADE-1", "kind": "blade", "time_s": float(t_s), "L_m": L,
             "energy_J_m2": E}
@@ -110,7 +110,7 @@ def _render_blade(folder: Path, cycle: int, t_s: float, rng: np.random.Generator
 
 def _render_corrupted(folder: Path) -> None:
     """A wave experiment whose first frame has a garbled header."""
-    spec = WaveSpec(name="wave", shape=(48, 240), n_frames=6, px_mm_x=_PX_PER_MM,
+    spec = WaveSpec(name="wave", shape=(48, 240), n_frames=6, px_per_mm_x=_PX_PER_MM,
                     supersample=1, seed=1)
     render_sequence(spec, folder)
     first = folder / "wave000001.tif"
@@ -118,7 +118,7 @@ def _render_corrupted(folder: Path) -> None:
     first.write_bytes(b"\0" * 64 + data[64:])
     _write_toml(folder / "experiment.toml", [
         'sample = "BROKEN"', "cycle = 1", "width_m = 0.02", "",
-        "[calibration]", "px_mm = 0.2",
+        "[calibration]", "mm_per_px = 0.2",
     ])
 
 

@@ -1,7 +1,7 @@
 """Bonding-wave scenes: gap fields with a moving contact line, rendered as IR frames.
 
-Geometry (SI inside; pixel centres at integer coordinates): x = col / (px_mm_x · 1e3),
-y = row / (px_mm_y · 1e3). The front runs along +x; bonded (gap 0) is behind it
+Geometry (SI inside; pixel centres at integer coordinates): x = col / (px_per_mm_x · 1e3),
+y = row / (px_per_mm_y · 1e3). The front runs along +x; bonded (gap 0) is behind it
 (x < x_f), the gap rises ahead of it with s = x − x_f up to the air cushion:
 
 * ``"power"``: g(s) = cushion · min(1, s / ramp)^{3/2};
@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bondlab._deprecated import renamed_fields
 from bondlab.errors import InputError
 from bondlab.synth.render import REFLECTANCE_SI, WAVELENGTH_M, expose, pixel_transmission
 
@@ -48,6 +49,7 @@ __all__ = [
 _BLOCK_SAMPLES = 2_000_000  # gap samples per rendering block (~16 MB per temporary)
 
 
+@renamed_fields({"px_mm_x": "px_per_mm_x", "px_mm_y": "px_per_mm_y"})
 @dataclass(frozen=True)
 class WaveSpec:
     """Everything needed to render a synthetic bonding-wave recording.
@@ -71,8 +73,9 @@ class WaveSpec:
         Contact line (beam centre line) at t = 0, from column 0.
     stop_x_m : float or None
         The front stops there (stopped front, e.g. on a blade).
-    px_mm_x, px_mm_y : float
-        Pixels per mm along x and y (``px_mm_y`` None: same as x).
+    px_per_mm_x, px_per_mm_y : float
+        Pixels per mm along x and y (``px_per_mm_y`` None: same as x); ``px_mm_x`` and
+        ``px_mm_y`` are their deprecated names (constructor and attributes, one release).
     profile : {"power", "cubic"}, callable or (s_m, g_m)
         Gap ahead of the contact line.
     cushion_m : float
@@ -120,8 +123,8 @@ class WaveSpec:
     relax_rel: float = 0.0
     relax_tau_s: float = 1.0
     stop_x_m: float | None = None
-    px_mm_x: float = 10.0
-    px_mm_y: float | None = None
+    px_per_mm_x: float = 10.0
+    px_per_mm_y: float | None = None
     profile: str | Callable | tuple = "power"
     cushion_m: float = 30e-6
     ramp_m: float = 8e-3
@@ -153,12 +156,12 @@ class WaveSpec:
     @property
     def px_per_m_x(self) -> float:
         """Pixels per metre along x."""
-        return self.px_mm_x * 1e3
+        return self.px_per_mm_x * 1e3
 
     @property
     def px_per_m_y(self) -> float:
         """Pixels per metre along y."""
-        return (self.px_mm_x if self.px_mm_y is None else self.px_mm_y) * 1e3
+        return (self.px_per_mm_x if self.px_per_mm_y is None else self.px_per_mm_y) * 1e3
 
     @property
     def beam_edges(self) -> tuple[int, int]:

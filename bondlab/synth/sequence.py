@@ -4,9 +4,9 @@
 
 * ``<name>NNNNNN.<ext>`` for every frame the camera kept (dropped frames really missing);
 * ``<name>.txt``: one timestamp line per kept frame (recorded time = true time + jitter);
-* ``truth.json``: px_mm, true velocity, beam edges, measuring lines, dropped frame
-  numbers, and per kept frame the true time, recorded time and true contact-line position
-  on every measuring line (m and px).
+* ``truth.json``: px_per_mm_x/y (pixels per mm), true velocity, beam edges, measuring
+  lines, dropped frame numbers, and per kept frame the true time, recorded time and true
+  contact-line position on every measuring line (m and px).
 
 Everything is seeded by ``spec.seed``: the same spec writes the same bytes.
 """
@@ -95,7 +95,7 @@ def _jsonable_spec(spec: WaveSpec) -> dict:
 class MemorySequence:
     """A rendered recording held in memory, read like :class:`bondlab.io.Sequence` by
     :func:`bondlab.vision.track_fronts` (``len``, indexing, ``times_s``,
-    ``frame_numbers``, ``dropped_frames``, ``frame_interval_s``, ``px_mm_x/y``).
+    ``frame_numbers``, ``dropped_frames``, ``frame_interval_s``, ``px_per_mm_x/y``).
 
     Attributes
     ----------
@@ -106,18 +106,29 @@ class MemorySequence:
     frame_numbers : ndarray
         Camera numbers of the kept frames.
     dropped_frames : list of int
-    px_mm_x, px_mm_y : float
+    px_per_mm_x, px_per_mm_y : float
+        Pixels per mm (``px_mm_x``/``px_mm_y``: their deprecated names, one release).
     source : str
     """
 
-    def __init__(self, frames, frame_numbers, times_s, dropped_frames, px_mm_x, px_mm_y,
-                 source="memory"):
+    def __init__(self, frames, frame_numbers, times_s, dropped_frames, px_per_mm_x,
+                 px_per_mm_y, source="memory"):
         self.frames = list(frames)
         self.frame_numbers = np.asarray(frame_numbers, dtype=np.int64)
         self.times_s = np.asarray(times_s, dtype=np.float64)
         self.dropped_frames = list(dropped_frames)
-        self.px_mm_x, self.px_mm_y = float(px_mm_x), float(px_mm_y)
+        self.px_per_mm_x, self.px_per_mm_y = float(px_per_mm_x), float(px_per_mm_y)
         self.source = source
+
+    @property
+    def px_mm_x(self) -> float:
+        """Deprecated name of ``px_per_mm_x``, for one release."""
+        return self.px_per_mm_x
+
+    @property
+    def px_mm_y(self) -> float:
+        """Deprecated name of ``px_per_mm_y``, for one release."""
+        return self.px_per_mm_y
 
     def __len__(self) -> int:
         return len(self.frames)
@@ -186,7 +197,9 @@ def render_frames(spec: WaveSpec) -> tuple[MemorySequence, dict]:
         "fps": spec.fps,
         "velocity_m_s": spec.velocity_m_s,
         "stop_x_m": spec.stop_x_m,
-        "px_mm_x": spec.px_mm_x,
+        "px_per_mm_x": spec.px_per_mm_x,
+        "px_per_mm_y": spec.px_per_m_y / 1e3,
+        "px_mm_x": spec.px_per_mm_x,  # the names before px_per_mm_x, for one release
         "px_mm_y": spec.px_per_m_y / 1e3,
         "beam_edges_px": [top, bottom],
         "beam_edges_m": [top / spec.px_per_m_y, bottom / spec.px_per_m_y],
@@ -196,7 +209,7 @@ def render_frames(spec: WaveSpec) -> tuple[MemorySequence, dict]:
         "frames": frames,
     }
     seq = MemorySequence(images, kept, [t_recorded[n] for n in kept], dropped,
-                         spec.px_mm_x, spec.px_per_m_y / 1e3, source=f"memory:{spec.name}")
+                         spec.px_per_mm_x, spec.px_per_m_y / 1e3, source=f"memory:{spec.name}")
     return seq, truth
 
 

@@ -125,7 +125,8 @@ def test_forced_model_reports_what_it_leaves_out():
     c = choose_model(load_scene("thesis_beam"), "1d")
     assert c.forced and c.fallback and c.model == "1d" and c.adequate_model == "law"
     assert "forced" in c.reason
-    with pytest.raises(InputError, match="--model"):
+    # the library names the argument (the CLI reports it as --model)
+    with pytest.raises(InputError, match=r"^argument: model: expected auto or one of law"):
         choose_model(load_scene("thesis_beam"), "2d", available=LAW_1D)
 
 

@@ -111,11 +111,11 @@ def test_library_errors_name_fields_and_the_cli_names_flags():
     with pytest.raises(InputError) as info:
         energy_budget("gum")
     assert str(info.value).startswith("argument: method: ")
-    res = CliRunner().invoke(app, ["energy", "--tb", "310e-6", "--L", "0.06", "--budget",
+    res = CliRunner().invoke(app, ["energy", "--tb", "310e-6", "--length", "0.06", "--budget",
                                    "gum"])
     assert res.exit_code == 2
     assert res.stderr.strip() == ("error: --budget: method: expected one of ['linear', 'rss',"
                                   " 'mc'], got 'gum'")
-    res = CliRunner().invoke(app, ["energy", "--tb", "310e-6", "--L", "0.06", "--b", "-1"])
+    res = CliRunner().invoke(app, ["energy", "--tb", "310e-6", "--length", "0.06", "--b", "-1"])
     assert res.stderr.strip() == "error: --b: b: expected a non-negative number in m, got -1.0"
     assert np.isfinite(energy_budget("rss", rigid=True).u)

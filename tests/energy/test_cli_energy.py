@@ -15,7 +15,7 @@ def _run(*args):
 
 
 def test_energy_json_thesis_budget():
-    res = _run("--tb", "310e-6", "--Lc", "0.06", "--a", "1.5e-3", "--json")
+    res = _run("--tb", "310e-6", "--lc", "0.06", "--a", "1.5e-3", "--json")
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["L_m"] == pytest.approx(62.5e-3)
@@ -27,7 +27,7 @@ def test_energy_json_thesis_budget():
 
 @pytest.mark.parametrize("method", ["rss", "mc"])
 def test_energy_methods_and_materials(method):
-    res = _run("--tb", "310e-6", "--L", "0.0625", "--material", "si100-110", "--budget",
+    res = _run("--tb", "310e-6", "--length", "0.0625", "--material", "si100-110", "--budget",
                method, "--draws", "100000", "--correction", "--json")
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
@@ -36,7 +36,7 @@ def test_energy_methods_and_materials(method):
 
 
 def test_energy_custom_material_and_self_consistent_a():
-    res = _run("--tb", "310e-6", "--Lc", "0.06", "--material", "custom", "--E", "160e9",
+    res = _run("--tb", "310e-6", "--lc", "0.06", "--material", "custom", "--modulus", "160e9",
                "--nu", "0.29", "--json")
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
@@ -48,15 +48,15 @@ def test_energy_custom_material_and_self_consistent_a():
     "args",
     [
         ["--tb", "310e-6"],
-        ["--tb", "310e-6", "--L", "0.06", "--Lc", "0.05"],
-        ["--tb", "310e-6", "--L", "0"],
-        ["--tb", "310e-6", "--L", "-0.06"],
-        ["--tb", "0.07", "--L", "0.06"],
-        ["--tb", "310e-6", "--Lc", "0.06", "--wavelength", "0"],
-        ["--tb", "310e-6", "--L", "0.06", "--wavelength", "-1e-6"],
-        ["--tb", "310e-6", "--L", "0.06", "--material", "steel"],
-        ["--tb", "310e-6", "--L", "0.06", "--budget", "gum"],
-        ["--tb", "310e-6", "--L", "0.06", "--material", "custom"],
+        ["--tb", "310e-6", "--length", "0.06", "--lc", "0.05"],
+        ["--tb", "310e-6", "--length", "0"],
+        ["--tb", "310e-6", "--length", "-0.06"],
+        ["--tb", "0.07", "--length", "0.06"],
+        ["--tb", "310e-6", "--lc", "0.06", "--wavelength", "0"],
+        ["--tb", "310e-6", "--length", "0.06", "--wavelength", "-1e-6"],
+        ["--tb", "310e-6", "--length", "0.06", "--material", "steel"],
+        ["--tb", "310e-6", "--length", "0.06", "--budget", "gum"],
+        ["--tb", "310e-6", "--length", "0.06", "--material", "custom"],
     ],
 )
 def test_energy_bad_input_is_one_line_exit_2(args):

@@ -50,10 +50,10 @@ def test_stack_truncated_after_open_is_one_error(tmp_path, rng):
 
 
 def test_from_frames_tracks_like_the_folder():
-    seq = open_sequence(FIXTURES / "wave_tif16", px_mm=10.0)
+    seq = open_sequence(FIXTURES / "wave_tif16", px_per_mm=10.0)
     frames = [seq[k] for k in range(len(seq))]
     times = seq.times_s
-    mem = Sequence.from_frames(frames, times, frame_numbers=seq.frame_numbers, px_mm=10.0)
+    mem = Sequence.from_frames(frames, times, frame_numbers=seq.frame_numbers, px_per_mm=10.0)
     shifted = Sequence.from_frames(frames, times + 100.0)  # kept relative to the first
     np.testing.assert_allclose(shifted.times_s, times, atol=1e-12)
     assert mem.kind == "frames" and mem.shape == seq.shape and mem.dtype == seq.dtype

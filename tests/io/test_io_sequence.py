@@ -96,20 +96,21 @@ def test_roi_and_direction(tmp_path):
         "-y": raw[1:5, 2:8][::-1].T,
     }
     for direction, expected in cases.items():
-        seq = open_sequence(folder, roi=(2, 1, 8, 5), direction=direction, px_mm=(10.0, 12.0))
+        seq = open_sequence(folder, roi=(2, 1, 8, 5), direction=direction,
+                            px_per_mm=(10.0, 12.0))
         np.testing.assert_array_equal(seq[0], expected)
         assert seq.shape == expected.shape
         swapped = direction in ("+y", "-y")
-        assert (seq.px_mm_x, seq.px_mm_y) == ((12.0, 10.0) if swapped else (10.0, 12.0))
+        assert (seq.px_per_mm_x, seq.px_per_mm_y) == ((12.0, 10.0) if swapped else (10.0, 12.0))
     with pytest.raises(InputError, match="roi"):
         open_sequence(folder, roi=(0, 0, 20, 3))
     with pytest.raises(InputError, match="direction"):
         open_sequence(folder, direction="up")
-    with pytest.raises(InputError, match="px_mm"):
-        open_sequence(folder, px_mm=-1.0)
+    with pytest.raises(InputError, match="px_per_mm: expected positive finite pixels per mm"):
+        open_sequence(folder, px_per_mm=-1.0)
     cal = Calibration(20.0, 20.0, 0.1, 0.1, "manual", "test")
-    seq = open_sequence(folder, px_mm=cal)
-    assert seq.calibration is cal and seq.info()["px_mm_x"] == 20.0
+    seq = open_sequence(folder, px_per_mm=cal)
+    assert seq.calibration is cal and seq.info()["px_per_mm_x"] == 20.0
 
 
 def test_reads_are_lazy_and_one_at_a_time(tmp_path, monkeypatch):

@@ -194,7 +194,7 @@ def test_pair_in_order_for_stacks():
     assert numbers.tolist() == [1, 2, 5] and report.dropped_frames == [3, 4]
     with pytest.raises(InputError, match="one per frame"):
         pair_in_order(4, table, source="s.tif")
-    with pytest.raises(InputError, match="positive --fps"):
+    with pytest.raises(InputError, match="fps: expected a timestamp file or a positive fps"):
         pair_in_order(4, source="s.tif")
     with pytest.raises(InputError, match="increasing"):
         pair_in_order(2, parse_timestamps("2 0.0\n1 0.1\n"), source="s.tif")

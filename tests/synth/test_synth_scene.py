@@ -50,7 +50,7 @@ def test_profiles():
 
 
 def test_first_dark_fringe_sits_at_quarter_wave_ahead_of_truth():
-    spec = WaveSpec(shape=(40, 400), px_mm_x=40.0, x0_m=3e-3, cushion_m=30e-6, ramp_m=6e-3,
+    spec = WaveSpec(shape=(40, 400), px_per_mm_x=40.0, x0_m=3e-3, cushion_m=30e-6, ramp_m=6e-3,
                     noise_rel=0.0, blur_px=0.0, vignetting=0.0, supersample=1)
     img = render_wave_frame(spec, 0.0).astype(float)
     row = truth_lines_px(spec)[1]
@@ -80,7 +80,7 @@ def test_front_geometry_tilt_bow_and_stop():
 
 
 def test_cavity_bubble_blade_and_beam_edges():
-    spec = WaveSpec(shape=(100, 300), px_mm_x=20.0, x0_m=10e-3, noise_rel=0.0, blur_px=0.0,
+    spec = WaveSpec(shape=(100, 300), px_per_mm_x=20.0, x0_m=10e-3, noise_rel=0.0, blur_px=0.0,
                     vignetting=0.0, cavities=((2.0e-3, 2.5e-3, 0.4e-6),),
                     bubbles=((4e-3, 3.5e-3, 0.6e-3, LAMBDA / 4),), blade_x_m=13e-3)
     gap = gap_field(spec, 0.0)
@@ -132,7 +132,8 @@ def test_render_sequence_writes_lab_format(tmp_path):
     on_disk = json.loads((tmp_path / "seq" / "truth.json").read_text())
     assert on_disk == json.loads(json.dumps(truth))
     assert truth["lines_px"] == truth_lines_px(spec)
-    assert truth["px_mm_x"] == truth["px_mm_y"] == 10.0
+    assert truth["px_per_mm_x"] == truth["px_per_mm_y"] == 10.0
+    assert truth["px_mm_x"] == truth["px_mm_y"] == 10.0  # the names before, one release
     first, last = truth["frames"][0], truth["frames"][-1]
     dt = last["t_true_s"] - first["t_true_s"]
     for k in range(3):
