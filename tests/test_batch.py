@@ -80,6 +80,14 @@ def test_energies_and_budgets(campaign):
             name, "energy_u_J_m2"]
     assert set(res.budgets["experiment"]) == {"blade/t1", "blade/t2"}
     assert {"input", "contribution_rel"} <= set(res.budgets.columns)
+    # the pixel scale column in pixels per mm: mm_per_px = 0.05 on the blades, the disk
+    # calibration on the waves; px_mm_x, its name before, for one release
+    good = res.results[res.results["status"] != "failed"]
+    assert (good["px_per_mm_x"] == good["px_mm_x"]).all()
+    assert exp.loc["blade/t1", "px_per_mm_x"] == pytest.approx(20.0, rel=1e-12)
+    waves = exp[exp["kind"] == "wave"]["px_per_mm_x"].dropna()
+    assert len(waves) == 15
+    assert np.allclose(waves, truth["px_per_mm"], rtol=0.01)
 
 
 def test_fitted_offset_matches_truth(campaign):

@@ -80,3 +80,16 @@ def test_energy_defaults_unchanged():
     rows = {r["input"]: r for r in out["budget"]}
     assert rows["L"]["u"] == pytest.approx(0.7e-3, rel=1e-15)
     assert rows["Ee"]["u"] == pytest.approx(0.01 * rows["Ee"]["value"], rel=1e-12)
+
+
+def test_design_ea_flag():
+    base = ["design", "thesis_beam", "--screen-only", "--json"]
+    new, quiet = _run([*base, "--ea", "0.05"])
+    old, warned = _run([*base, "--Ea", "0.05"])
+    assert quiet == [] and _warned(warned, "--Ea", "--ea")
+    for out in (new, old):  # timings
+        for key in [k for k in out if k.endswith(("wall_s", "cpu_s"))]:
+            del out[key]
+    assert new == old
+    scene_default, _ = _run(base)
+    assert scene_default != new  # the flag reaches the screen

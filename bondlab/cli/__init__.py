@@ -37,7 +37,8 @@ app.command("demo")(demo)           # campaign.py
 
 # The design command's work is in bondlab/design/command.py.
 @app.command("design")
-@command
+@command(flags={"dynamic": "--dynamic", "Ea": "--ea", "bow": "--bow", "waviness": "--waviness",
+                "cells_per_zone": "--cells"})
 def design(
     target: str = typer.Argument(..., help="Scene or mask TOML file, or a bundled name."),
     bow: float = typer.Option(None, "--bow", help="Bow height b, m (eq. II.17)."),

@@ -53,14 +53,14 @@ def energy(
     tb_u: float = typer.Option(5e-6, "--tb-u", help="Uncertainty of tb (m)."),
     tw_u: float = typer.Option(5e-6, "--tw-u", help="Uncertainty of tw (m)."),
     L_u: float | None = typer.Option(
-        None, "--length-u", help="Uncertainty of L (m), with --length [default: 0.7e-3]."),
+        None, "--length-u", help="Uncertainty of L (m), with --length (default 0.7e-3)."),
     Lc_u: float | None = typer.Option(
-        None, "--lc-u", help="Uncertainty of Lc (m) [default: 0.5e-3]."),
+        None, "--lc-u", help="Uncertainty of Lc (m) (default 0.5e-3)."),
     a_u: float | None = typer.Option(None, "--a-u", help="Uncertainty of a (m); default 10 %."),
     b_u: float = typer.Option(0.05e-3, "--b-u", help="Uncertainty of b (m)."),
     Ee_u_rel: float | None = typer.Option(
         None, "--ee-u-rel", help="Relative uncertainty of the effective modulus Ee "
-        "[default: 0.01]."),
+        "(default 0.01)."),
     draws: int = typer.Option(200_000, "--draws", help="Monte Carlo draws."),
     seed: int = typer.Option(0, "--seed", help="Monte Carlo seed."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (SI units)."),
@@ -128,12 +128,13 @@ _LC_OUT_OPT = typer.Option(None, "--out", help="Folder for the annotated PNG and
 def lc(
     image: Path = _LC_IMAGE_ARG,
     mm_per_px: float | None = typer.Option(
-        None, "--mm-per-px", help="Pixel size (mm per pixel), as for `bondlab track`."),
+        None, "--mm-per-px", help="Pixel size, mm per pixel (required; as for `bondlab "
+        "track`)."),
     tb: float = typer.Option(..., "--tb", help="Blade thickness (m)."),
     b: float | None = typer.Option(
-        None, "--b", help="Bevelled blade edge length b (m) [default: 1e-3]."),
+        None, "--b", help="Bevelled blade edge length b (m) (default 1e-3)."),
     b_u: float | None = typer.Option(
-        None, "--b-u", help="Uncertainty of b (m) [default: 0.05e-3]."),
+        None, "--b-u", help="Uncertainty of b (m) (default 0.05e-3)."),
     wavelength: float = typer.Option(1.1e-6, "--wavelength", help="IR wavelength (m)."),
     lines: int = typer.Option(3, "--lines", help="Measurement lines across the beam."),
     blade_side: str = typer.Option("auto", "--blade-side", help="auto | right | left."),
