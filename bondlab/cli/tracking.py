@@ -16,7 +16,13 @@ _TRACK_OUT_OPT = typer.Option(None, "--out", help="Write fronts (CSV, Parquet), 
                               "chronograph.png and velocity.png here.")
 
 
-@command
+#: ``track``'s own fields → flags (bondlab.vision.track names the argument; ``method`` is
+#: ``--budget`` in ``energy``).
+_TRACK_FLAGS = {"method": "--method", "width_px": "--width-px", "direction": "--direction",
+                "roi": "--roi", "window": "--window"}
+
+
+@command(flags=_TRACK_FLAGS)
 def track(
     seq: Path = _TRACK_SEQ_ARG,
     mm_per_px: float | None = typer.Option(

@@ -65,7 +65,7 @@ def plot_chronograph(track, path: str | Path | None = None, *, max_fronts: int =
     >>> from bondlab.vision.track import track_fronts
     >>> d = pathlib.Path(tempfile.mkdtemp())
     >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=6, supersample=1), d / "s")
-    >>> tr = track_fronts(open_sequence(d / "s", px_mm=10.0), contour=True)
+    >>> tr = track_fronts(open_sequence(d / "s", px_per_mm=10.0), contour=True)
     >>> plot_chronograph(tr, d / "chrono.png").name
     'chrono.png'
     """
@@ -134,7 +134,7 @@ def plot_velocity(track, velocity, path: str | Path | None = None, *, ax=None):
     >>> from bondlab.vision.track import front_velocity, track_fronts
     >>> d = pathlib.Path(tempfile.mkdtemp())
     >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=10, supersample=1), d / "s")
-    >>> tr = track_fronts(open_sequence(d / "s", px_mm=10.0))
+    >>> tr = track_fronts(open_sequence(d / "s", px_per_mm=10.0))
     >>> plot_velocity(tr, front_velocity(tr), d / "v.png").name
     'v.png'
     """
