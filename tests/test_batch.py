@@ -80,6 +80,14 @@ def test_energies_and_budgets(campaign):
             name, "energy_u_J_m2"]
     assert set(res.budgets["experiment"]) == {"blade/t1", "blade/t2"}
     assert {"input", "contribution_rel"} <= set(res.budgets.columns)
+    # the pixel scale column in pixels per mm: mm_per_px = 0.05 on the blades, the disk
+    # calibration on the waves; px_mm_x, its name before, for one release
+    good = res.results[res.results["status"] != "failed"]
+    assert (good["px_per_mm_x"] == good["px_mm_x"]).all()
+    assert exp.loc["blade/t1", "px_per_mm_x"] == pytest.approx(20.0, rel=1e-12)
+    waves = exp[exp["kind"] == "wave"]["px_per_mm_x"].dropna()
+    assert len(waves) == 15
+    assert np.allclose(waves, truth["px_per_mm"], rtol=0.01)
 
 
 def test_fitted_offset_matches_truth(campaign):
@@ -146,18 +154,18 @@ def test_dask_local_cluster(tmp_path):
 
 
 @pytest.mark.parametrize(("text", "match"), [
-    ('cycle = 1\n[calibration]\npx_mm = 0.2\n', "sample: expected a sample id"),
-    ('sample = "a"\n', "calibration: expected exactly one of px_mm"),
-    ('sample = "a"\ncolour = 1\n[calibration]\npx_mm = 0.2\n', "colour: expected one of"),
-    ('sample = "a"\nwidth_m = "2 cm"\n[calibration]\npx_mm = 0.2\n',
+    ('cycle = 1\n[calibration]\nmm_per_px = 0.2\n', "sample: expected a sample id"),
+    ('sample = "a"\n', "calibration: expected exactly one of mm_per_px"),
+    ('sample = "a"\ncolour = 1\n[calibration]\nmm_per_px = 0.2\n', "colour: expected one of"),
+    ('sample = "a"\nwidth_m = "2 cm"\n[calibration]\nmm_per_px = 0.2\n',
      "width_m: expected a finite number > 0"),
-    ('sample = "a"\nkind = "blade"\n[calibration]\npx_mm = 0.2\n', "image: expected"),
+    ('sample = "a"\nkind = "blade"\n[calibration]\nmm_per_px = 0.2\n', "image: expected"),
     ('sample = "a"\n[calibration]\ndisk = "d.tif"\n', "diameter_mm: expected"),
     ('sample = \n', "syntax: expected valid TOML"),
     # not a string: refused by the schema (was a TypeError traceback before)
     ('sample = "a"\n[calibration]\ndisk = 3\ndiameter_mm = 8.0\n',
      "calibration.disk: expected a file name, got 3"),
-    ('sample = "a"\n[calibration]\npx_mm = 0.2\n[scene]\nbase = 1\n',
+    ('sample = "a"\n[calibration]\nmm_per_px = 0.2\n[scene]\nbase = 1\n',
      "scene.base: expected a scene TOML file or bundled name, got 1"),
 ])
 def test_experiment_toml_refusals(tmp_path, text, match):

@@ -24,7 +24,7 @@ def recording(tmp_path_factory):
 
 def test_json_summary(recording):
     spec, folder, truth = recording
-    result = runner.invoke(app, ["track", str(folder), "--px-mm", "0.1", "--json"])
+    result = runner.invoke(app, ["track", str(folder), "--mm-per-px", "0.1", "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
     assert out["status"] == "steady"
@@ -44,7 +44,7 @@ def test_json_summary(recording):
 def test_out_writes_tables_and_figures(recording, tmp_path):
     _, folder, truth = recording
     out_dir = tmp_path / "out"
-    result = runner.invoke(app, ["track", str(folder), "--px-mm", "0.1", "--lines", "2",
+    result = runner.invoke(app, ["track", str(folder), "--mm-per-px", "0.1", "--lines", "2",
                                  "--out", str(out_dir), "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
@@ -61,7 +61,7 @@ def test_out_writes_tables_and_figures(recording, tmp_path):
 
 def test_human_readable_output(recording):
     _, folder, _ = recording
-    result = runner.invoke(app, ["track", str(folder), "--px-mm", "0.1"])
+    result = runner.invoke(app, ["track", str(folder), "--mm-per-px", "0.1"])
     assert result.exit_code == 0, result.output
     assert "status: steady" in result.stdout and "velocity_m_s:" in result.stdout
 
@@ -80,7 +80,7 @@ def test_calibration_disk(recording, tmp_path):
 
 def test_direction_fps_and_window_options(recording, tmp_path):
     _, folder, _ = recording
-    result = runner.invoke(app, ["track", str(folder), "--px-mm", "0.1", "--direction",
+    result = runner.invoke(app, ["track", str(folder), "--mm-per-px", "0.1", "--direction",
                                  "+x", "--fps", "12", "--window", "0.2,1.2", "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
@@ -88,14 +88,14 @@ def test_direction_fps_and_window_options(recording, tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    ([], "--px-mm"),                                         # no scale
-    (["--px-mm", "0.1", "--calib", "x.tif"], "exactly one"),
+    ([], "--mm-per-px"),                                         # no scale
+    (["--mm-per-px", "0.1", "--calib", "x.tif"], "exactly one"),
     (["--calib", "x.tif"], "diameter"),
-    (["--px-mm", "-1"], "px_mm"),
-    (["--px-mm", "0.1", "--direction", "up"], "direction"),
-    (["--px-mm", "0.1", "--roi", "1,2,3"], "roi"),
-    (["--px-mm", "0.1", "--method", "canny"], "method"),
-    (["--px-mm", "0.1", "--window", "soon"], "window"),
+    (["--mm-per-px", "-1"], "mm_per_px"),
+    (["--mm-per-px", "0.1", "--direction", "up"], "direction"),
+    (["--mm-per-px", "0.1", "--roi", "1,2,3"], "roi"),
+    (["--mm-per-px", "0.1", "--method", "canny"], "method"),
+    (["--mm-per-px", "0.1", "--window", "soon"], "window"),
 ])
 def test_bad_input_is_one_line_exit_2(recording, args, message):
     _, folder, _ = recording
@@ -107,6 +107,6 @@ def test_bad_input_is_one_line_exit_2(recording, args, message):
 
 def test_out_refuses_the_input_folder(recording):
     _, folder, _ = recording
-    result = runner.invoke(app, ["track", str(folder), "--px-mm", "0.1", "--out",
+    result = runner.invoke(app, ["track", str(folder), "--mm-per-px", "0.1", "--out",
                                  str(folder), "--json"])
     assert result.exit_code == 2

@@ -118,7 +118,7 @@ def test_cli_lc(tmp_path):
     path = tmp_path / "stopped.tif"
     tifffile.imwrite(path, sf.image)
     before = path.read_bytes()
-    res = CliRunner().invoke(app, ["lc", str(path), "--px-mm", "0.05", "--tb", "310e-6",
+    res = CliRunner().invoke(app, ["lc", str(path), "--mm-per-px", "0.05", "--tb", "310e-6",
                                    "--b-mm", "1.0", "--json", "--out", str(tmp_path / "o")])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
@@ -136,8 +136,8 @@ def test_cli_lc_bad_input_one_line(tmp_path):
     washed = render_stopped_front(0.04, coherence_gap_m=1e-8, rows=30, rng=1)
     path = tmp_path / "washed.tif"
     tifffile.imwrite(path, washed.image)
-    for args in (["lc", str(path), "--px-mm", "0.05", "--tb", "310e-6"],
-                 ["lc", str(tmp_path / "nope.tif"), "--px-mm", "0.05", "--tb", "310e-6"]):
+    for args in (["lc", str(path), "--mm-per-px", "0.05", "--tb", "310e-6"],
+                 ["lc", str(tmp_path / "nope.tif"), "--mm-per-px", "0.05", "--tb", "310e-6"]):
         res = CliRunner().invoke(app, [*args, "--json"])
         assert res.exit_code == 2
         lines = res.stderr.strip().splitlines()
