@@ -32,10 +32,12 @@ same derivative filter, vectorised over rows.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
+from functools import lru_cache
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
+from scipy.ndimage import correlate1d, gaussian_filter1d
+from scipy.ndimage._filters import _gaussian_kernel1d  # the weights gaussian_filter1d uses
 from scipy.special import ndtr
 
 from bondlab.errors import InputError
@@ -43,6 +45,7 @@ from bondlab.errors import InputError
 __all__ = [
     "FRONT_METHODS",
     "FrontPoint",
+    "LocatorSettings",
     "front_contour",
     "front_position",
     "line_profile",
@@ -129,14 +132,6 @@ def _derivative_noise_gain(sigma_px: float) -> float:
     return float(np.sqrt(np.sum(kernel * kernel)))
 
 
-def _noise_sigma(profile: np.ndarray) -> float:
-    """Robust pixel noise of a profile from its second differences (edges barely count)."""
-    if profile.size < 5:
-        return 0.0
-    d2 = profile[2:] - 2.0 * profile[1:-1] + profile[:-2]
-    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6.0))
-
-
 def _parabola_vertex(ym: float, y0: float, yp: float) -> float:
     den = ym - 2.0 * y0 + yp
     if den == 0.0:
@@ -206,54 +201,234 @@ def _erf_refine(profile: np.ndarray, x_start: float, sigma_px: float) -> float:
     return x0
 
 
-def front_position(
-    profile,
-    *,
-    sigma_px: float = 2.0,
-    search_px: tuple[float, float] | None = None,
-    method: str = "peak",
-    min_snr: float = 6.0,
-    rel_strength: float = 0.4,
-    min_contrast: float = 0.1,
-    expect_px: float | None = None,
-    expect_tol_px: float = 8.0,
-    expect_plateau: float = 0.25,
-    edge_margin_px: float | None = None,
-) -> FrontPoint:
+@dataclass(frozen=True)
+class LocatorSettings:
+    """Settings of the front locator (:func:`front_position`), one record per run.
+
+    Attributes
+    ----------
+    sigma_px : float
+        Scale of the Gaussian derivative (px); ≈ 2 px wipes out fine fringes.
+    method : {"peak", "erf"}
+        ``"peak"``: parabola through the derivative minimum (default); ``"erf"``: refined
+        by a blurred-step fit. On rendered IR fronts ``"peak"`` is the more accurate: the
+        fringes just ahead of the edge are not a blurred step, and the fit's result
+        wanders with the vignetting (see BENCHMARKS.md, "Front tracking").
+    min_snr : float
+        A candidate's derivative must exceed this many derivative-noise sigmas.
+    rel_strength : float
+        The front is the rightmost candidate at least this fraction of the strongest.
+    min_contrast : float
+        Smallest edge contrast ``(I_bonded − I_ahead) / I_bonded`` of a front (vignetting
+        and slow shading are weaker).
+    expect_plateau : float
+        Fraction of the window behind an expected fall that must still look bonded
+        (the relaxed plateau test; 0 turns it off).
+    edge_margin_px : float or None
+        Falls closer than this to either end of the profile are ignored (None:
+        ``3 sigma_px + 2``): the filter is not trustworthy there.
+
+    Examples
+    --------
+    >>> LocatorSettings(method="erf").margin_px
+    8.0
+    """
+
+    sigma_px: float = 2.0
+    method: str = "peak"
+    min_snr: float = 6.0
+    rel_strength: float = 0.4
+    min_contrast: float = 0.1
+    expect_plateau: float = 0.25
+    edge_margin_px: float | None = None
+
+    def __post_init__(self):
+        if self.method not in FRONT_METHODS:
+            raise InputError("front_position", "method", f"one of {FRONT_METHODS}",
+                             got=self.method)
+        if not (math.isfinite(self.sigma_px) and self.sigma_px > 0):
+            raise InputError("front_position", "sigma_px", "a positive number of pixels",
+                             got=self.sigma_px)
+
+    @property
+    def margin_px(self) -> float:
+        """Edge margin in use (px)."""
+        if self.edge_margin_px is None:
+            return 3.0 * self.sigma_px + 2.0
+        return float(self.edge_margin_px)
+
+    @classmethod
+    def coerce(cls, settings=None, **overrides) -> LocatorSettings:
+        """Settings from a :class:`LocatorSettings`, a dict of its fields or None, with
+        keyword ``overrides`` (the old loose keyword arguments)."""
+        if isinstance(settings, LocatorSettings) and not overrides:
+            return settings
+        base = asdict(settings) if isinstance(settings, LocatorSettings) else dict(
+            settings or {})
+        base.update(overrides)
+        unknown = sorted(set(base) - {f.name for f in fields(cls)})
+        if unknown:
+            raise TypeError(f"unknown locator setting(s): {', '.join(unknown)}")
+        return cls(**base)
+
+
+@lru_cache(maxsize=16)
+def _kernels(sigma_px: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Correlation weights of ``gaussian_filter1d(·, sigma_px, order=1)`` and
+    ``order=0`` (radius ``int(4 σ + 0.5)``, reversed as scipy does), and the derivative's
+    noise gain: computed once per σ instead of on every profile."""
+    radius = int(4.0 * float(sigma_px) + 0.5)
+    deriv = np.ascontiguousarray(_gaussian_kernel1d(sigma_px, 1, radius)[::-1])
+    smooth = np.ascontiguousarray(_gaussian_kernel1d(sigma_px, 0, radius)[::-1])
+    deriv.setflags(write=False)
+    smooth.setflags(write=False)
+    return deriv, smooth, _derivative_noise_gain(sigma_px)
+
+
+class _Filtered:
+    """What the locator reads of a stack of profiles (one per row): the profiles, their
+    Gaussian derivative and smoothing, the derivative noise, the candidate floor and the
+    bonded level, each computed for all rows in one call (:func:`_filter_profiles`)."""
+
+    __slots__ = ("bonded", "deriv", "floor", "noise", "p", "smooth")
+
+    def __init__(self, p, deriv, smooth, noise, floor, bonded):
+        self.p, self.deriv, self.smooth = p, deriv, smooth
+        self.noise, self.floor, self.bonded = noise, floor, bonded
+
+
+def _filter_profiles(p: np.ndarray, settings: LocatorSettings) -> _Filtered:
+    """Filter a (rows, n) float64 stack of profiles for :func:`_locate_filtered`."""
+    w_deriv, w_smooth, gain = _kernels(settings.sigma_px)
+    n = p.shape[1]
+    deriv = correlate1d(p, w_deriv, axis=1, mode="nearest")
+    smooth = correlate1d(p, w_smooth, axis=1, mode="nearest")
+    if n >= 5:  # robust pixel noise from second differences (edges barely count)
+        d2 = p[:, 2:] - 2.0 * p[:, 1:-1] + p[:, :-2]
+        mad = np.median(np.abs(d2 - np.median(d2, axis=1, keepdims=True)), axis=1)
+        noise = (1.4826 * mad / math.sqrt(6.0)) * gain
+    else:
+        noise = np.zeros(p.shape[0])
+    floor = 1e-12 * np.abs(p).max(axis=1) if n else np.zeros(p.shape[0])
+    m = int(settings.margin_px)
+    bonded = 0.7 * smooth[:, m:n - m].max(axis=1) if n - m > m else np.full(p.shape[0],
+                                                                           np.nan)
+    return _Filtered(p, deriv, smooth, noise.tolist(), floor.tolist(), bonded.tolist())
+
+
+def _candidates(deriv, n, margin, search_px, threshold):
+    """Local minima of the derivative inside the margins and the search window that fall
+    faster than ``threshold``: (columns, strengths), or None."""
+    lo, hi = margin, n - 1 - margin
+    if search_px is not None:
+        lo, hi = max(lo, float(search_px[0])), min(hi, float(search_px[1]))
+    if hi < lo:
+        return None
+    i0, i1 = max(math.ceil(lo), 1), min(math.floor(hi), n - 2)
+    if i1 < i0:
+        return None
+    seg = deriv[i0 - 1:i1 + 2]
+    core = seg[1:-1]
+    is_min = (core < seg[:-2]) & (core <= seg[2:]) & (core < 0)
+    idx = np.nonzero(is_min)[0] + i0
+    strength = -deriv[idx]
+    keep = strength > threshold
+    idx, strength = idx[keep], strength[keep]
+    return (idx, strength) if idx.size else None
+
+
+def _suppress(idx, strength, radius, rel_strength) -> list[int]:
+    """Non-maximum suppression (a weaker fall within ``radius`` of a stronger one is a
+    fringe), then the falls at least ``rel_strength`` × the strongest, left to right."""
+    order = np.argsort(-strength, kind="stable")
+    chosen: list[int] = []
+    cols = idx.tolist()
+    for k in order.tolist():
+        if all(abs(cols[k] - cols[j]) > radius for j in chosen):
+            chosen.append(int(k))
+    chosen.sort(key=lambda j: idx[j])
+    best = float(strength[max(chosen, key=lambda j: strength[j])])
+    return [k for k in chosen if strength[k] >= rel_strength * best]
+
+
+def _contrast(smooth, i: int, reach: int) -> tuple[float, float]:
+    """Edge contrast ``(bright − dark)/bright`` in [0, 1] and step of the fall at ``i``."""
+    bright = float(smooth[max(i - reach, 0)])
+    dark = float(smooth[min(i + reach, smooth.size - 1)])
+    step = bright - dark
+    return (float(np.clip(step / bright, 0.0, 1.0)) if bright > 0 else 0.0), step
+
+
+def _choose(smooth, eligible, idx, s: LocatorSettings, bonded_level, expect_px,
+            expect_tol_px):
+    """The front among the eligible falls: the one nearest the expected position passing
+    the relaxed plateau test, else the rightmost with a full bonded plateau (or None)."""
+    if expect_px is not None:
+        near = [(abs(float(idx[j]) - expect_px), j) for n_k, j in enumerate(eligible)
+                if abs(float(idx[j]) - expect_px) <= expect_tol_px
+                and (s.expect_plateau <= 0
+                     or _bonded_plateau(smooth, eligible, n_k, idx, s.sigma_px, 0.0,
+                                        min_fraction=s.expect_plateau))]
+        if near:
+            return min(near)[1]
+    plateau = [j for n_k, j in enumerate(eligible)
+               if _bonded_plateau(smooth, eligible, n_k, idx, s.sigma_px, bonded_level)]
+    return plateau[-1] if plateau else None
+
+
+def _locate_filtered(f: _Filtered, row: int, s: LocatorSettings, search_px=None,
+                     expect_px=None, expect_tol_px: float = 8.0) -> FrontPoint:
+    """The front on row ``row`` of filtered profiles (the steps of :func:`front_position`)."""
+    deriv, smooth = f.deriv[row], f.smooth[row]
+    n = deriv.size
+    margin = s.margin_px
+    if n < 2 * margin + 3:
+        return _NO_FRONT
+    noise = f.noise[row]
+    found = _candidates(deriv, n, margin, search_px, max(s.min_snr * noise, f.floor[row]))
+    if found is None:
+        return _NO_FRONT
+    idx, strength = found
+    eligible = _suppress(idx, strength, 4.0 * s.sigma_px, s.rel_strength)
+    reach = round(3 * s.sigma_px)
+    eligible = [k for k in eligible
+                if _contrast(smooth, int(idx[k]), reach)[0] >= s.min_contrast]
+    k = _choose(smooth, eligible, idx, s, f.bonded[row], expect_px, expect_tol_px)
+    if k is None:
+        return _NO_FRONT
+    i = int(idx[k])
+    x_px = i + _parabola_vertex(deriv[i - 1], deriv[i], deriv[i + 1])
+    if s.method == "erf":
+        x_px = _erf_refine(f.p[row], x_px, s.sigma_px)
+    quality, step = _contrast(smooth, i, reach)
+    snr = float(strength[k] / noise) if noise > 0 else float("inf")
+    return FrontPoint(float(x_px), quality, snr, step)
+
+
+def front_position(profile, settings: LocatorSettings | None = None, *,
+                   search_px: tuple[float, float] | None = None,
+                   expect_px: float | None = None, expect_tol_px: float = 8.0,
+                   **legacy) -> FrontPoint:
     """Sub-pixel position of the bonding front (bright → dark fall) on one profile.
 
     Parameters
     ----------
     profile : array_like, 1D
         Intensity along the line (e.g. from :func:`line_profile`), front along +x.
-    sigma_px : float, optional
-        Scale of the Gaussian derivative (px); ≈ 2 px wipes out fine fringes.
+    settings : LocatorSettings, optional
+        The locator's settings (default: ``LocatorSettings()``).
     search_px : (lo, hi), optional
         Only falls with lo ≤ x ≤ hi are candidates (the temporal prior).
-    method : {"peak", "erf"}, optional
-        ``"peak"``: parabola through the derivative minimum (default); ``"erf"``: refined
-        by a blurred-step fit. On rendered IR fronts ``"peak"`` is the more accurate: the
-        fringes just ahead of the edge are not a blurred step, and the fit's result
-        wanders with the vignetting (see BENCHMARKS.md, "Front tracking").
-    min_snr : float, optional
-        A candidate's derivative must exceed this many derivative-noise sigmas.
-    rel_strength : float, optional
-        The front is the rightmost candidate at least this fraction of the strongest.
-    min_contrast : float, optional
-        Smallest edge contrast ``(I_bonded − I_ahead) / I_bonded`` of a front (vignetting
-        and slow shading are weaker).
     expect_px, expect_tol_px : float, optional
         Where the temporal prior expects the front, and how far from it a fall may be to
         be preferred: the candidate closest to ``expect_px`` within ``expect_tol_px`` is
         taken if it passes a relaxed plateau test (a bubble just behind the front darkens
         part of its bonded plateau, maybe all of its bright side); otherwise the
         rightmost candidate with a full bonded plateau.
-    expect_plateau : float, optional
-        Fraction of the window behind an expected fall that must still look bonded
-        (the relaxed plateau test; 0 turns it off).
-    edge_margin_px : float, optional
-        Falls closer than this to either end of the profile are ignored (default
-        ``3 sigma_px + 2``): the filter is not trustworthy there.
+    **legacy
+        The settings as loose keywords (``sigma_px=``, ``method=``, ``min_snr=``,
+        ``rel_strength=``, ``min_contrast=``, ``expect_plateau=``, ``edge_margin_px=``),
+        as before :class:`LocatorSettings`; they override ``settings``.
 
     Returns
     -------
@@ -266,83 +441,17 @@ def front_position(
     >>> p = 1000.0 - 600.0 * (x > 80.3)   # bright bonded | dark gap
     >>> round(front_position(p).x_px, 2)
     80.5
+    >>> front_position(p, LocatorSettings(sigma_px=1.5)).found
+    True
     """
-    if method not in FRONT_METHODS:
-        raise InputError("front_position", "method", f"one of {FRONT_METHODS}", got=method)
-    if not (math.isfinite(sigma_px) and sigma_px > 0):
-        raise InputError("front_position", "sigma_px", "a positive number of pixels",
-                         got=sigma_px)
+    s = LocatorSettings.coerce(settings, **legacy)
     p = np.asarray(profile, dtype=np.float64)
     if p.ndim != 1:
         raise InputError("front_position", "profile", "a 1D profile", got=f"shape {p.shape}")
-    n = p.size
-    margin = 3.0 * sigma_px + 2.0 if edge_margin_px is None else float(edge_margin_px)
-    if n < 2 * margin + 3:
+    if p.size < 2 * s.margin_px + 3:
         return _NO_FRONT
-    deriv = gaussian_filter1d(p, sigma_px, order=1, mode="nearest")
-    noise = _noise_sigma(p) * _derivative_noise_gain(sigma_px)
-    lo, hi = margin, n - 1 - margin
-    if search_px is not None:
-        lo, hi = max(lo, float(search_px[0])), min(hi, float(search_px[1]))
-    if hi < lo:
-        return _NO_FRONT
-    i0, i1 = max(math.ceil(lo), 1), min(math.floor(hi), n - 2)
-    if i1 < i0:
-        return _NO_FRONT
-    seg = deriv[i0 - 1:i1 + 2]
-    core = seg[1:-1]
-    is_min = (core < seg[:-2]) & (core <= seg[2:]) & (core < 0)
-    idx = np.nonzero(is_min)[0] + i0
-    strength = -deriv[idx]
-    threshold = max(min_snr * noise, 1e-12 * float(np.max(np.abs(p))) if n else 0.0)
-    keep = strength > threshold
-    idx, strength = idx[keep], strength[keep]
-    if idx.size == 0:
-        return _NO_FRONT
-    smooth = gaussian_filter1d(p, sigma_px, mode="nearest")
-    # non-maximum suppression: a weaker fall within 4 sigma of a stronger one is a fringe
-    order = np.argsort(-strength, kind="stable")
-    chosen: list[int] = []
-    radius = 4.0 * sigma_px
-    for k in order:
-        if all(abs(int(idx[k]) - int(idx[j])) > radius for j in chosen):
-            chosen.append(int(k))
-    chosen.sort(key=lambda j: idx[j])
-    best = float(strength[max(chosen, key=lambda j: strength[j])])
-    eligible = [k for k in chosen if strength[k] >= rel_strength * best]
-    bonded_level = 0.7 * float(smooth[int(margin):n - int(margin)].max())
-    reach = round(3 * sigma_px)
-
-    def contrast(j: int) -> tuple[float, float, float]:
-        i = int(idx[j])
-        bright = float(smooth[max(i - reach, 0)])
-        dark = float(smooth[min(i + reach, n - 1)])
-        step = bright - dark
-        return (float(np.clip(step / bright, 0.0, 1.0)) if bright > 0 else 0.0), step, bright
-
-    eligible = [k for k in eligible if contrast(k)[0] >= min_contrast]
-    k = None
-    if expect_px is not None:
-        near = [(abs(float(idx[j]) - expect_px), j) for n_k, j in enumerate(eligible)
-                if abs(float(idx[j]) - expect_px) <= expect_tol_px
-                and (expect_plateau <= 0
-                     or _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, 0.0,
-                                        min_fraction=expect_plateau))]
-        if near:
-            k = min(near)[1]
-    if k is None:
-        plateau = [j for n_k, j in enumerate(eligible)
-                   if _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level)]
-        if not plateau:
-            return _NO_FRONT
-        k = plateau[-1]
-    i = int(idx[k])
-    x_px = i + _parabola_vertex(deriv[i - 1], deriv[i], deriv[i + 1])
-    if method == "erf":
-        x_px = _erf_refine(p, x_px, sigma_px)
-    quality, step, _ = contrast(k)
-    snr = float(strength[k] / noise) if noise > 0 else float("inf")
-    return FrontPoint(float(x_px), quality, snr, step)
+    return _locate_filtered(_filter_profiles(p[None, :], s), 0, s, search_px, expect_px,
+                            expect_tol_px)
 
 
 def front_contour(
