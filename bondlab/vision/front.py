@@ -15,7 +15,7 @@ steps:
    one (a fringe next to the edge) are suppressed. The front is the **rightmost** strong
    fall (strength ≥ ``rel_strength`` × the strongest): particle bubbles, which also
    darken the bonded area, are behind it. A search window (the temporal prior from the
-   previous frames, see :mod:`bondlab.vision.track`) restricts the candidates;
+   previous frames, see :mod:`bondlab.vision.locate`) restricts the candidates;
 3. **sub-pixel** — a parabola through the derivative minimum (``method="peak"``, the
    default), optionally refined (``method="erf"``) by a Gauss–Newton fit of a blurred
    step ``I(x) = a − b Φ((x − x0)/s)`` to the raw profile around it. Measured on rendered
@@ -25,8 +25,8 @@ steps:
 The intensity edge sits a constant distance ahead of the true contact line (the first dark
 fringe is at g = λ/4): that offset cancels in a velocity, and is reported, not corrected.
 
-:func:`front_contour` locates the front on every row of a frame (the front shape) with the
-same derivative filter, vectorised over rows.
+:func:`bondlab.vision.locate.front_contour` locates the front on every row of a frame (the
+front shape) with the same derivative filter, vectorised over rows.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass, fields
 from functools import lru_cache
 
 import numpy as np
-from scipy.ndimage import correlate1d, gaussian_filter1d
+from scipy.ndimage import correlate1d
 from scipy.ndimage._filters import _gaussian_kernel1d  # the weights gaussian_filter1d uses
 from scipy.special import ndtr
 
@@ -46,7 +46,6 @@ __all__ = [
     "FRONT_METHODS",
     "FrontPoint",
     "LocatorSettings",
-    "front_contour",
     "front_position",
     "line_profile",
 ]
@@ -133,10 +132,11 @@ def _derivative_noise_gain(sigma_px: float) -> float:
 
 
 def _parabola_vertex(ym: float, y0: float, yp: float) -> float:
+    ym, y0, yp = float(ym), float(y0), float(yp)
     den = ym - 2.0 * y0 + yp
     if den == 0.0:
         return 0.0
-    return float(np.clip(0.5 * (ym - yp) / den, -0.5, 0.5))
+    return min(max(0.5 * (ym - yp) / den, -0.5), 0.5)
 
 
 def _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level,
@@ -165,8 +165,8 @@ def _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level,
     hi = max(round(i - 2 * sigma_px), 0)
     if hi - lo < 3:
         return False
-    window = smooth[lo:hi]
-    return bool(np.mean(window > dark + 0.75 * (bright - dark)) >= min_fraction)
+    above = np.count_nonzero(smooth[lo:hi] > dark + 0.75 * (bright - dark))
+    return above / (hi - lo) >= min_fraction
 
 
 def _erf_refine(profile: np.ndarray, x_start: float, sigma_px: float) -> float:
@@ -285,6 +285,20 @@ def _kernels(sigma_px: float) -> tuple[np.ndarray, np.ndarray, float]:
     return deriv, smooth, _derivative_noise_gain(sigma_px)
 
 
+def _row_median(a: np.ndarray) -> np.ndarray:
+    """Median of each row, the values :func:`numpy.median` gives (the middle element, or
+    the mean of the middle two), by one partition (numpy.median's own path where a row
+    holds a NaN)."""
+    m = a.shape[1]
+    h = m // 2
+    if not np.isfinite(a).all():
+        return np.median(a, axis=1)
+    if m % 2:
+        return np.partition(a, h, axis=1)[:, h]
+    part = np.partition(a, (h - 1, h), axis=1)
+    return (part[:, h - 1] + part[:, h]) / 2.0
+
+
 class _Filtered:
     """What the locator reads of a stack of profiles (one per row): the profiles, their
     Gaussian derivative and smoothing, the derivative noise, the candidate floor and the
@@ -305,7 +319,7 @@ def _filter_profiles(p: np.ndarray, settings: LocatorSettings) -> _Filtered:
     smooth = correlate1d(p, w_smooth, axis=1, mode="nearest")
     if n >= 5:  # robust pixel noise from second differences (edges barely count)
         d2 = p[:, 2:] - 2.0 * p[:, 1:-1] + p[:, :-2]
-        mad = np.median(np.abs(d2 - np.median(d2, axis=1, keepdims=True)), axis=1)
+        mad = _row_median(np.abs(d2 - _row_median(d2)[:, None]))
         noise = (1.4826 * mad / math.sqrt(6.0)) * gain
     else:
         noise = np.zeros(p.shape[0])
@@ -340,15 +354,14 @@ def _candidates(deriv, n, margin, search_px, threshold):
 def _suppress(idx, strength, radius, rel_strength) -> list[int]:
     """Non-maximum suppression (a weaker fall within ``radius`` of a stronger one is a
     fringe), then the falls at least ``rel_strength`` × the strongest, left to right."""
-    order = np.argsort(-strength, kind="stable")
+    cols, s = idx.tolist(), strength.tolist()
     chosen: list[int] = []
-    cols = idx.tolist()
-    for k in order.tolist():
+    for k in sorted(range(len(s)), key=lambda j: -s[j]):  # stable, strongest first
         if all(abs(cols[k] - cols[j]) > radius for j in chosen):
-            chosen.append(int(k))
-    chosen.sort(key=lambda j: idx[j])
-    best = float(strength[max(chosen, key=lambda j: strength[j])])
-    return [k for k in chosen if strength[k] >= rel_strength * best]
+            chosen.append(k)
+    chosen.sort(key=lambda j: cols[j])
+    best = s[max(chosen, key=lambda j: s[j])]
+    return [k for k in chosen if s[k] >= rel_strength * best]
 
 
 def _contrast(smooth, i: int, reach: int) -> tuple[float, float]:
@@ -356,7 +369,7 @@ def _contrast(smooth, i: int, reach: int) -> tuple[float, float]:
     bright = float(smooth[max(i - reach, 0)])
     dark = float(smooth[min(i + reach, smooth.size - 1)])
     step = bright - dark
-    return (float(np.clip(step / bright, 0.0, 1.0)) if bright > 0 else 0.0), step
+    return (min(max(step / bright, 0.0), 1.0) if bright > 0 else 0.0), step
 
 
 def _choose(smooth, eligible, idx, s: LocatorSettings, bonded_level, expect_px,
@@ -454,99 +467,11 @@ def front_position(profile, settings: LocatorSettings | None = None, *,
                             expect_tol_px)
 
 
-def front_contour(
-    image,
-    *,
-    sigma_px: float = 2.0,
-    sigma_rows_px: float = 1.0,
-    rows: tuple[int, int] | None = None,
-    search_px=None,
-    min_snr: float = 6.0,
-) -> np.ndarray:
-    """Front position on every row of a frame (the front shape), sub-pixel.
+def __getattr__(name: str):
+    # front_contour (one frame, every row) lives with the frame locator now; it stays
+    # importable from here
+    if name == "front_contour":
+        from bondlab.vision.locate import front_contour
 
-    The frame is smoothed across rows (``sigma_rows_px``) and differentiated along x with a
-    Gaussian derivative; on each row the strongest fall inside the search window is taken
-    and refined by a parabola.
-
-    Parameters
-    ----------
-    image : array_like, 2D
-        Frame, front along +x.
-    sigma_px : float, optional
-        Scale of the Gaussian derivative along x (px).
-    sigma_rows_px : float, optional
-        Smoothing across rows (px, 0: none).
-    rows : (r0, r1), optional
-        Rows to process (half-open, default all): e.g. the beam.
-    search_px : (lo, hi) or (lo_array, hi_array), optional
-        Column window, the same for every row or one per row (length ``r1 − r0``). Only
-        the columns inside the overall window are filtered, so a tight prior is fast.
-    min_snr : float, optional
-        Rows whose fall is weaker than this many derivative-noise sigmas get NaN.
-
-    Returns
-    -------
-    ndarray of float64, shape (r1 − r0,)
-        Column of the front on each row (NaN where none).
-
-    Examples
-    --------
-    >>> y, x = np.mgrid[0:40, 0:120]
-    >>> img = 600.0 - 300.0 * np.tanh((x - 50.0 - 0.2 * y) / 1.5)   # tilted front
-    >>> c = front_contour(img)
-    >>> bool(np.all(np.abs(c[5:-5] - (50.0 + 0.2 * np.arange(5, 35))) < 0.05))
-    True
-    """
-    img = np.asarray(image)
-    if img.ndim != 2:
-        raise InputError("front_contour", "image", "a 2D frame", got=f"shape {img.shape}")
-    n_rows, n_cols = img.shape
-    r0, r1 = (0, n_rows) if rows is None else (int(rows[0]), int(rows[1]))
-    if not (0 <= r0 < r1 <= n_rows):
-        raise InputError("front_contour", "rows", f"0 <= r0 < r1 <= {n_rows}", got=rows)
-    m = r1 - r0
-    margin = math.ceil(3.0 * sigma_px + 2.0)
-    if search_px is None:
-        lo_r = np.full(m, float(margin))
-        hi_r = np.full(m, float(n_cols - 1 - margin))
-    else:
-        lo_r = np.broadcast_to(np.asarray(search_px[0], dtype=np.float64), (m,)).copy()
-        hi_r = np.broadcast_to(np.asarray(search_px[1], dtype=np.float64), (m,)).copy()
-        lo_r = np.maximum(lo_r, margin)
-        hi_r = np.minimum(hi_r, n_cols - 1 - margin)
-    valid_rows = hi_r >= lo_r
-    out = np.full(m, np.nan)
-    if not valid_rows.any():
-        return out
-    pad = math.ceil(4.0 * sigma_px) + 2
-    c0 = max(math.floor(lo_r[valid_rows].min()) - pad, 0)
-    c1 = min(math.ceil(hi_r[valid_rows].max()) + pad + 1, n_cols)
-    block = img[r0:r1, c0:c1].astype(np.float32)
-    if sigma_rows_px > 0:
-        block = gaussian_filter1d(block, sigma_rows_px, axis=0, mode="nearest")
-    deriv = gaussian_filter1d(block, sigma_px, axis=1, order=1, mode="nearest")
-    cols = np.arange(c0, c1)
-    inside = (cols[None, :] >= lo_r[:, None]) & (cols[None, :] <= hi_r[:, None])
-    masked = deriv if inside.all() else np.where(inside, deriv, np.float32(np.inf))
-    j = np.argmin(masked, axis=1)
-    j = np.clip(j, 1, c1 - c0 - 2)
-    r = np.arange(m)
-    ym, y0, yp = (deriv[r, j - 1].astype(np.float64), deriv[r, j].astype(np.float64),
-                  deriv[r, j + 1].astype(np.float64))
-    den = ym - 2.0 * y0 + yp
-    safe = np.where(den > 0, den, 1.0)
-    offset = np.where(den > 0, np.clip(0.5 * (ym - yp) / safe, -0.5, 0.5), 0.0)
-    # pixel noise from raw second differences (robust, as in front_position), on a
-    # subsample of every 2nd row and 4th column: one value for the frame
-    raw = img[r0:r1:2, c0:c1]
-    mid = np.arange(1, c1 - c0 - 1, 4)
-    d2 = (raw[:, mid - 1].astype(np.float32) - 2.0 * raw[:, mid].astype(np.float32)
-          + raw[:, mid + 1].astype(np.float32)).ravel()
-    mad = float(np.median(np.abs(d2 - np.median(d2)))) if d2.size else 0.0
-    row_gain = 1.0 / math.sqrt(1.0 + 2.0 * math.sqrt(math.pi) * sigma_rows_px) if (
-        sigma_rows_px > 0) else 1.0
-    noise = 1.4826 * mad / math.sqrt(6.0) * _derivative_noise_gain(sigma_px) * row_gain
-    ok = valid_rows & np.isfinite(y0) & (-y0 > min_snr * noise) & (y0 < 0)
-    out[ok] = (c0 + j + offset)[ok]
-    return out
+        return front_contour
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

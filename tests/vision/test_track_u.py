@@ -7,18 +7,18 @@ from bondlab.vision import front_velocity, track_fronts
 
 def test_lines_share_one_autocorrelation(monkeypatch):
     # 4 % noise, 8-bit: every line's u is redone with the ρ of all three lines' residuals
-    import bondlab.vision.track as track_mod
+    import bondlab.vision.velocity as velocity_mod
     from bondlab.steady import fit_residuals, pooled_autocorrelation
 
     calls = []
-    real = track_mod.fit_steady_velocity
+    real = velocity_mod.fit_steady_velocity
 
     def spy(t, x, *args, **kwargs):
         fit = real(t, x, *args, **kwargs)
         calls.append((kwargs.get("rho"), fit_residuals(t, x, fit), fit))
         return fit
 
-    monkeypatch.setattr(track_mod, "fit_steady_velocity", spy)
+    monkeypatch.setattr(velocity_mod, "fit_steady_velocity", spy)
     spec = WaveSpec(shape=(80, 256), n_frames=24, fps=12.0, px_mm_x=10.0, supersample=1,
                     noise_rel=0.04, bit_depth=8, velocity_m_s=0.009, x0_m=3e-3, seed=8)
     res = front_velocity(track_fronts(render_frames(spec)[0]))
