@@ -149,13 +149,16 @@ def _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level,
     ``min_fraction`` of it must stay in the upper quarter of the fall (bubbles may cover
     the rest). The bright side must also reach ``bonded_level`` (70 % of the brightest
     part of the profile): the far edge of the fringe zone, where the gap becomes
-    constant, is a darker fall.
+    constant, is a darker fall. ``smooth``: a list of floats (a finite profile: Python's
+    reductions, faster on these few values) or an array (numpy's, NaN-propagating).
     """
     i = int(idx[eligible[n_k]])
-    n = smooth.size
+    n = len(smooth)
     reach = max(round(4 * sigma_px), 2)
-    bright = float(smooth[max(i - reach, 0):i + 1].max())
-    dark = float(smooth[i:min(i + reach, n - 1) + 1].min())
+    as_array = isinstance(smooth, np.ndarray)
+    left, right = smooth[max(i - reach, 0):i + 1], smooth[i:min(i + reach, n - 1) + 1]
+    bright = float(left.max()) if as_array else max(left)
+    dark = float(right.min()) if as_array else min(right)
     if bright <= dark or bright < bonded_level:
         return False
     length = 6.0 * sigma_px
@@ -165,7 +168,9 @@ def _bonded_plateau(smooth, eligible, n_k, idx, sigma_px, bonded_level,
     hi = max(round(i - 2 * sigma_px), 0)
     if hi - lo < 3:
         return False
-    above = np.count_nonzero(smooth[lo:hi] > dark + 0.75 * (bright - dark))
+    level = dark + 0.75 * (bright - dark)
+    window = smooth[lo:hi]
+    above = np.count_nonzero(window > level) if as_array else sum(v > level for v in window)
     return above / (hi - lo) >= min_fraction
 
 
@@ -304,11 +309,15 @@ class _Filtered:
     Gaussian derivative and smoothing, the derivative noise, the candidate floor and the
     bonded level, each computed for all rows in one call (:func:`_filter_profiles`)."""
 
-    __slots__ = ("bonded", "deriv", "floor", "noise", "p", "smooth")
+    __slots__ = ("bonded", "deriv", "minima", "neg", "noise", "p", "smooth", "smooth_rows")
 
-    def __init__(self, p, deriv, smooth, noise, floor, bonded):
+    def __init__(self, p, deriv, smooth, noise, minima, bonded):
         self.p, self.deriv, self.smooth = p, deriv, smooth
-        self.noise, self.floor, self.bonded = noise, floor, bonded
+        self.noise, self.minima, self.bonded = noise, minima, bonded
+        self.neg = -deriv
+        # a row as Python floats where finite (see _bonded_plateau), else the array
+        self.smooth_rows = [row.tolist() if np.isfinite(row).all() else row
+                            for row in smooth]
 
 
 def _filter_profiles(p: np.ndarray, settings: LocatorSettings) -> _Filtered:
@@ -323,16 +332,23 @@ def _filter_profiles(p: np.ndarray, settings: LocatorSettings) -> _Filtered:
         noise = (1.4826 * mad / math.sqrt(6.0)) * gain
     else:
         noise = np.zeros(p.shape[0])
-    floor = 1e-12 * np.abs(p).max(axis=1) if n else np.zeros(p.shape[0])
+    floor = (1e-12 * np.abs(p).max(axis=1)).tolist() if n else [0.0] * p.shape[0]
+    # a candidate: a local minimum of the derivative that falls faster than the noise
+    threshold = [max(settings.min_snr * nz, fl) for nz, fl in zip(noise, floor, strict=True)]
+    minima = np.zeros(p.shape, dtype=bool)
+    if n >= 3:
+        core = deriv[:, 1:-1]
+        minima[:, 1:-1] = ((core < deriv[:, :-2]) & (core <= deriv[:, 2:]) & (core < 0)
+                           & (-core > np.array(threshold)[:, None]))
     m = int(settings.margin_px)
     bonded = 0.7 * smooth[:, m:n - m].max(axis=1) if n - m > m else np.full(p.shape[0],
                                                                            np.nan)
-    return _Filtered(p, deriv, smooth, noise.tolist(), floor.tolist(), bonded.tolist())
+    return _Filtered(p, deriv, smooth, noise.tolist(), minima, bonded.tolist())
 
 
-def _candidates(deriv, n, margin, search_px, threshold):
-    """Local minima of the derivative inside the margins and the search window that fall
-    faster than ``threshold``: (columns, strengths), or None."""
+def _candidates(f: _Filtered, row: int, n, margin, search_px):
+    """The candidates (:func:`_filter_profiles`) inside the margins and the search
+    window: (columns, strengths), or None."""
     lo, hi = margin, n - 1 - margin
     if search_px is not None:
         lo, hi = max(lo, float(search_px[0])), min(hi, float(search_px[1]))
@@ -341,14 +357,8 @@ def _candidates(deriv, n, margin, search_px, threshold):
     i0, i1 = max(math.ceil(lo), 1), min(math.floor(hi), n - 2)
     if i1 < i0:
         return None
-    seg = deriv[i0 - 1:i1 + 2]
-    core = seg[1:-1]
-    is_min = (core < seg[:-2]) & (core <= seg[2:]) & (core < 0)
-    idx = np.nonzero(is_min)[0] + i0
-    strength = -deriv[idx]
-    keep = strength > threshold
-    idx, strength = idx[keep], strength[keep]
-    return (idx, strength) if idx.size else None
+    idx = np.flatnonzero(f.minima[row, i0:i1 + 1]) + i0
+    return (idx, f.neg[row, idx]) if idx.size else None
 
 
 def _suppress(idx, strength, radius, rel_strength) -> list[int]:
@@ -367,7 +377,7 @@ def _suppress(idx, strength, radius, rel_strength) -> list[int]:
 def _contrast(smooth, i: int, reach: int) -> tuple[float, float]:
     """Edge contrast ``(bright − dark)/bright`` in [0, 1] and step of the fall at ``i``."""
     bright = float(smooth[max(i - reach, 0)])
-    dark = float(smooth[min(i + reach, smooth.size - 1)])
+    dark = float(smooth[min(i + reach, len(smooth) - 1)])
     step = bright - dark
     return (min(max(step / bright, 0.0), 1.0) if bright > 0 else 0.0), step
 
@@ -392,13 +402,13 @@ def _choose(smooth, eligible, idx, s: LocatorSettings, bonded_level, expect_px,
 def _locate_filtered(f: _Filtered, row: int, s: LocatorSettings, search_px=None,
                      expect_px=None, expect_tol_px: float = 8.0) -> FrontPoint:
     """The front on row ``row`` of filtered profiles (the steps of :func:`front_position`)."""
-    deriv, smooth = f.deriv[row], f.smooth[row]
+    deriv, smooth = f.deriv[row], f.smooth_rows[row]
     n = deriv.size
     margin = s.margin_px
     if n < 2 * margin + 3:
         return _NO_FRONT
     noise = f.noise[row]
-    found = _candidates(deriv, n, margin, search_px, max(s.min_snr * noise, f.floor[row]))
+    found = _candidates(f, row, n, margin, search_px)
     if found is None:
         return _NO_FRONT
     idx, strength = found
