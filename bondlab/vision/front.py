@@ -320,12 +320,13 @@ class _Filtered:
                             for row in smooth]
 
 
-def _filter_profiles(p: np.ndarray, settings: LocatorSettings) -> _Filtered:
-    """Filter a (rows, n) float64 stack of profiles for :func:`_locate_filtered`."""
+def _filter_profiles(p: np.ndarray, settings: LocatorSettings, out=None) -> _Filtered:
+    """Filter a (rows, n) float64 stack of profiles for :func:`_locate_filtered`
+    (``out``: two float64 arrays of its shape to filter into, reused frame after frame)."""
     w_deriv, w_smooth, gain = _kernels(settings.sigma_px)
     n = p.shape[1]
-    deriv = correlate1d(p, w_deriv, axis=1, mode="nearest")
-    smooth = correlate1d(p, w_smooth, axis=1, mode="nearest")
+    deriv = correlate1d(p, w_deriv, axis=1, mode="nearest", output=out and out[0])
+    smooth = correlate1d(p, w_smooth, axis=1, mode="nearest", output=out and out[1])
     if n >= 5:  # robust pixel noise from second differences (edges barely count)
         d2 = p[:, 2:] - 2.0 * p[:, 1:-1] + p[:, :-2]
         mad = _row_median(np.abs(d2 - _row_median(d2)[:, None]))
@@ -357,7 +358,7 @@ def _candidates(f: _Filtered, row: int, n, margin, search_px):
     i0, i1 = max(math.ceil(lo), 1), min(math.floor(hi), n - 2)
     if i1 < i0:
         return None
-    idx = np.flatnonzero(f.minima[row, i0:i1 + 1]) + i0
+    idx = f.minima[row, i0:i1 + 1].nonzero()[0] + i0
     return (idx, f.neg[row, idx]) if idx.size else None
 
 
@@ -365,6 +366,8 @@ def _suppress(idx, strength, radius, rel_strength) -> list[int]:
     """Non-maximum suppression (a weaker fall within ``radius`` of a stronger one is a
     fringe), then the falls at least ``rel_strength`` × the strongest, left to right."""
     cols, s = idx.tolist(), strength.tolist()
+    if len(s) == 1:
+        return [0] if s[0] >= rel_strength * s[0] else []
     chosen: list[int] = []
     for k in sorted(range(len(s)), key=lambda j: -s[j]):  # stable, strongest first
         if all(abs(cols[k] - cols[j]) > radius for j in chosen):

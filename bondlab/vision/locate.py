@@ -189,6 +189,7 @@ class LineSet:
         if self.shading is not None and self.spread2 > 0:
             self._dln = [np.gradient(np.log(sh)) for sh in self.shading]
         self._cols = np.arange(n_cols)
+        self._buffers = (np.empty((len(self.rows), n_cols)), np.empty((len(self.rows), n_cols)))
 
     def profiles(self, frame) -> np.ndarray:
         """Band-averaged profiles (lines, columns) of a frame, float64, as
@@ -210,7 +211,7 @@ class LineSet:
         """
         raw = self.profiles(np.asarray(frame))
         f = _filter_profiles(raw if self.shading is None else raw / self.shading,
-                             self.settings)
+                             self.settings, out=self._buffers)
         points, windows = [], []
         for i, follower in enumerate(self.followers):
             window, expect, tol = follower.window(t_s)
