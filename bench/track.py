@@ -12,16 +12,22 @@ time the tracker, not the disk. Baselines measured in the same run:
 Accuracy per method: RMS of (tracked − true contact line) over frames and lines after
 removing each line's constant offset, and the velocity error against the truth.
 
+High-speed IR (``--hs-frames``, issue 17): a 640 × 512 16-bit SWIR recording at
+1700 frames/s (a front at 0.1 m/s, 50 µm pixels), tracked on 3 lines, one core, CPU time
+(``time.process_time``), median of ``--repeats`` runs, against the same-run bare loop
+that only averages the 3 line bands of every frame. ``--hs-only`` skips the rest.
+
 Run (one core)::
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \\
         .venv/bin/python bench/track.py [--frames 24] [--repeats 5] [--seeds 6] \\
-        [--out bench/track_results.md]
+        [--hs-frames 300] [--hs-only] [--out bench/track_results.md]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import platform
@@ -36,7 +42,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 import tifffile  # noqa: E402
 
-from bondlab.synth import WaveSpec, front_positions_m, render_wave_frame  # noqa: E402
+from bondlab.synth import (  # noqa: E402
+    WaveSpec,
+    front_positions_m,
+    render_frames,
+    render_wave_frame,
+)
 from bondlab.vision import front_contour, front_velocity, track_fronts  # noqa: E402
 
 SPEC = WaveSpec(shape=(2058, 2448), px_mm_x=12.24, beam_edges_px=(800, 1300),
@@ -174,14 +185,73 @@ def condition_accuracy(seeds) -> list[str]:
     return out
 
 
+#: A high-speed SWIR recording (Xenics Cheetah class: 640 × 512, 16-bit, ~1700 frames/s).
+HS_SPEC = WaveSpec(shape=(512, 640), px_mm_x=20.0, beam_edges_px=(96, 416),
+                   velocity_m_s=0.1, x0_m=3e-3, fps=1700.0, supersample=1, noise_rel=0.02,
+                   bit_depth=16, seed=11)
+
+
+def cpu_median(func, repeats):
+    """Median CPU time (s) of ``repeats`` calls."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        func()
+        times.append(time.process_time() - t0)
+    return statistics.median(times)
+
+
+def high_speed(n_frames: int, repeats: int) -> list[str]:
+    """Tracking rate on 640 × 512 16-bit frames, 3 lines, against the bare band means."""
+    spec = dataclasses.replace(HS_SPEC, n_frames=n_frames)
+    seq, _ = render_frames(spec)
+    frames = seq.frames
+    tracked = track_fronts(seq)
+    bands = [(int(r) - int(w) // 2, int(r) - int(w) // 2 + int(w))
+             for r, w in zip(tracked.lines["row"], tracked.lines["width_px"], strict=True)]
+
+    def bare():
+        for f in frames:
+            for r0, r1 in bands:
+                f[r0:r1].mean(axis=0, dtype=np.float64)
+
+    t_bare = cpu_median(bare, repeats)
+    t_track = cpu_median(lambda: track_fronts(seq), repeats)
+    res = front_velocity(tracked)
+    v_err = (res.velocity_m_s / spec.velocity_m_s - 1.0) * 100.0
+    n = len(frames)
+    out = [
+        "", f"## High-speed IR: 640 × 512, 16-bit, 3 lines, one core ({n} frames)", "",
+        f"Frames: {n} synthetic 640 × 512 uint16 frames in memory, 1700 frames/s, "
+        f"{spec.velocity_m_s * 1e3:.0f} mm/s, 2 % noise; CPU time, median of {repeats} "
+        "runs (set-up on the first and last frames included).", "",
+        "| what | frames/s | time / bare band means | velocity error | status |",
+        "|---|---:|---:|---:|---|",
+        f"| baseline: bare `np.mean` of the 3 line bands | {n / t_bare:.0f} | 1 | – | – |",
+        f"| `track_fronts`, 3 lines | {n / t_track:.0f} | {t_track / t_bare:.1f} | "
+        f"{v_err:+.3f} % | {res.status} |",
+    ]
+    print("\n".join(out), flush=True)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=24)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seeds", type=int, default=6,
                         help="Seeds per condition in the accuracy table (0: skip it).")
+    parser.add_argument("--hs-frames", type=int, default=300,
+                        help="Frames of the 640 x 512 high-speed section (0: skip it).")
+    parser.add_argument("--hs-only", action="store_true",
+                        help="Only the 640 x 512 high-speed section.")
     parser.add_argument("--out", type=Path, default=None, help="Markdown table to write.")
     args = parser.parse_args()
+    if args.hs_only:
+        text = "\n".join(["# Front tracking benchmark (`bench/track.py --hs-only`)",
+                           *high_speed(args.hs_frames, args.repeats)]) + "\n"
+        _write(args.out, text)
+        return
 
     t0 = time.perf_counter()
     times = np.arange(args.frames) / SPEC.fps
@@ -276,12 +346,18 @@ def main() -> None:
             "frames where a particle bubble sits on the line band within its radius + 6 px",
             "of the front (there the bubble, not the tracker, moves the intensity edge).",
         ]
+    if args.hs_frames > 0:
+        lines += high_speed(args.hs_frames, args.repeats)
     text = "\n".join(lines) + "\n"
     print(text)
-    if args.out is not None:
-        tmp = args.out.with_name(f".{args.out.name}.tmp")
+    _write(args.out, text)
+
+
+def _write(out: Path | None, text: str) -> None:
+    if out is not None:
+        tmp = out.with_name(f".{out.name}.tmp")
         tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, args.out)
+        os.replace(tmp, out)
 
 
 if __name__ == "__main__":
