@@ -168,7 +168,7 @@ def _live(folder):
 def _offline(folder):
     from bondlab.vision.track import track_fronts
 
-    with open_sequence(folder, px_mm=10.0) as seq:
+    with open_sequence(folder, px_per_mm=10.0) as seq:
         track_fronts(seq)
 
 

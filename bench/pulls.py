@@ -48,7 +48,7 @@ from bondlab.vision import front_velocity, track_fronts  # noqa: E402
 
 #: Every recording: 96 × 320 px at 10 px/mm (a 32 mm field), 2 s at 12 fps unless the
 #: condition says otherwise; velocity and start drawn per seed.
-BASE = {"shape": (96, 320), "n_frames": 24, "fps": 12.0, "px_mm_x": 10.0,
+BASE = {"shape": (96, 320), "n_frames": 24, "fps": 12.0, "px_per_mm_x": 10.0,
         "supersample": 2, "noise_rel": 0.01, "bit_depth": 16}
 
 #: The conditions the tracker claims (README, docs/design.md "Tracking").
@@ -219,7 +219,7 @@ def unbonded_pull(name: str, seed: int) -> dict:
     px_mm = over.pop("px_mm", 0.05)
     L = float(rng.uniform(0.02, 0.05))
     tb, b, tw = 310e-6, 1e-3, 725e-6
-    sf = render_stopped_front(L, tb_m=tb, b_m=b, px_mm=px_mm, rows=60, supersample=2,
+    sf = render_stopped_front(L, tb_m=tb, b_m=b, mm_per_px=px_mm, rows=60, supersample=2,
                               rng=int(rng.integers(1 << 31)), **over)
     rows = sf.image.shape[0]
     c = rows // 2
@@ -282,9 +282,10 @@ def demo_benchmark(seed: int = 2014) -> tuple[list[str], dict]:
     exp = res.results.drop_duplicates("experiment").set_index("experiment")
     px = truth["px_per_mm"]
     lines = ["", f"## Demo campaign (seed {seed}): z-scores against the truth", "",
-             f"Disk calibration: px_mm {cal.px_mm_x:.4f} (true {px}), error "
-             f"{100 * (cal.px_mm_x / px - 1):+.3f} %, u {100 * cal.u_x / cal.px_mm_x:.3f} %,"
-             f" z {(cal.px_mm_x - px) / cal.u_x:+.2f}", "",
+             f"Disk calibration: px_mm {cal.px_per_mm_x:.4f} (true {px}), error "
+             f"{100 * (cal.px_per_mm_x / px - 1):+.3f} %, "
+             f"u {100 * cal.u_x / cal.px_per_mm_x:.3f} %,"
+             f" z {(cal.px_per_mm_x - px) / cal.u_x:+.2f}", "",
              "| experiment | quantity | measured | true | u | z | status |",
              "|---|---|---:|---:|---:|---:|---|"]
     zs = {"velocity": [], "L": [], "E": []}
@@ -312,7 +313,7 @@ def demo_benchmark(seed: int = 2014) -> tuple[list[str], dict]:
                          f"{z.std(ddof=1) if z.size > 1 else 0.0:.2f}, max |z| "
                          f"{np.abs(z).max():.2f}")
     print("\n".join(lines), flush=True)
-    return lines, {"disk_px_mm": cal.px_mm_x, "disk_u": cal.u_x,
+    return lines, {"disk_px_mm": cal.px_per_mm_x, "disk_u": cal.u_x,
                    "z": {q: [float(v) for v in z] for q, z in zs.items()}}
 
 

@@ -50,7 +50,7 @@ from bondlab.synth import (  # noqa: E402
 )
 from bondlab.vision import front_contour, front_velocity, track_fronts  # noqa: E402
 
-SPEC = WaveSpec(shape=(2058, 2448), px_mm_x=12.24, beam_edges_px=(800, 1300),
+SPEC = WaveSpec(shape=(2058, 2448), px_per_mm_x=12.24, beam_edges_px=(800, 1300),
                 velocity_m_s=0.02, x0_m=20e-3, fps=12.0, supersample=1, noise_rel=0.02,
                 bit_depth=16, seed=7)
 
@@ -186,7 +186,7 @@ def condition_accuracy(seeds) -> list[str]:
 
 
 #: A high-speed SWIR recording (Xenics Cheetah class: 640 × 512, 16-bit, ~1700 frames/s).
-HS_SPEC = WaveSpec(shape=(512, 640), px_mm_x=20.0, beam_edges_px=(96, 416),
+HS_SPEC = WaveSpec(shape=(512, 640), px_per_mm_x=20.0, beam_edges_px=(96, 416),
                    velocity_m_s=0.1, x0_m=3e-3, fps=1700.0, supersample=1, noise_rel=0.02,
                    bit_depth=16, seed=11)
 

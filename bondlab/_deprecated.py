@@ -45,18 +45,6 @@ def moved_module(old: str, new: str) -> Callable[[str], Any]:
     return __getattr__
 
 
-#: Renamed keyword arguments still accepted without a warning, because code or tests outside
-#: this change (bondlab/vision, tests/vision) still pass them: each entry goes, and its
-#: DeprecationWarning with it, once those callers use the new name.
-QUIET_ALIASES = frozenset({
-    "open_sequence(px_mm=)",
-    "Sequence.from_frames(px_mm=)",
-    "WaveSpec(px_mm_x=)",
-    "WaveSpec(px_mm_y=)",
-    "render_stopped_front(px_mm=)",
-})
-
-
 def renamed_argument(where: str, old: str, new: str, old_value: Any, new_value: Any, *,
                      stacklevel: int = 3) -> Any:
     """The value of a renamed keyword argument, given under its new or its old name.
@@ -75,8 +63,8 @@ def renamed_argument(where: str, old: str, new: str, old_value: Any, new_value: 
     Returns
     -------
     object
-        ``new_value``, or ``old_value`` with a :class:`DeprecationWarning` (none for the
-        entries of :data:`QUIET_ALIASES`) when only the old name was given.
+        ``new_value``, or ``old_value`` with a :class:`DeprecationWarning` when only the
+        old name was given.
 
     Raises
     ------
@@ -96,9 +84,8 @@ def renamed_argument(where: str, old: str, new: str, old_value: Any, new_value: 
 
         raise InputError(ARGUMENT, new, f"{new} or its deprecated spelling {old} ({where}), "
                          "not both", "both")
-    if f"{where}({old}=)" not in QUIET_ALIASES:
-        warnings.warn(f"{where}({old}=...) is deprecated and will be removed in the next "
-                      f"release; use {new}=", DeprecationWarning, stacklevel=stacklevel)
+    warnings.warn(f"{where}({old}=...) is deprecated and will be removed in the next "
+                  f"release; use {new}=", DeprecationWarning, stacklevel=stacklevel)
     return old_value
 
 

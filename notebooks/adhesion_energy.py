@@ -29,7 +29,7 @@ from bondlab.vision.unbonded import measure_unbonded
 
 np.seterr(all="raise")  # floating-point trouble is an error, as in the tests
 
-stopped = render_stopped_front(0.0625, tb_m=310e-6, b_m=1e-3, px_mm=0.05, rows=60,
+stopped = render_stopped_front(0.0625, tb_m=310e-6, b_m=1e-3, mm_per_px=0.05, rows=60,
                                supersample=1, rng=1)
 measured = measure_unbonded(stopped.image, mm_per_px=0.05, tb=310e-6, b=1e-3)
 print(f"Lc = {measured.Lc * 1e3:.2f} mm, a = {measured.a * 1e3:.2f} mm, "

@@ -58,8 +58,8 @@ print(choose_model(bowed).reason)
 # %%
 folder = Path(tempfile.mkdtemp()) / "wave"
 truth = render_sequence(WaveSpec(shape=(48, 200), n_frames=12, velocity_m_s=0.02,
-                                 px_mm_x=5.0, supersample=1), folder)
-with open_sequence(folder, px_mm=5.0) as seq:
+                                 px_per_mm_x=5.0, supersample=1), folder)
+with open_sequence(folder, px_per_mm=5.0) as seq:
     track = track_fronts(seq)
 velocity = front_velocity(track)
 print(velocity.status, f"{velocity.velocity_m_s * 1e3:.3f} ± "

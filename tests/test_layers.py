@@ -26,18 +26,10 @@ MAX_FUNCTION_LINES = 60
 LONG_MODULES = {
     "params.py": "the scene schema: one dataclass per section with its checks",
     "sim/wave.py": "being split by the simulation driver redesign (issue 16 §3)",
-    "vision/track.py": "being split into geometry/locate/track/velocity (issue 16 §4)",
-    "vision/unbonded.py": "being split with the vision package (issue 16 §4)",
 }
 
 #: Functions over 60 body lines (module: function), and why.
-LONG_FUNCTIONS = {
-    "vision/front.py:front_position": "being made named steps (issue 16 §4)",
-    "vision/track.py:track_fronts": "being split (issue 16 §4)",
-    "vision/track.py:_line_velocity": "being split (issue 16 §4)",
-    "vision/unbonded.py:_line_measure": "being made named steps (issue 16 §4)",
-    "vision/unbonded.py:measure_unbonded": "being split (issue 16 §4)",
-}
+LONG_FUNCTIONS: dict[str, str] = {}
 
 
 def _modules():
@@ -88,6 +80,7 @@ def test_module_sizes():
     long = {_rel(p): n for p in _modules()
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES}
     assert sorted(set(long) - set(LONG_MODULES)) == []
+    assert sorted(set(LONG_MODULES) - set(long)) == []  # an entry no longer needed goes
 
 
 def _body_lines(node) -> int:
@@ -107,6 +100,7 @@ def test_function_sizes():
         and _body_lines(node) > MAX_FUNCTION_LINES
     )
     assert sorted(set(long) - set(LONG_FUNCTIONS)) == []
+    assert sorted(set(LONG_FUNCTIONS) - set(long)) == []
 
 
 def test_allow_lists_name_existing_files():

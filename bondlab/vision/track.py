@@ -307,7 +307,7 @@ def track_fronts(
     >>> from bondlab.synth import WaveSpec, render_sequence
     >>> d = tempfile.mkdtemp()
     >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=8, supersample=1), d)
-    >>> tr = track_fronts(open_sequence(d, px_mm=10.0))
+    >>> tr = track_fronts(open_sequence(d, px_per_mm=10.0))
     >>> list(tr.fronts.columns), len(tr.fronts)
     (['frame', 't_s', 'line', 'y_m', 'x_m', 'quality'], 24)
     """

@@ -381,7 +381,7 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
     >>> d = tempfile.mkdtemp()
     >>> _ = render_sequence(WaveSpec(shape=(64, 200), n_frames=12, supersample=1,
     ...                              velocity_m_s=0.01), d)
-    >>> res = front_velocity(track_fronts(open_sequence(d, px_mm=10.0)))
+    >>> res = front_velocity(track_fronts(open_sequence(d, px_per_mm=10.0)))
     >>> res.status, round(res.velocity_m_s * 1e3, 1)
     ('steady', 10.0)
     """

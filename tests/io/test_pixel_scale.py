@@ -63,11 +63,12 @@ def test_old_keywords_give_the_same_result():
         assert Calibration(px_mm_x=3.0, px_mm_y=4.0) == Calibration(3.0, 4.0)
         assert np.array_equal(render_disk((64, 64), 4.0, px_mm_x=12.5, px_mm_y=11.0, rng=1),
                               render_disk((64, 64), 4.0, 12.5, 11.0, rng=1))
-    # still read by bondlab.vision and tests/vision: accepted without a warning for now
-    assert WaveSpec(px_mm_x=7.0) == WaveSpec(px_per_mm_x=7.0)
+    with pytest.warns(DeprecationWarning, match=r"WaveSpec\(px_mm_x=.*px_per_mm_x="):
+        assert WaveSpec(px_mm_x=7.0) == WaveSpec(px_per_mm_x=7.0)
     assert WaveSpec(px_per_mm_x=7.0).px_mm_x == 7.0
     assert replace(WaveSpec(px_per_mm_x=7.0), x0_m=1e-3).px_per_mm_x == 7.0
-    old = render_stopped_front(0.03, rows=8, noise_rel=0.0, px_mm=0.1)
+    with pytest.warns(DeprecationWarning, match="mm_per_px="):
+        old = render_stopped_front(0.03, rows=8, noise_rel=0.0, px_mm=0.1)
     new = render_stopped_front(0.03, rows=8, noise_rel=0.0, mm_per_px=0.1)
     assert np.array_equal(old.image, new.image) and new.m_per_px == old.px_m == 1e-4
     with pytest.raises(InputError, match="not both"):
@@ -78,7 +79,8 @@ def test_sequence_scale_keywords():
     folder = FIXTURES / "wave_tif16"
     by_px = open_sequence(folder, px_per_mm=(10.0, 12.5))
     by_mm = open_sequence(folder, mm_per_px=(0.1, 0.08))
-    by_old = open_sequence(folder, px_mm=(10.0, 12.5))
+    with pytest.warns(DeprecationWarning, match=r"open_sequence\(px_mm=.*px_per_mm="):
+        by_old = open_sequence(folder, px_mm=(10.0, 12.5))
     for seq in (by_px, by_mm, by_old):
         assert (seq.px_per_mm_x, seq.px_per_mm_y) == (10.0, 12.5)
         assert (seq.px_mm_x, seq.px_mm_y) == (10.0, 12.5)

@@ -96,7 +96,7 @@ def wide_beam(tmp_path_factory):
     render_campaign(root, samples=[(0.04, 0.04)], cycles=1, blade_times_s=(), n_frames=16,
                     seed=5)
     cal = calibrate_disk_file(root / "calibration" / "disk.tif", 8.0)
-    with open_sequence(root / "W40-Ea40" / "cycle1", px_mm=cal) as seq:
+    with open_sequence(root / "W40-Ea40" / "cycle1", px_per_mm=cal) as seq:
         return track_fronts(seq)
 
 

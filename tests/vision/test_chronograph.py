@@ -17,7 +17,7 @@ def tracked(tmp_path_factory):
     spec = WaveSpec(shape=(80, 240), n_frames=12, supersample=1, velocity_m_s=0.015,
                     tilt_rad=0.03)
     render_sequence(spec, folder)
-    tr = track_fronts(open_sequence(folder, px_mm=spec.px_mm_x), contour=True)
+    tr = track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x), contour=True)
     return tr, front_velocity(tr)
 
 
@@ -65,7 +65,7 @@ def test_velocity_plot_of_a_too_fast_front(tmp_path):
     folder = tmp_path / "fast"
     spec = WaveSpec(shape=(64, 200), n_frames=5, supersample=1, velocity_m_s=0.4)
     render_sequence(spec, folder)
-    tr = track_fronts(open_sequence(folder, px_mm=spec.px_mm_x))
+    tr = track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x))
     res = front_velocity(tr)
     assert res.status == "too_fast"
     assert plot_velocity(tr, res, tmp_path / "v.png").is_file()

@@ -16,7 +16,7 @@ def test_front_crossing_in_a_few_dozen_frames(shape, px_mm, crossing_frames, see
     field_m = shape[1] / px_mm * 1e-3
     fps = 1700.0
     v = field_m / crossing_frames * fps
-    spec = WaveSpec(shape=shape, px_mm_x=px_mm, n_frames=crossing_frames, fps=fps,
+    spec = WaveSpec(shape=shape, px_per_mm_x=px_mm, n_frames=crossing_frames, fps=fps,
                     velocity_m_s=v, x0_m=0.1 * field_m, supersample=1, noise_rel=0.02,
                     seed=seed)
     tracked = track_fronts(render_frames(spec)[0])

@@ -77,7 +77,7 @@ def test_lineset_profiles_are_line_profile_exactly(dtype):
 
 
 def test_locate_one_frame_against_truth_and_front_position():
-    spec = WaveSpec(shape=(96, 256), px_mm_x=10.0, x0_m=9e-3, supersample=2,
+    spec = WaveSpec(shape=(96, 256), px_per_mm_x=10.0, x0_m=9e-3, supersample=2,
                     noise_rel=0.01, seed=5)
     img = render_wave_frame(spec, 0.0, rng=np.random.default_rng(5))
     table = locate(img)

@@ -9,7 +9,7 @@ import pytest
 from bondlab.synth import MemorySequence, WaveSpec, front_positions_m, render_frames
 from bondlab.vision import front_velocity, track_fronts
 
-SMALL = {"shape": (80, 256), "n_frames": 24, "fps": 12.0, "px_mm_x": 10.0,
+SMALL = {"shape": (80, 256), "n_frames": 24, "fps": 12.0, "px_per_mm_x": 10.0,
          "supersample": 1, "noise_rel": 0.01}
 
 #: 8 recordings in each of 5 conditions the tracker claims
@@ -70,7 +70,7 @@ def test_front_whose_speed_falls_2_percent_is_drifting():
 
 def _subsequence(seq, keep):
     return MemorySequence([seq.frames[k] for k in keep], seq.frame_numbers[keep],
-                          seq.times_s[keep], [], seq.px_mm_x, seq.px_mm_y)
+                          seq.times_s[keep], [], seq.px_per_mm_x, seq.px_per_mm_y)
 
 
 def test_a_single_frame_is_too_few_frames_not_too_fast():

@@ -75,7 +75,7 @@ CONDITIONS = {
 @pytest.mark.parametrize("name", list(CONDITIONS))
 def test_velocity_and_positions_against_truth(tmp_path, name):
     spec, folder, truth = scene(tmp_path, **CONDITIONS[name])
-    with open_sequence(folder, px_mm=spec.px_mm_x) as seq:
+    with open_sequence(folder, px_per_mm=spec.px_per_mm_x) as seq:
         tracked = track_fronts(seq)
     result = front_velocity(tracked)
     assert result.status == "steady"
@@ -97,7 +97,7 @@ def test_velocity_and_positions_against_truth(tmp_path, name):
 
 def test_jitter_shows_in_the_uncertainty(tmp_path):
     spec, folder, _ = scene(tmp_path, jitter_s=4e-3, seed=2)
-    result = front_velocity(track_fronts(open_sequence(folder, px_mm=spec.px_mm_x)))
+    result = front_velocity(track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x)))
     assert 2e-3 < result.timestamp_jitter_s < 8e-3
     assert abs(result.velocity_m_s / spec.velocity_m_s - 1) < 0.01
     assert result.velocity_u_m_s > 1e-4 * spec.velocity_m_s
@@ -106,7 +106,7 @@ def test_jitter_shows_in_the_uncertainty(tmp_path):
 
 def test_stopping_front(tmp_path):
     spec, folder, _ = scene(tmp_path, stop_x_m=20e-3)
-    result = front_velocity(track_fronts(open_sequence(folder, px_mm=spec.px_mm_x)))
+    result = front_velocity(track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x)))
     t_stop = (spec.stop_x_m - spec.x0_m) / spec.velocity_m_s           # 1.333 s
     assert result.status == "stopped"
     assert abs(result.velocity_m_s / spec.velocity_m_s - 1) < 0.01     # before it stopped
@@ -118,14 +118,14 @@ def test_stopping_front(tmp_path):
 
 def test_front_at_rest_from_the_start(tmp_path):
     spec, folder, _ = scene(tmp_path, stop_x_m=10e-3, x0_m=10e-3, n_frames=12)
-    result = front_velocity(track_fronts(open_sequence(folder, px_mm=spec.px_mm_x)))
+    result = front_velocity(track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x)))
     assert result.status == "stopped" and result.velocity_m_s is None
     assert result.stop_t_s == 0.0
 
 
 def test_too_fast_front_gives_a_lower_bound(tmp_path):
     spec, folder, _ = scene(tmp_path, velocity_m_s=0.5, n_frames=10)
-    result = front_velocity(track_fronts(open_sequence(folder, px_mm=spec.px_mm_x)))
+    result = front_velocity(track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x)))
     assert result.status == "too_fast"
     assert result.velocity_m_s is None and result.velocity_u_m_s is None
     assert 0.3 < result.velocity_lower_bound_m_s <= spec.velocity_m_s
@@ -134,7 +134,7 @@ def test_too_fast_front_gives_a_lower_bound(tmp_path):
 
 def test_front_leaving_the_field_half_way(tmp_path):
     spec, folder, _ = scene(tmp_path, velocity_m_s=0.03)
-    result = front_velocity(track_fronts(open_sequence(folder, px_mm=spec.px_mm_x)))
+    result = front_velocity(track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x)))
     t_leave = ((spec.shape[1] - 1) / spec.px_per_m_x - spec.x0_m) / spec.velocity_m_s
     assert result.status == "steady"
     assert abs(result.velocity_m_s / spec.velocity_m_s - 1) < 0.01
@@ -146,7 +146,7 @@ def test_front_leaving_the_field_half_way(tmp_path):
 
 def test_no_front(tmp_path):
     spec, folder, _ = scene(tmp_path, x0_m=60e-3, velocity_m_s=0.0, n_frames=6)  # unbonded
-    result = front_velocity(track_fronts(open_sequence(folder, px_mm=spec.px_mm_x)))
+    result = front_velocity(track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x)))
     assert result.status == "no_front" and result.velocity_m_s is None
     assert result.frames_used == 0
 
@@ -154,7 +154,7 @@ def test_no_front(tmp_path):
 def test_cavity_stripes_one_front_per_bonded_strip(tmp_path):
     cavities = tuple((y0, y0 + 1e-3, 10e-6) for y0 in (3e-3, 5.5e-3, 8e-3, 10.5e-3, 13e-3))
     spec, folder, _ = scene(tmp_path, shape=(200, 400), cavities=cavities, noise_rel=0.02)
-    tracked = track_fronts(open_sequence(folder, px_mm=spec.px_mm_x))
+    tracked = track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x))
     strips = tracked.metadata["strips_px"]
     assert len(strips) == 6 and len(tracked.lines) == 6
     for (r0, r1), line in zip(strips, tracked.lines.itertuples(), strict=True):
@@ -165,7 +165,7 @@ def test_cavity_stripes_one_front_per_bonded_strip(tmp_path):
     for line in result.lines:
         assert abs(line.velocity_m_s / spec.velocity_m_s - 1) < 0.02
     # off: the three default lines, whatever the cavities
-    assert len(track_fronts(open_sequence(folder, px_mm=10.0), strips="off").lines) == 3
+    assert len(track_fronts(open_sequence(folder, px_per_mm=10.0), strips="off").lines) == 3
 
 
 def _write_stack(path, frames):
@@ -179,7 +179,7 @@ def test_direction(tmp_path, direction):
     turn = {"-x": lambda f: f[:, ::-1], "+y": lambda f: f.T, "-y": lambda f: f.T[::-1]}
     _write_stack(tmp_path / "stack.tif", [turn[direction](f) for f in frames])
     seq = open_sequence(tmp_path / "stack.tif", fps=spec.fps, direction=direction,
-                        px_mm=spec.px_mm_x)
+                        px_per_mm=spec.px_per_mm_x)
     result = front_velocity(track_fronts(seq))
     assert result.status == "steady"
     assert abs(result.velocity_m_s / spec.velocity_m_s - 1) < 0.01
@@ -188,7 +188,7 @@ def test_direction(tmp_path, direction):
 
 def test_roi_and_n_lines(tmp_path):
     spec, folder, _truth = scene(tmp_path, n_frames=20)
-    seq = open_sequence(folder, px_mm=spec.px_mm_x, roi=(0, 0, 300, 120))
+    seq = open_sequence(folder, px_per_mm=spec.px_per_mm_x, roi=(0, 0, 300, 120))
     tracked = track_fronts(seq, lines=5, width_px=5)
     assert tracked.lines["row"].tolist() == [28, 44, 60, 76, 92]   # (i+1)/6 of rows 12-108
     assert set(tracked.lines["width_px"]) == {5}
@@ -201,7 +201,7 @@ def test_roi_and_n_lines(tmp_path):
 def test_table_metadata_and_calibration_uncertainty(tmp_path):
     _spec, folder, truth = scene(tmp_path, n_frames=16)
     cal = Calibration(10.0, 10.0, u_x=0.05, u_y=0.05, method="disk-ellipse", source="disk")
-    tracked = track_fronts(open_sequence(folder, px_mm=cal), contour=True)
+    tracked = track_fronts(open_sequence(folder, px_per_mm=cal), contour=True)
     fronts = tracked.fronts
     assert list(fronts.columns) == ["frame", "t_s", "line", "y_m", "x_m", "quality"]
     assert len(fronts) == 3 * len(truth["frame_numbers"])
@@ -227,7 +227,7 @@ def test_table_metadata_and_calibration_uncertainty(tmp_path):
 def test_contour_shape_on_a_curved_front(tmp_path):
     spec, folder, truth = scene(tmp_path, n_frames=8, bow_m=0.8e-3,
                                 tilt_rad=math.radians(2.0))
-    tracked = track_fronts(open_sequence(folder, px_mm=spec.px_mm_x), contour=True)
+    tracked = track_fronts(open_sequence(folder, px_per_mm=spec.px_per_mm_x), contour=True)
     top, bottom = truth["beam_edges_px"]
     for frame in truth["frames"]:
         c = tracked.contours[tracked.contours["frame"] == frame["frame"]]
@@ -261,7 +261,7 @@ def test_bad_inputs(tmp_path):
     _spec, folder, _ = scene(tmp_path, n_frames=4, shape=(60, 160))
     with pytest.raises(InputError, match="px_mm"):
         track_fronts(open_sequence(folder))                       # no pixel scale
-    seq = open_sequence(folder, px_mm=10.0)
+    seq = open_sequence(folder, px_per_mm=10.0)
     with pytest.raises(InputError, match="method"):
         track_fronts(seq, method="canny")
     with pytest.raises(InputError, match="strips"):
@@ -290,7 +290,7 @@ def test_initiation_transient_is_left_out_of_the_steady_window(tmp_path):
     v, amplitude, tau = 0.012, 1.8e-3, 0.15       # starts at rest, then 12 mm/s
     x = 4e-3 + v * t - amplitude * (1.0 - np.exp(-t / tau))
     spec = _stack_of_positions(tmp_path / "transient.tif", x, noise_rel=0.02)
-    seq = open_sequence(tmp_path / "transient.tif", fps=12.0, px_mm=spec.px_mm_x)
+    seq = open_sequence(tmp_path / "transient.tif", fps=12.0, px_per_mm=spec.px_per_mm_x)
     result = front_velocity(track_fronts(seq))
     assert result.status == "steady"
     assert abs(result.velocity_m_s / v - 1) < 0.002
@@ -304,7 +304,7 @@ def test_front_never_caught_is_too_fast(tmp_path):
     # unbonded on frame 1, bonded everywhere on frame 2: crossed 40 mm in 1/12 s
     t = np.arange(6) / 12.0
     spec = _stack_of_positions(tmp_path / "fast.tif", -5e-3 + 0.6 * t)
-    seq = open_sequence(tmp_path / "fast.tif", fps=12.0, px_mm=spec.px_mm_x)
+    seq = open_sequence(tmp_path / "fast.tif", fps=12.0, px_per_mm=spec.px_per_mm_x)
     result = front_velocity(track_fronts(seq))
     assert result.status == "too_fast" and result.velocity_m_s is None
     assert 0.3 < result.velocity_lower_bound_m_s <= 0.6

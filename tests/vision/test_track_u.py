@@ -19,7 +19,7 @@ def test_lines_share_one_autocorrelation(monkeypatch):
         return fit
 
     monkeypatch.setattr(velocity_mod, "fit_steady_velocity", spy)
-    spec = WaveSpec(shape=(80, 256), n_frames=24, fps=12.0, px_mm_x=10.0, supersample=1,
+    spec = WaveSpec(shape=(80, 256), n_frames=24, fps=12.0, px_per_mm_x=10.0, supersample=1,
                     noise_rel=0.04, bit_depth=8, velocity_m_s=0.009, x0_m=3e-3, seed=8)
     res = front_velocity(track_fronts(render_frames(spec)[0]))
     assert res.status == "steady" and len(calls) == 6

@@ -19,7 +19,7 @@ TB = 310e-6
 def test_noise_free_L_is_unbiased_to_0p02_px(px_mm, L):
     # before the forward-model correction: −0.05, −0.017 and −0.07 px (0.12 px at the
     # 0.1 mm bench's L); the chirp of the fringes dragged the vertices to the contact point
-    sf = render_stopped_front(L, tb_m=TB, px_mm=px_mm, rows=40, noise_rel=0.0,
+    sf = render_stopped_front(L, tb_m=TB, mm_per_px=px_mm, rows=40, noise_rel=0.0,
                               supersample=2)
     r = measure_unbonded(sf.image, mm_per_px=px_mm, tb=TB, b=1e-3, b_u=0.0)
     px = px_mm * 1e-3
@@ -59,7 +59,7 @@ def test_pulls_of_L_are_centred_at_4_percent_noise():
 def test_unresolved_fringes_are_refused_not_misread():
     # 0.1 mm pixels, L = 20.7 mm: first half period 2 px; the sequence found was the beat
     # with the pixel grid and L came out 1.7 mm short at a pull of −11
-    sf = render_stopped_front(0.0207, tb_m=TB, px_mm=0.1, rows=60, supersample=2,
+    sf = render_stopped_front(0.0207, tb_m=TB, mm_per_px=0.1, rows=60, supersample=2,
                               noise_rel=0.01, rng=3)
     with pytest.raises(InputError, match="too coarse"):
         measure_unbonded(sf.image, mm_per_px=0.1, tb=TB, b=1e-3)

@@ -21,7 +21,7 @@ def test_bowed_front_band_average_leaves_no_fringe_bias(L):
     # averages fringes displaced by up to 2 px, which moved the averaged first dark fringe
     # by +0.04–0.075 px on the outer bands (0.8 u of the 3-line Lc). Now the locator's model
     # averages the same rows: within 0.015 px of the band's mean Lc and L.
-    sf = render_stopped_front(L, px_mm=PX_MM, rows=60, supersample=2, noise_rel=0.0,
+    sf = render_stopped_front(L, mm_per_px=PX_MM, rows=60, supersample=2, noise_rel=0.0,
                               front_sag_m=0.3e-3)
     res = measure_unbonded(sf.image, mm_per_px=PX_MM, tb=310e-6, b=1e-3, b_u=0.0)
     for i, yc in enumerate((15, 30, 45)):
@@ -33,7 +33,7 @@ def test_bowed_front_band_average_leaves_no_fringe_bias(L):
 
 def test_straight_front_is_measured_once():
     # no bow found: the band model is the single-row one (same result as before)
-    sf = render_stopped_front(0.035, px_mm=PX_MM, rows=60, supersample=2, noise_rel=0.0)
+    sf = render_stopped_front(0.035, mm_per_px=PX_MM, rows=60, supersample=2, noise_rel=0.0)
     res = measure_unbonded(sf.image, mm_per_px=PX_MM, tb=310e-6, b=1e-3, b_u=0.0)
     err_px = (res.lines["Lc_m"].to_numpy() - sf.Lc_m[30]) / (PX_MM * 1e-3)
     assert np.all(np.abs(err_px) < 0.005)
