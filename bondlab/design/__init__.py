@@ -7,6 +7,8 @@ The first tier is the static energy screen (well under a second):
   (IV.15, IV.16, waviness II.18);
 * :mod:`~bondlab.design.trench` — does the plate come back into adhesion range after a
   trench;
+* :mod:`~bondlab.design.floor` — does the plate reach a cavity's floor (the depth
+  criterion: a cavity within the adhesion range is bonded shut);
 * :mod:`~bondlab.design.screen` — the verdict: where the front stops and why;
 * :mod:`~bondlab.design.margin` — margins by bisection;
 * :mod:`~bondlab.design.record` — the result record, both tiers;

@@ -12,7 +12,8 @@ plain function; the CLI registers it.
 
 The argument is a scene (a TOML file or a bundled scene name) or a mask (a mask TOML file
 or a bundled mask name): a mask is laid on the thesis beam (table II.2, the mask's own
-width), with the thesis's cavity depth p = 10 µm — the screen does not depend on it.
+width), with the thesis's cavity depth p = 10 µm — the screen depends on it only for
+cavities a few tens of nm deep (:mod:`bondlab.design.floor`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from bondlab._toml import read_toml
 from bondlab._validate import finite_number
 from bondlab.design.confirm import confirm_margin
 from bondlab.design.dynamic import CELLS_PER_ZONE, has_pattern, run_dynamic
+from bondlab.design.floor import bonded_path
 from bondlab.design.margin import margin as margin_of
 from bondlab.design.path import BeamPath
 from bondlab.design.record import add_dynamic, design_record
@@ -191,8 +193,10 @@ def design_scene(scene: Scene, substrate: Substrate | None = None, *,
     """
     t0, c0 = time.perf_counter(), time.process_time()
     sub = substrate_of(scene) if substrate is None else substrate
-    path = BeamPath(scene)
+    path = bonded_path(scene, sub)
     res = screen(scene, sub, path=path)
+    # the simulator's view: Matt = 0 in every cavity at any depth (bondlab.design.floor)
+    model_path = BeamPath(scene) if res.shut else path
     marg = None if margin is None else margin_of(margin, scene, sub, scene.adhesion.Ea, path)
     record = design_record(res, scene.name, marg)
     record["screen_wall_s"] = time.perf_counter() - t0
@@ -201,11 +205,12 @@ def design_scene(scene: Scene, substrate: Substrate | None = None, *,
     dyn = None
     if not screen_only:
         dyn = run_dynamic(scene, sub, model=dynamic, cells_per_zone=cells_per_zone,
-                          t_end=t_end, path=path)
-        add_dynamic(record, res, dyn, dyn.model == "1d" and has_pattern(path))
+                          t_end=t_end, path=model_path)
+        add_dynamic(record, res, dyn, dyn.model == "1d" and has_pattern(model_path))
         if marg is not None and margin is not None:
+            fixed = None if margin == "depth" or res.shut else path  # else per value
             marg["confirmation"] = confirm_margin(margin, scene, sub, marg, model=dynamic,
-                                                  cells_per_zone=cells_per_zone, path=path)
+                                                  cells_per_zone=cells_per_zone, path=fixed)
     if out_dir is not None:
         from bondlab.design.figures import write_design_outputs
 

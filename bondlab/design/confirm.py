@@ -1,7 +1,7 @@
 """The margin confirmed by the simulation: one dynamic run on each side of the bisected value.
 
 :func:`bondlab.design.margin.margin` bisects the screen for the critical value of a
-parameter (bow, Ea). :func:`confirm_margin` runs the dynamic tier
+parameter (bow, Ea, depth). :func:`confirm_margin` runs the dynamic tier
 (:func:`bondlab.design.dynamic.run_dynamic`) once just inside ("safe": the screen says it
 bonds fully) and once just outside ("fail": it stops), and says whether the simulation
 agrees on both sides.
@@ -15,6 +15,13 @@ driving energy along the path, min(Eac − El), is at least :data:`DECIDABLE_DRI
 the scene's Ea: the smallest relative offset δ of :data:`OFFSETS` that gives it, the same δ
 on the fail side. A narrow bonded width (a triangle's base: Eac = 0.1 Ea) needs a larger δ
 than a uniform beam.
+
+**Depth.** The screen's depth margin is where the cavities' floors come within the
+adhesion range (:mod:`bondlab.design.floor`); the simulator has no adhesion on a floor
+(Matt = 0 in a cavity at any depth), so its safe-side run keeps the cavities and cannot
+bond fully where the screen's does: the runs are made and reported, ``confirmed`` is
+False and ``unconfirmed_cause`` says why (a limit of the model, never a hidden
+disagreement).
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ import dataclasses
 import numpy as np
 
 from bondlab.design.dynamic import CELLS_PER_ZONE, run_dynamic
+from bondlab.design.floor import FLOOR_NOTE, bonded_path, scaled_depths
 from bondlab.design.path import BeamPath
 from bondlab.design.screen import screen
 from bondlab.design.substrate import Substrate
@@ -53,8 +61,18 @@ def _at(kind: str, scene: Scene, substrate: Substrate, value: float):
     if kind == "bow":
         sub = substrate.with_deviation(value)
         return scene_with(scene, sub), sub
+    if kind == "depth":
+        deepest = max(c.depth for c in scene.cavities)
+        return scaled_depths(scene, value / deepest), substrate
     adhesion = dataclasses.replace(scene.adhesion, Ea=float(value))
     return dataclasses.replace(scene, adhesion=adhesion), substrate
+
+
+def _paths(kind: str, scene: Scene, substrate: Substrate, path: BeamPath | None):
+    """(the screen's path, the simulator's path) at one value of the parameter."""
+    if kind == "depth" or path is None:
+        return bonded_path(scene, substrate), BeamPath(scene)
+    return path, path
 
 
 def _min_drive(scene: Scene, substrate: Substrate, path: BeamPath) -> float:
@@ -72,7 +90,7 @@ def confirm_margin(kind: str, scene: Scene, substrate: Substrate, marg: dict, *,
     Parameters
     ----------
     kind : str
-        ``bow`` or ``Ea`` (``depth`` has no screen margin: None).
+        ``bow``, ``Ea`` or ``depth``.
     scene : Scene
     substrate : Substrate
     marg : dict
@@ -87,29 +105,49 @@ def confirm_margin(kind: str, scene: Scene, substrate: Substrate, marg: dict, *,
         ``delta_rel``, ``safe`` and ``fail`` (``value``, ``screen_bonds_fully``,
         ``dynamic_bonds_fully``, ``status``, ``stop_x_m``, ``x_final_m``, ``model``,
         ``wall_s``, ``cpu_s``) and ``confirmed`` (the simulation bonds fully on the safe
-        side and stops on the fail side); None when there is no critical value.
+        side and stops on the fail side), with ``unconfirmed_cause`` when not; None when
+        there is no critical value.
     """
     crit = marg.get("critical")
-    if kind not in ("bow", "Ea") or crit is None or crit <= 0:
+    if kind not in ("bow", "Ea", "depth") or crit is None or crit <= 0:
         return None
-    path = BeamPath(scene) if path is None else path
-    sign = -1.0 if kind == "bow" else 1.0  # the safe side: less bow, more Ea
+    sign = 1.0 if kind == "Ea" else -1.0  # the safe side: less bow, more Ea, shallower
     delta = OFFSETS[-1]
     for d in OFFSETS:
         sc, sub = _at(kind, scene, substrate, crit * (1.0 + sign * d))
-        if _min_drive(sc, sub, path) >= DECIDABLE_DRIVE * scene.adhesion.Ea:
+        if _min_drive(sc, sub, _paths(kind, sc, sub, path)[0]) >= \
+                DECIDABLE_DRIVE * scene.adhesion.Ea:
             delta = d
             break
     out: dict = {"delta_rel": delta, "decidable_drive_rel": DECIDABLE_DRIVE}
     for side, s in (("safe", sign), ("fail", -sign)):
         value = crit * (1.0 + s * delta)
         sc, sub = _at(kind, scene, substrate, value)
-        dyn = run_dynamic(sc, sub, model=model, cells_per_zone=cells_per_zone, path=path)
-        out[side] = {"value": value,
-                     "screen_bonds_fully": screen(sc, sub, path=path).verdict.bonds_fully,
+        p_screen, p_model = _paths(kind, sc, sub, path)
+        dyn = run_dynamic(sc, sub, model=model, cells_per_zone=cells_per_zone, path=p_model)
+        res = screen(sc, sub, path=p_screen)
+        out[side] = {"value": value, "screen_bonds_fully": res.verdict.bonds_fully,
+                     "screen_cavities_shut": len(res.shut),
                      "dynamic_bonds_fully": dyn.bonds_fully, "status": dyn.status,
                      "stop_x_m": dyn.stop_x, "x_final_m": dyn.x_final, "model": dyn.model,
                      "wall_s": dyn.wall_s, "cpu_s": dyn.cpu_s}
     out["confirmed"] = (out["safe"]["dynamic_bonds_fully"] is True
                         and out["fail"]["dynamic_bonds_fully"] is False)
+    out["unconfirmed_cause"] = None if out["confirmed"] else _cause(out)
     return out
+
+
+def _says(side: dict) -> str:
+    if side["dynamic_bonds_fully"] is None:
+        return "is undecided"
+    return "bonds fully" if side["dynamic_bonds_fully"] else "stops"
+
+
+def _cause(out: dict) -> str:
+    """Why a margin is not confirmed (the sides that disagree and the reason)."""
+    bad = [s for s, want in (("safe", True), ("fail", False))
+           if out[s]["dynamic_bonds_fully"] is not want]
+    words = "; ".join(f"{s} side: the simulation {_says(out[s])}" for s in bad)
+    if out["safe"]["screen_cavities_shut"] and "safe" in bad:
+        return f"{words}: {FLOOR_NOTE}"
+    return f"{words}: see the record's disagreement for this scene"

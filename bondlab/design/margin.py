@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 from bondlab._validate import ARGUMENT
+from bondlab.design.floor import bonded_path, scaled_depths
 from bondlab.design.path import BeamPath
 from bondlab.design.screen import front_weight, verdict
 from bondlab.design.substrate import Substrate
@@ -85,11 +86,7 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
     if kind not in MARGINS:
         raise InputError(ARGUMENT, "margin", "one of " + ", ".join(MARGINS), kind)
     if kind == "depth":
-        return {"parameter": "cavity depth", "value": None, "critical": None, "margin": None,
-                "margin_rel": None, "units": "m", "model_used": "screen",
-                "reason": "not defined by the static screen: Eac = Ea·wc/w, El and the "
-                          "trench gap do not depend on the cavity depth; a depth margin "
-                          "would need a simulation per depth (not implemented)"}
+        return _depth_margin(scene, substrate, Ea)
     path = BeamPath(scene) if path is None else path
     D, q, beta = scene.plate.D, -scene.G, scene.adhesion.beta
     qf = front_weight(scene)
@@ -126,3 +123,35 @@ def margin(kind: str, scene: Scene, substrate: Substrate, Ea: float,
     if not math.isfinite(out["margin"]):  # pragma: no cover - guarded by the bracket
         raise InputError(ARGUMENT, "margin", f"a finite {kind} margin", out["margin"])
     return out
+
+
+def _depth_margin(scene: Scene, substrate: Substrate, Ea: float) -> dict:
+    """The depth margin (module docstring): every depth scaled, bisected on the screen."""
+    D, q, beta = scene.plate.D, -scene.G, scene.adhesion.beta
+    qf = front_weight(scene)
+    value = max((c.depth for c in scene.cavities), default=None)
+    out = {"parameter": "cavity.depth", "value": value, "critical": None, "margin": None,
+           "margin_rel": None, "units": "m", "model_used": "screen"}
+    paths: dict = {}
+
+    def bonds(v):
+        sc = scaled_depths(scene, v / value)
+        path = bonded_path(sc, substrate)
+        key = tuple(c.bonded_shut for c in path.floors)
+        path = paths.setdefault(key, path)  # the samples are cached on the path
+        return verdict(path, substrate, Ea, D, q=q, beta=beta, locate=False,
+                       q_front=qf).bonds_fully
+
+    if value is None or not bonded_path(scene, substrate).floors:
+        return out | {"reason": "the scene has no cavity on the front's path"}
+    if bonds(value):
+        return out | {"reason": "the front bonds fully and no depth stops it: a deeper "
+                                "cavity changes nothing on the screen (Eac, El and the "
+                                "trench gap do not depend on the depth), a shallower one "
+                                "only bonds more (docs/physics.md §7)"}
+    crit = _critical(bonds, value, up_is_worse=True)
+    if crit is None:
+        return out | {"reason": "the front stops even with every cavity bonded shut (its "
+                                "floor within the adhesion range): no depth flips it"}
+    return out | {"critical": crit, "margin": crit - value,
+                  "margin_rel": (crit - value) / value}

@@ -56,6 +56,10 @@ class BeamPath:
     ----------
     scene : Scene
         Beam (length 2R, width w) and its cavities.
+    shapes : tuple of (list, list), optional
+        The cavities as ``(rects, polys)`` in the beam frame (:func:`bondlab.masks.cavity_shapes`),
+        instead of the scene's: the path of a subset of them (:mod:`bondlab.design.floor`
+        leaves out the cavities whose floor the plate reaches).
 
     Attributes
     ----------
@@ -68,12 +72,12 @@ class BeamPath:
         extremities and vertices inside the beam, m.
     """
 
-    def __init__(self, scene: Scene):
+    def __init__(self, scene: Scene, shapes: tuple[list, list] | None = None):
         self.length = scene.plate.length
         self.one_d = scene.plate.is_1d
         self.width = 1.0 if self.one_d else scene.plate.width
-        rects, polys = [], []
-        for cav in scene.cavities:
+        rects, polys = ([], []) if shapes is None else (list(shapes[0]), list(shapes[1]))
+        for cav in scene.cavities if shapes is None else ():
             r, p = cavity_shapes(cav)
             rects += r
             polys += p

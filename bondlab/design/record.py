@@ -23,6 +23,9 @@ Keys (SI units, suffix = unit):
   static check ``substrate_drop_m``, ``gravity_sag_m``, ``gap_m``, ``range_m``,
   ``rebonds``, ``reached``) with ``arrival_s``, ``crossing_time_s`` and ``stall_s``
   (dynamic tier);
+* ``floors[]``: every cavity shape's floor check (``kind`` trench or roof, ``x0_m``,
+  ``x1_m``, ``depth_m``, ``sag_m``, ``reach_m``, ``bonded_shut``:
+  :mod:`bondlab.design.floor`; null: not checked);
 * ``margin`` (null unless asked; :func:`bondlab.design.margin.margin`, with its dynamic
   confirmation :func:`bondlab.design.confirm.confirm_margin`), ``model_used``
   (``"screen"``, or the dynamic model ``"1d"``/``"2d"``), ``wall_s``, and what was
@@ -37,6 +40,7 @@ gap.
 
 from __future__ import annotations
 
+from bondlab.design.floor import FLOOR_NOTE
 from bondlab.design.screen import ScreenResult
 
 __all__ = ["DYNAMIC_NOTE", "add_dynamic", "design_record", "disagreement"]
@@ -88,6 +92,11 @@ def design_record(res: ScreenResult, scene_name: str, margin: dict | None = None
         Wall time of the whole design call, s.
     """
     v = res.verdict
+    notes = [DYNAMIC_NOTE]
+    if res.shut:
+        notes.append(f"{len(res.shut)} cavity shape(s) bonded shut: the plate comes within "
+                     "the adhesion range of their floor (depth <= n·beta + sag), so the "
+                     "screen takes them as bondable surface; " + FLOOR_NOTE)
     return {
         "scene": scene_name,
         "model_used": "screen",
@@ -102,11 +111,12 @@ def design_record(res: ScreenResult, scene_name: str, margin: dict | None = None
         "time_to_bond_s": None,
         "zones": _zones(res),
         "features": _features(res),
+        "floors": None if res.floors is None else [c.to_dict() for c in res.floors],
         "margin": margin,
         "Ea_J_m2": res.Ea,
         "D_J": res.D,
         "substrate": res.substrate.to_dict(),
-        "notes": [DYNAMIC_NOTE],
+        "notes": notes,
         "wall_s": wall_s,
     }
 
@@ -136,6 +146,10 @@ def disagreement(res: ScreenResult, dyn, pattern_1d: bool) -> str | None:
     sim_says = ("bonds fully" if dyn.bonds_fully else
                 f"stops at x = {_mm(dyn.stop_x)}")
     head = f"the screen says it {screen_says}, the simulation ({dyn.model}) that it {sim_says}"
+    if res.shut:
+        return (f"{head}: the screen bonds {len(res.shut)} cavity shape(s) shut (their "
+                f"floor within the adhesion range); {FLOOR_NOTE} — a limit of the model, "
+                "not a numerical one")
     x0 = float(dyn.front["x_front_m"].iloc[0])
     if dyn.bonds_fully is False and dyn.x_final - x0 < 1e-3 and (v.stop_x or 1.0) > 0.0:
         return (f"{head}: the simulated front never left its start ({_mm(x0)}) — the "

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bondlab.design.floor import bonded_path
 from bondlab.design.path import BeamPath
 from bondlab.design.substrate import Substrate
 from bondlab.design.trench import RANGE_BETAS, TrenchCheck, check_trench
@@ -71,6 +72,9 @@ class ScreenResult:
         Every trench of the path, checked whether or not the front reaches it.
     low, high : Verdict
         The verdict with Eac × (1 − 10 %) and × (1 + 10 %).
+    floors : list of FloorCheck or None
+        How close the plate comes to each cavity's floor (:mod:`bondlab.design.floor`;
+        the path leaves out those bonded shut); None: not checked (a path given without).
     """
 
     verdict: Verdict
@@ -86,6 +90,12 @@ class ScreenResult:
     substrate: Substrate
     path: BeamPath = field(repr=False)
     q_front: float = 0.0
+    floors: list | None = None
+
+    @property
+    def shut(self) -> list:
+        """The cavity shapes bonded shut (their floor within the adhesion range)."""
+        return [c for c in self.floors or () if c.bonded_shut]
 
     @property
     def robust(self) -> bool:
@@ -217,13 +227,15 @@ def screen(scene: Scene, substrate: Substrate, *, Ea: float | None = None,
     Ea : float, optional
         Adhesion energy, J m⁻² (default: the scene's).
     path : BeamPath, optional
-        The scene's path, when already built (it depends only on the geometry).
+        The scene's path, when already built (default
+        :func:`bondlab.design.floor.bonded_path`: without the cavities whose floor the
+        plate reaches).
 
     Returns
     -------
     ScreenResult
     """
-    path = BeamPath(scene) if path is None else path
+    path = bonded_path(scene, substrate, range_betas) if path is None else path
     Ea = scene.adhesion.Ea if Ea is None else float(Ea)
     D, beta, q = scene.plate.D, scene.adhesion.beta, -scene.G
     x, wc, _ = _samples(path)
@@ -236,4 +248,4 @@ def screen(scene: Scene, substrate: Substrate, *, Ea: float | None = None,
     high = verdict(path, substrate, Ea * (1.0 + EAC_UNCERTAINTY), D, **kw)
     return ScreenResult(nominal, x, wc, apparent_energy(Ea, wc, path.width),
                         substrate.front_cost(x, D, qf, path.length), trenches, low, high,
-                        Ea, D, substrate, path, qf)
+                        Ea, D, substrate, path, qf, getattr(path, "floors", None))

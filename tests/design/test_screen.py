@@ -257,9 +257,9 @@ def test_Ea_margin_of_a_bowed_beam_is_the_closed_form():
     assert m["margin"] > 0 and m["margin_rel"] == pytest.approx(m["margin"] / 0.04)
 
 
-def test_depth_margin_is_not_defined_by_the_screen():
-    m = margin("depth", THESIS, _bow(1e-4), 0.04)
-    assert m["critical"] is None and m["margin"] is None and "depth" in m["reason"]
+def test_depth_margin_needs_a_cavity():
+    m = margin("depth", THESIS, _bow(1e-4), 0.04)  # tests/design/test_depth.py: with one
+    assert m["critical"] is None and m["margin"] is None and "no cavity" in m["reason"]
 
 
 def test_Ea_margin_is_null_when_a_trench_stops_the_front_at_any_Ea():
