@@ -19,6 +19,12 @@ creeps towards the static equilibrium and the stop test — moved less than 1 % 
 speed over 0.5 s — ends it a little short). Every case of the matrix is robust (the
 screen's verdict is the same over Eac ± 10 %), so none is a near-margin one.
 
+Two 2D cases (:data:`MATRIX_2D`) need the 2D model: a 3 cm × 4 mm beam with a stripe
+cavity along its centre line from mid-length (wc = 2 mm, Eac = Ea/2), on a small bow.
+Its width is 1.04 d (the 2D law's length, eq. IV.9), where the fidelity table leaves the
+1D model out (w/d ≥ 20), so ``auto`` runs 2D time stepping and so does the test (1.5
+cells, about 7 s CPU each).
+
 Two disagreements were found while building the matrix. They are not near the margin;
 they are kept out of it and each is tested with its cause below, so that the record
 keeps reporting them: a straight plate started over a concave-up substrate never starts
@@ -34,6 +40,9 @@ import math
 import pytest
 
 from bondlab.design.command import design_scene, load_target, with_substrate
+from bondlab.design.dynamic import choose_dynamic, sensible_t_end
+from bondlab.design.path import BeamPath
+from bondlab.design.substrate import substrate_of
 from bondlab.params import Cavity, Gravity, Scene
 
 #: Coarse resolution of the dynamic runs (cells across the adhesive zone).
@@ -91,6 +100,25 @@ MATRIX = [
 ]
 
 
+def _stripe_2d() -> Scene:
+    """3 cm × 4 mm beam, a 2 mm-wide stripe cavity on its centre line from x = 15 mm."""
+    plate = dataclasses.replace(Scene().plate, length=0.03, width=4e-3)
+    cav = Cavity(kind="rect", x0=0.015, x1=0.03, y0=1e-3, y1=3e-3, depth=10e-6)
+    return dataclasses.replace(Scene(), name="stripe_2d", plate=plate, cavities=(cav,))
+
+
+#: The 2D cases (same columns). El = D (2b/R²)²/2 (IV.16): 7.9 mJ/m² at 6 µm, under
+#: Eac = 20 mJ/m² over the stripe; 25 mJ/m² at 11.3 µm (27.8 at the front, the weight's
+#: relief shrinking towards the far edge), over it: the front stops where the stripe
+#: starts (Ea = 40 mJ/m² before it)
+MATRIX_2D = [
+    ("2D stripe, b = 6 um", _stripe_2d(), 6e-6, None, None),
+    ("2D stripe, b = 11.3 um", _stripe_2d(), 11.3e-6, None, 15.0),
+]
+#: Largest distance between the stops on the 3 cm beam of the 2D cases, m.
+STOP_TOL_2D_M = 1e-3
+
+
 def _scene(entry) -> Scene:
     _, target, bow, waviness, _ = entry
     scene = load_target(target) if isinstance(target, str) else target
@@ -118,14 +146,41 @@ def test_screen_and_simulation_agree(entry):
         assert rec["time_to_bond_s"] > 0 and math.isfinite(rec["time_to_bond_s"])
 
 
+@pytest.mark.slow  # ~7 s CPU each at 1.5 cells (2D time stepping): still run in CI
+@pytest.mark.parametrize("entry", MATRIX_2D, ids=[m[0] for m in MATRIX_2D])
+def test_screen_and_2d_simulation_agree(entry):
+    """The fidelity table's own model for the narrow patterned beam is 2D; run it."""
+    expected = entry[4]
+    scene = _scene(entry)
+    path = BeamPath(scene)
+    t_end = sensible_t_end(scene, substrate_of(scene), path)
+    name, why = choose_dynamic(scene, path=path, t_end=t_end)
+    assert name == "2d" and "1d (cavities = pattern, w/d = 1.04" in why
+    rec = design_scene(scene, dynamic="2d", cells_per_zone=CELLS)
+    scr, dyn = rec["screen"], rec["dynamic"]
+    if expected is None:
+        assert scr["bonds_fully"] is True
+    else:
+        assert scr["stop_x_m"] == pytest.approx(expected * 1e-3, abs=1e-4)
+    assert rec["verdict_robust"] and dyn["model"] == "2d"
+    assert rec["verdicts_agree"], rec["disagreement"]
+    assert dyn["bonds_fully"] == scr["bonds_fully"]
+    if expected is not None:
+        assert dyn["stop_x_m"] == pytest.approx(scr["stop_x_m"], abs=STOP_TOL_2D_M)
+    else:
+        assert rec["time_to_bond_s"] > 0 and math.isfinite(rec["time_to_bond_s"])
+
+
 def test_matrix_has_every_family():
-    """The issue's matrix: ≥ 12 cases over the four families, bonding and stopping."""
+    """The issue's matrix: ≥ 12 cases over the four families, bonding and stopping, and
+    a 2D case of each verdict."""
     assert len(MATRIX) >= 12
     names = " ".join(m[0] for m in MATRIX)
     for family in ("triangle", "trench", "tournament", "flat beam"):
         assert family in names
     assert sum(m[4] is None for m in MATRIX) >= 4 and sum(m[4] is not None
                                                           for m in MATRIX) >= 4
+    assert {m[4] is None for m in MATRIX_2D} == {True, False}
 
 
 # -- the disagreements found, kept out of the matrix and documented -------------------------
