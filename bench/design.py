@@ -1,11 +1,12 @@
 """Cost of both tiers of ``bondlab design``, and the S17B3 prediction bands.
 
-    python bench/design.py [--runs N] [--no-dynamic] [--s17b3-dynamic]
+    python bench/design.py [--runs N] [--no-dynamic] [--s17b3-dynamic] [--pair-cost]
 
 1. The screen on the triangle mask with a 400 µm bow (``bondlab design triangle --bow
    400e-6 --screen-only``, the issue's acceptance case): median wall and CPU (process)
    time of N runs of the whole call (load, path, screen with its ±10 % verdicts, record)
-   without and with ``--margin bow`` (bisection), in one process after one warm-up call.
+   without and with ``--margin bow`` and ``--margin depth`` (bisection), in one process
+   after one warm-up call.
 2. The dynamic tier (one run each, wall and CPU time): ``design triangle --bow 400e-6``
    (the fidelity table's 2D model is over the budget for the run's 120 s: the 1D model
    with Eac = Ea·wc/w), at the default 3 cells per adhesive zone and at the coarse 1.5;
@@ -19,6 +20,11 @@
    ``--s17b3-dynamic``: 1D runs (coarse) at b = H/3 and H for each H on the bench
    geometry, with the simulator's straight start and started on the substrate
    (``[initial] plate = "conformed"``).
+4. ``--pair-cost``: the two-plate model's predicted CPU time
+   (:func:`bondlab.sim.cost.predicted_pair_run_cost_s`, no companion) against the measured
+   one (``time.process_time`` of :func:`bondlab.sim.driver.run_wave`) on the thesis beam
+   with a deformable bottom wafer clamped at both ends: 1D at 1.5, 3 and 6 cells, 2D at
+   1.5 cells, short runs.
 """
 
 from __future__ import annotations
@@ -109,6 +115,40 @@ def s17b3_dynamic() -> None:
                   f"{cpu:.1f} |")
 
 
+PAIR_RUNS = (("thesis_beam_1d", 2.0, 1.5), ("thesis_beam_1d", 1.0, 3.0),
+             ("thesis_beam_1d", 0.5, 6.0), ("thesis_beam", 0.3, 1.5))
+
+
+def pair_cost() -> None:
+    """Predicted against measured CPU time of two-plate runs (no companion)."""
+    from bondlab.sim.cost import predicted_pair_run_cost_s
+    from bondlab.sim.driver import Resolution, run_wave
+    from bondlab.sim.pair2d import BondingPair2D
+    from bondlab.sim.run2d import cross_nodes
+
+    print("\n| scene | t_end (s) | cells | steps | predicted CPU (s) | measured CPU (s) | "
+          "measured / predicted |")
+    print("|---|---|---|---|---|---|---|")
+    for name, t_end, cells in PAIR_RUNS:
+        sc = load_scene(name).with_overrides([f"run.t_end={t_end}",
+                                              "substrate.deformable=true",
+                                              "substrate.support=clamped"])
+        res = Resolution.for_scene(sc, cells)
+        model = "1d" if sc.plate.is_1d else "2d"
+        pred = predicted_pair_run_cost_s(sc, model, res, error_estimate=False)
+        make = None
+        if model == "2d":
+            y, sym = cross_nodes(sc, res.h_fine)
+
+            def make(g, sc=sc, y=y, sym=sym):
+                return BondingPair2D(sc, g, y, sym)
+        c0 = time.process_time()
+        run = run_wave(sc, res, t_end=t_end, make_problem=make)
+        cpu = time.process_time() - c0
+        print(f"| {name} two plates | {t_end:g} | {cells:g} | {run.diagnostics.get('steps')} "
+              f"| {pred:.2f} | {cpu:.2f} | {cpu / pred:.2f} |")
+
+
 def _range_mm(lo: float, hi: float) -> str:
     """``lo–hi`` in mm, one value when equal, a dash when undefined (NaN: bonds fully)."""
     if lo != lo:
@@ -137,14 +177,21 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=21)
     ap.add_argument("--no-dynamic", action="store_true", help="screen and bands only")
     ap.add_argument("--s17b3-dynamic", action="store_true", help="1D runs of S17B3 too")
+    ap.add_argument("--pair-cost", action="store_true",
+                    help="only the two-plate cost model against measured runs")
     args = ap.parse_args()
+    if args.pair_cost:
+        pair_cost()
+        return
     print(f"# bench/design.py — {platform.machine()}, Python {platform.python_version()}, "
           f"one process, median of {args.runs} runs")
     print("| call | median wall (s) | median CPU (s) |")
     print("|---|---|---|")
     for label, kw in (("design triangle --bow 400e-6 --screen-only", {}),
                       ("design triangle --bow 400e-6 --screen-only --margin bow",
-                       {"margin": "bow"})):
+                       {"margin": "bow"}),
+                      ("design triangle --bow 400e-6 --screen-only --margin depth",
+                       {"margin": "depth"})):
         wall, cpu = median_wall(args.runs, **kw)
         print(f"| {label} | {wall:.4f} | {cpu:.4f} |")
     if not args.no_dynamic:

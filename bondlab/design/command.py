@@ -30,10 +30,10 @@ from bondlab.design.dynamic import CELLS_PER_ZONE, has_pattern, run_dynamic
 from bondlab.design.floor import bonded_path
 from bondlab.design.margin import margin as margin_of
 from bondlab.design.path import BeamPath
-from bondlab.design.record import add_dynamic, design_record
+from bondlab.design.record import add_dynamic, add_failed_dynamic, design_record
 from bondlab.design.screen import screen
 from bondlab.design.substrate import Substrate, substrate_of
-from bondlab.errors import InputError
+from bondlab.errors import InputError, SolverError
 from bondlab.masks import list_masks, load_mask
 from bondlab.params import Cavity, Plate, Scene, load_scene, model_dir
 
@@ -41,9 +41,10 @@ __all__ = ["design", "design_scene", "load_target", "parse_waviness", "with_subs
 
 #: The screen's limit on a deformable bottom wafer (the two-plate model is time stepping).
 DEFORMABLE_NOTE = ("substrate.deformable: the screen treats the bottom wafer as rigid, in "
-                   "its natural shape (no static two-plate cost: the two-plate model, "
-                   "bondlab.sim.pair.BondingPair1D, is 1D time stepping only); the dynamic "
-                   "tier runs the two-plate model")
+                   "its natural shape (no static two-plate cost); the dynamic tier runs the "
+                   "two-plate model (bondlab.sim.pair.BondingPair1D, "
+                   "bondlab.sim.pair2d.BondingPair2D), its cost predicted by "
+                   "bondlab.sim.cost.predicted_pair_run_cost_s")
 _MASK_KEYS = {"rect", "polygon", "stripes"}
 _SCENE_KEYS = {"scenario", "plate", "fluid", "adhesion", "blade", "initial", "substrate",
                "edges", "gravity", "run", "cavity"}
@@ -204,9 +205,13 @@ def design_scene(scene: Scene, substrate: Substrate | None = None, *,
         record["notes"].append(DEFORMABLE_NOTE)
     dyn = None
     if not screen_only:
-        dyn = run_dynamic(scene, sub, model=dynamic, cells_per_zone=cells_per_zone,
-                          t_end=t_end, path=model_path)
-        add_dynamic(record, res, dyn, dyn.model == "1d" and has_pattern(model_path))
+        try:
+            dyn = run_dynamic(scene, sub, model=dynamic, cells_per_zone=cells_per_zone,
+                              t_end=t_end, path=model_path)
+        except SolverError as exc:  # reported as such: the screen's verdict, unconfirmed
+            add_failed_dynamic(record, res, exc, dynamic)
+        else:
+            add_dynamic(record, res, dyn, dyn.model == "1d" and has_pattern(model_path))
         if marg is not None and margin is not None:
             fixed = None if margin == "depth" or res.shut else path  # else per value
             marg["confirmation"] = confirm_margin(margin, scene, sub, marg, model=dynamic,

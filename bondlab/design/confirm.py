@@ -35,6 +35,7 @@ from bondlab.design.floor import FLOOR_NOTE, bonded_path, scaled_depths
 from bondlab.design.path import BeamPath
 from bondlab.design.screen import screen
 from bondlab.design.substrate import Substrate
+from bondlab.errors import SolverError
 from bondlab.params import Scene
 
 __all__ = ["DECIDABLE_DRIVE", "OFFSETS", "confirm_margin", "scene_with"]
@@ -124,13 +125,19 @@ def confirm_margin(kind: str, scene: Scene, substrate: Substrate, marg: dict, *,
         value = crit * (1.0 + s * delta)
         sc, sub = _at(kind, scene, substrate, value)
         p_screen, p_model = _paths(kind, sc, sub, path)
-        dyn = run_dynamic(sc, sub, model=model, cells_per_zone=cells_per_zone, path=p_model)
         res = screen(sc, sub, path=p_screen)
         out[side] = {"value": value, "screen_bonds_fully": res.verdict.bonds_fully,
-                     "screen_cavities_shut": len(res.shut),
-                     "dynamic_bonds_fully": dyn.bonds_fully, "status": dyn.status,
-                     "stop_x_m": dyn.stop_x, "x_final_m": dyn.x_final, "model": dyn.model,
-                     "wall_s": dyn.wall_s, "cpu_s": dyn.cpu_s}
+                     "screen_cavities_shut": len(res.shut)}
+        try:
+            dyn = run_dynamic(sc, sub, model=model, cells_per_zone=cells_per_zone,
+                              path=p_model)
+        except SolverError as exc:  # a numerical failure: reported, no verdict
+            out[side] |= {"dynamic_bonds_fully": None, "status": "failed", "error": str(exc),
+                          "stop_x_m": None, "x_final_m": None, "model": model}
+            continue
+        out[side] |= {"dynamic_bonds_fully": dyn.bonds_fully, "status": dyn.status,
+                      "stop_x_m": dyn.stop_x, "x_final_m": dyn.x_final, "model": dyn.model,
+                      "wall_s": dyn.wall_s, "cpu_s": dyn.cpu_s}
     out["confirmed"] = (out["safe"]["dynamic_bonds_fully"] is True
                         and out["fail"]["dynamic_bonds_fully"] is False)
     out["unconfirmed_cause"] = None if out["confirmed"] else _cause(out)
@@ -138,6 +145,8 @@ def confirm_margin(kind: str, scene: Scene, substrate: Substrate, marg: dict, *,
 
 
 def _says(side: dict) -> str:
+    if side["status"] == "failed":
+        return f"failed numerically ({side['error']})"
     if side["dynamic_bonds_fully"] is None:
         return "is undecided"
     return "bonds fully" if side["dynamic_bonds_fully"] else "stops"

@@ -16,8 +16,11 @@ trackers); nothing of the model is re-implemented here.
 
 ``auto`` keeps the 2D model only when the fidelity table's predicted cost of the scene run
 to the run's simulated time (:mod:`bondlab.sim.cost`: the grid the run builds, moving or
-covering the whole path, its pattern and t_end) is within :data:`DYNAMIC_BUDGET_S`;
-otherwise it runs the 1D model and says so.
+covering the whole path, its pattern and t_end; with a deformable bottom wafer the
+two-plate run's, :func:`bondlab.sim.cost.predicted_pair_run_cost_s`: both plates'
+unknowns, the pair's faster front) is within :data:`DYNAMIC_BUDGET_S`; otherwise it runs
+the 1D model and says so. A deformable bottom wafer runs the two-plate model in either
+(:class:`bondlab.sim.pair.BondingPair1D`, :class:`bondlab.sim.pair2d.BondingPair2D`).
 ``model="1d"`` forces the 1D model on any scene, which is what the agreement test and the
 margin confirmations use when the width does not decide the verdict:
 
@@ -85,7 +88,9 @@ class DynamicResult:
         Why this model (the fidelity table's sentence, or what the forced 1D model
         represents of the scene).
     status : str
-        ``reached_end``, ``stopped`` or ``t_end`` (neither within the simulated time).
+        ``reached_end``, ``stopped``, ``t_end`` (neither within the simulated time) or
+        ``island`` (the run ended on a stretch of plate bonded ahead of the front, which
+        reached the far edge while the wave from the start edge had not: undecided).
     front : DataFrame
         ``t_s``, ``x_front_m``: the leading front at every accepted step.
     lines : DataFrame or None
@@ -118,8 +123,19 @@ class DynamicResult:
         return {"reached_end": True, "stopped": False}.get(self.status)
 
     @property
+    def islands(self) -> list:
+        """Stretches bonded ahead of the wave from the start edge at the end, m."""
+        spans = self.diagnostics.get("bonded_spans_m") or []
+        x0 = float(self.front["x_front_m"].iloc[0])
+        return [list(s) for s in spans[1:]] if spans and spans[0][0] <= x0 else []
+
+    @property
     def x_final(self) -> float:
-        """Where the front is at the end of the run, m."""
+        """Where the wave from the start edge is at the end of the run, m (the leading
+        front, unless islands bonded ahead of it: then the end of its own stretch)."""
+        spans = self.diagnostics.get("bonded_spans_m") or []
+        if self.islands:
+            return float(spans[0][1])
         return float(self.front["x_front_m"].iloc[-1])
 
     @property
@@ -174,9 +190,14 @@ def choose_dynamic(scene: Scene, model: str = "auto", path: BeamPath | None = No
             return "1d", (f"fidelity table: {c.reason}; but the 2D model has the scene's "
                           f"own substrate only, which cannot express this one: 1d, {why_1d}")
         cost = c.predicted_cost_s  # from the scene: its grid, pattern and t_end (sim.cost)
+        if scene.substrate.deformable and c.model == "2d":  # two plates: both unknowns
+            from bondlab.sim.cost import predicted_pair_run_cost_s
+
+            cost = predicted_pair_run_cost_s(run, "2d")
         if c.model == "2d" and cost > DYNAMIC_BUDGET_S:
-            return "1d", (f"fidelity table: {c.reason}; its predicted cost for this run, "
-                          f"{cost:.0f} s, is over the {DYNAMIC_BUDGET_S:.0f} s budget "
+            pair = " (two plates)" if scene.substrate.deformable else ""
+            return "1d", (f"fidelity table: {c.reason}; its predicted cost for this run"
+                          f"{pair}, {cost:.0f} s, is over the {DYNAMIC_BUDGET_S:.0f} s budget "
                           f"(--dynamic 2d forces it): 1d, {why_1d}")
         return c.model, f"fidelity table: {c.reason}"
     if model == "2d":
@@ -247,6 +268,7 @@ def _run_1d(scene: Scene, substrate: Substrate, path: BeamPath, res: Resolution,
 
 
 def _run_2d(scene: Scene, substrate: Substrate, res: Resolution, t_end: float):
+    from bondlab.sim.pair2d import BondingPair2D
     from bondlab.sim.problem2d import BondingProblem2D
     from bondlab.sim.run2d import cross_nodes
     from bondlab.sim.trackers import LinesTracker
@@ -258,8 +280,9 @@ def _run_2d(scene: Scene, substrate: Substrate, res: Resolution, t_end: float):
     sc = dataclasses.replace(scene, run=dataclasses.replace(scene.run, t_end=float(t_end)))
     y, symmetric = cross_nodes(sc, res.h_fine)
     tracker = LinesTracker()
+    kind = BondingPair2D if sc.substrate.deformable else BondingProblem2D  # two plates
     run = run_wave(sc, res, t_end=t_end, extra_trackers=(tracker,),
-                   make_problem=lambda g: BondingProblem2D(sc, g, y, symmetric))
+                   make_problem=lambda g: kind(sc, g, y, symmetric))
     lines = pd.DataFrame({"t_s": np.repeat(tracker.t, y.size),
                           "y_m": np.tile(y, len(tracker.t)),
                           "x_front_m": np.concatenate(tracker.rows)})
@@ -310,6 +333,9 @@ def run_dynamic(scene: Scene, substrate: Substrate | None = None, *, model: str 
     else:
         run, front, lines = _run_2d(scene, substrate, res, t_end)
     status = run.reason if run.reason in ("reached_end", "stopped") else "t_end"
-    return DynamicResult(name, reason, status, front, t_end, time.perf_counter() - w0,
-                         time.process_time() - c0, res, lines, run.diagnostics,
-                         scene.initial.plate)
+    out = DynamicResult(name, reason, status, front, t_end, time.perf_counter() - w0,
+                        time.process_time() - c0, res, lines, run.diagnostics,
+                        scene.initial.plate)
+    if status == "reached_end" and out.islands and out.x_final < out.islands[-1][0]:
+        out.status = "island"  # an island touched the far edge, not the wave
+    return out

@@ -43,7 +43,13 @@ from __future__ import annotations
 from bondlab.design.floor import FLOOR_NOTE
 from bondlab.design.screen import ScreenResult
 
-__all__ = ["DYNAMIC_NOTE", "add_dynamic", "design_record", "disagreement"]
+__all__ = ["DYNAMIC_NOTE", "STOP_AGREE_M", "add_dynamic", "add_failed_dynamic",
+           "design_record", "disagreement"]
+
+#: Largest distance between the screen's and the simulation's stop that still agrees, m
+#: (the simulated front creeps towards the static equilibrium; tests/design/
+#: test_agreement.py finds them within it on every case of the matrix).
+STOP_AGREE_M = 5e-3
 
 #: What the nulls of the screen's record mean.
 DYNAMIC_NOTE = ("time_to_bond_s, zones[].velocity_m_s, features[].crossing_time_s and "
@@ -137,8 +143,18 @@ def disagreement(res: ScreenResult, dyn, pattern_1d: bool) -> str | None:
     """
     v = res.verdict
     if dyn.bonds_fully is not None and dyn.bonds_fully == v.bonds_fully:
-        return None
+        if v.bonds_fully or abs(dyn.stop_x - v.stop_x) <= STOP_AGREE_M:
+            return None
+        return _stops_apart(res, dyn)
     screen_says = "bonds fully" if v.bonds_fully else f"stops at x = {_mm(v.stop_x)}"
+    if dyn.status == "island":
+        spans = ", ".join(f"{_mm(a)}–{_mm(b)}" for a, b in dyn.islands)
+        return (f"undecided: the simulated plate ({dyn.model}) touched down ahead of the "
+                f"front and bonded there ({spans}), the bonded stretch reaching the far "
+                f"edge while the wave from the start edge was at x = {_mm(dyn.x_final)}: "
+                f"the run ended on an island, not on the wave (the plate started "
+                f"{dyn.start_plate!r} springs back where it is free and lands ahead); the "
+                f"screen says it {screen_says}, unconfirmed")
     if dyn.bonds_fully is None:
         return (f"undecided: the simulated front ({dyn.model}) neither reached the far edge "
                 f"nor stopped within {dyn.t_end_s:.3g} s (at x = {_mm(dyn.x_final)}); the "
@@ -167,6 +183,23 @@ def disagreement(res: ScreenResult, dyn, pattern_1d: bool) -> str | None:
     return (f"{head}: outside the screen's Eac ± 10 % band — the static criteria (Eac, El "
             "with the weight's relief, the trench range n·β) miss what the simulation "
             "resolves (the air, a stall the stop test takes for a stop): investigate")
+
+
+def _stops_apart(res: ScreenResult, dyn) -> str:
+    """Both stop, more than :data:`STOP_AGREE_M` apart: the two stops and the cause."""
+    v = res.verdict
+    head = (f"both stop, more than {STOP_AGREE_M * 1e3:g} mm apart: the screen at x = "
+            f"{_mm(v.stop_x)}, the simulation ({dyn.model}) at x = {_mm(dyn.stop_x)}")
+    if dyn.start_plate == "conformed":
+        return (f"{head}: the plate was started on the substrate ([initial] plate = "
+                "'conformed'), bent to its shape at t = 0, so the front does not pay the "
+                "bending El the screen charges it as it advances, and the free plate "
+                "springs back: not the screen's premise, so no confirmation of its stop")
+    if not res.robust:
+        return (f"{head}: near the margin, the screen's stop moves within Eac ± 10 % "
+                f"(Ch. V: {_mm(res.low.stop_x)} … {_mm(res.high.stop_x)})")
+    return (f"{head}: outside the screen's Eac ± 10 % band — the static criteria miss what "
+            "the simulation resolves: investigate")
 
 
 def add_dynamic(record: dict, res: ScreenResult, dyn, pattern_1d: bool) -> dict:
@@ -212,4 +245,25 @@ def add_dynamic(record: dict, res: ScreenResult, dyn, pattern_1d: bool) -> dict:
     record.update(stop_x_m=x, stop_cause=cause,
                   stop_kind=v.kind if not v.bonds_fully else "simulated",
                   wc_at_stop_m=None if res.path.one_d else float(res.path.bonded_width(x)))
+    return record
+
+
+def add_failed_dynamic(record: dict, res: ScreenResult, error: Exception, model: str) -> dict:
+    """Record a dynamic run that failed numerically (in place): no simulated verdict.
+
+    The screen's verdict stands, unconfirmed; ``dynamic.status`` is ``"failed"`` with the
+    solver's message, and ``disagreement`` says so. Nothing of the failed run is returned
+    as a result.
+    """
+    v = res.verdict
+    record["screen"] = {k: record[k] for k in ("bonds_fully", "stop_x_m", "stop_cause",
+                                               "stop_kind", "wc_at_stop_m")}
+    diag = getattr(error, "diagnostics", None) or {}
+    record["dynamic"] = {"model": model, "status": "failed", "bonds_fully": None,
+                         "stop_x_m": None, "error": str(error),
+                         "failed_at_t_s": diag.get("t")}
+    screen_says = "bonds fully" if v.bonds_fully else f"stops at x = {_mm(v.stop_x)}"
+    record["verdicts_agree"] = False
+    record["disagreement"] = (f"unconfirmed: the simulation ({model}) failed numerically "
+                              f"({error}); the screen says it {screen_says}")
     return record

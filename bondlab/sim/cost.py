@@ -160,3 +160,79 @@ def predicted_time_run_cost_s(scene: Scene, model: str, res=None,
     if error_estimate:
         total += time_run_cost(scene, model, res.coarser()).cpu_s
     return total
+
+
+#: (a s/step, b s/step, α) of the two-plate 1D model (finite-difference Jacobian on a
+#: coloured stencil and a sparse LU, :class:`bondlab.sim.pair.BondingPair1D`), against
+#: the nodes of both plates; fitted on bench/design.py --pair-cost (2-core machine).
+PAIR_1D_CONSTANTS = (0.0, 0.96, 1.0)
+#: Measured over predicted CPU of the two-plate 2D runs with :data:`COST_CONSTANTS`
+#: (bench/design.py --pair-cost: 3.07 and 2.47 at 0.3 and 0.6 s, 1.5 cells; the runs
+#: take 1.4–1.8× the steps per fine cell and their fixed zone is extended early).
+PAIR_2D_FACTOR = 2.8
+
+
+def predicted_pair_run_cost_s(scene: Scene, model: str, res=None,
+                              error_estimate: bool = True) -> float:
+    """Predicted CPU time of a two-plate time run (``substrate.deformable``), s.
+
+    The same count as :func:`time_run_cost` with what the two-plate model changes: the
+    front runs at the law's speed with the pair's rigidity D_b D/(D + D_b) (the two plates
+    share the bending; BENCHMARKS.md: 1.18–1.2× on flat for equal wafers, 2^(1/4)); the
+    fine zone is fixed and grows as the front passes its end
+    (:class:`bondlab.sim.grid.FineZonePolicy`), so the nodes are averaged over the grids
+    the front goes through; both plates are unknowns (twice the nodes); in 2D a step
+    costs what a 2D step of that size costs (:data:`COST_CONSTANTS`, one sparse LU of
+    the coupled system, :class:`bondlab.sim.pair2d.BondingPair2D`) times the measured
+    :data:`PAIR_2D_FACTOR`, in 1D :data:`PAIR_1D_CONSTANTS` (its Jacobian by finite
+    differences, not banded). Checked against measured runs: 1D 1.07–1.68×, 2D
+    0.88–1.10× (bench/design.py --pair-cost).
+
+    Parameters
+    ----------
+    scene : Scene
+        A ``wave`` scene with a deformable bottom wafer.
+    model : {"1d", "2d"}
+    res : Resolution, optional
+    error_estimate : bool
+        Add the companion run (cells × 2).
+
+    Returns
+    -------
+    float
+        CPU seconds.
+    """
+    import dataclasses
+
+    from bondlab.sim.driver import Resolution, _initial_front, fine_zone_policy
+    from bondlab.sim.grid import adhesive_zone_length
+    from bondlab.sim.run2d import cross_nodes
+
+    if model not in COST_CONSTANTS:
+        raise ValueError(f"no time-run cost model for {model!r}")
+    res = res or Resolution.for_scene(scene)
+    p, a, sub = scene.plate, scene.adhesion, scene.substrate
+    D_b = sub.E / (1.0 - p.nu**2) * sub.thickness**3 / 12.0
+    D_pair = p.D * D_b / (p.D + D_b)
+    Ea, eta = max(a.Ea, 1e-6), scene.fluid.eta
+    v = float(velocity_infinite(Ea, a.z0, eta, D_pair) if model == "1d" or p.is_1d
+              else velocity_2d(Ea, a.z0, eta, D_pair, p.width))
+    total = 0.0
+    for r in (res, res.coarser()) if error_estimate else (res,):
+        policy = dataclasses.replace(fine_zone_policy(scene, r.h_fine, scene.run.t_end),
+                                     moving=False)
+        x0 = _initial_front(scene, r.h_fine)
+        ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+        distance = max(min(v * scene.run.t_end, p.length - x0 - max(5 * ell, 1e-3)), 0.0)
+        grid, sizes = policy.initial(x0), []
+        for x in x0 + np.linspace(0.0, 1.0, 9) * distance:
+            while policy.due(grid, x):
+                grid = policy.next(grid, x)
+            sizes.append(grid.n)
+        ny = 1 if model == "1d" else cross_nodes(scene, r.h_fine)[0].size
+        nodes = 2.0 * float(np.mean(sizes)) * ny
+        ca, cb, alpha = PAIR_1D_CONSTANTS if model == "1d" else COST_CONSTANTS["2d"]
+        factor = 1.0 if model == "1d" else PAIR_2D_FACTOR
+        total += factor * (distance / r.h_fine + STEPS_START) * (ca + cb * (nodes / 1e4)
+                                                                  ** alpha)
+    return total

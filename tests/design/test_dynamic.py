@@ -155,7 +155,9 @@ def test_out_with_a_2d_front_draws_its_isochrones_and_writes_the_lines(tmp_path)
     res = screen(scene, substrate_of(scene))
     t = np.linspace(0.0, 10.0, 101)
     y = np.array([0.0, 0.01, 0.02])
-    x = np.minimum(0.012 * t, 0.1)  # reaches 100 mm at 8.3 s, then stays: a stop
+    stop = res.verdict.stop_x  # 149.7 mm: where the screen stops it (record.STOP_AGREE_M)
+    v = stop / 8.3
+    x = np.minimum(v * t, stop)  # reaches the stop at 8.3 s, then stays: a stop
     lines = pd.DataFrame({"t_s": np.repeat(t, 3), "y_m": np.tile(y, t.size),
                           "x_front_m": np.repeat(x, 3) - np.tile([0.002, 0.0, 0.002],
                                                                  t.size)})
@@ -163,9 +165,16 @@ def test_out_with_a_2d_front_draws_its_isochrones_and_writes_the_lines(tmp_path)
     dyn = DynamicResult("2d", "test", "stopped", front, 10.0, 1.0, 1.0,
                         Resolution(1e-4), lines)
     rec = add_dynamic(design_record(res, scene.name), res, dyn, False)
-    assert rec["model_used"] == "2d" and rec["stop_x_m"] == pytest.approx(0.1)
-    assert rec["disagreement"] is None and rec["verdicts_agree"]  # both stop
-    assert rec["zones"][0]["velocity_m_s"] == pytest.approx(0.012, rel=1e-6)
+    assert rec["model_used"] == "2d" and rec["stop_x_m"] == pytest.approx(stop)
+    assert rec["disagreement"] is None and rec["verdicts_agree"]  # both stop, same x
+    assert rec["zones"][0]["velocity_m_s"] == pytest.approx(v, rel=1e-6)
+    far = DynamicResult("2d", "test", "stopped", front.assign(
+        x_front_m=np.minimum(front["x_front_m"], stop - 0.02)), 10.0, 1.0, 1.0,
+        Resolution(1e-4), lines)
+    apart = add_dynamic(design_record(res, scene.name), res, far, False)
+    assert not apart["verdicts_agree"]
+    assert f"x = {(stop - 0.02) * 1e3:.1f} mm" in apart["disagreement"]
+    assert "more than 5 mm apart" in apart["disagreement"]
     from matplotlib.figure import Figure
 
     ax = Figure().subplots()
