@@ -67,3 +67,20 @@ def test_auto_budgets_the_two_plate_run():
     name, why = choose_dynamic(sc, t_end=2.0)
     assert name == "1d" and "(two plates)" in why and "budget" in why
     assert choose_dynamic(sc, t_end=0.05)[0] == "2d"  # short enough for two plates
+
+
+@pytest.mark.slow  # one 2D two-plate run of 0.05 s, ~6 s CPU
+def test_the_2d_tier_runs_two_plates_on_a_deformable_bottom():
+    """The 2D tier builds BondingPair2D: both plates' unknowns, 2 · nx · ny nodes."""
+    from bondlab.design.dynamic import run_dynamic
+    from bondlab.sim.driver import fine_zone_policy
+
+    sc = load_scene("thesis_beam").with_overrides(PAIR)
+    dyn = run_dynamic(sc, model="2d", cells_per_zone=1.5, t_end=0.05)
+    res = Resolution.for_scene(sc, 1.5)
+    run = sc.with_overrides(["run.t_end=0.05"])
+    nx = fine_zone_policy(run, res.h_fine, 0.05).initial(_initial_front(run, res.h_fine)).n
+    d = dyn.diagnostics
+    assert dyn.model == "2d" and d["regrids"] == 0
+    assert d["nodes"] == 2 * nx * d["ny"]  # a rigid bottom: nx · ny
+    assert dyn.x_final > float(dyn.front["x_front_m"].iloc[0])
