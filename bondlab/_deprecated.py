@@ -138,6 +138,14 @@ def renamed_keyword(new: str, value: Any, old: str, old_value: Any, *, unit: str
     return old_value, old
 
 
+def _alias(new: str) -> property:
+    """A read-only property returning the attribute ``new``."""
+
+    def get(self: Any) -> Any:
+        return getattr(self, new)
+    return property(get, doc=f"Deprecated name of ``{new}``, for one release.")
+
+
 def renamed_fields(renames: dict[str, str]) -> Callable[[type], type]:
     """Class decorator of a dataclass whose fields were renamed (old name → new name).
 
@@ -170,8 +178,7 @@ def renamed_fields(renames: dict[str, str]) -> Callable[[type], type]:
 
         cls.__init__ = __init__  # type: ignore[misc]
         for old, new in renames.items():
-            setattr(cls, old, property(lambda self, new=new: getattr(self, new),
-                                       doc=f"Deprecated name of ``{new}``, for one release."))
+            setattr(cls, old, _alias(new))
         return cls
 
     return decorate

@@ -70,7 +70,12 @@ class BeamPath:
     breakpoints : ndarray
         Sorted x where wc(x) may change slope or jump: 0, 2R and every shape's x
         extremities and vertices inside the beam, m.
+    floors : list of FloorCheck
+        The depth checks of its cavities' floors, set by
+        :func:`bondlab.design.floor.bonded_path` (empty otherwise).
     """
+
+    floors: list
 
     def __init__(self, scene: Scene, shapes: tuple[list, list] | None = None):
         self.length = scene.plate.length
@@ -94,6 +99,7 @@ class BeamPath:
         xs = np.unique(np.clip(np.asarray(xs, float), 0.0, self.length))
         self.breakpoints = xs
         self.segments = self._segments()
+        self.floors = []
 
     # -- bonded width -------------------------------------------------------------------
     def _intervals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

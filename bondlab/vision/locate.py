@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import cast
 
 import numpy as np
 import pandas as pd
@@ -212,7 +213,8 @@ class LineSet:
         raw = self.profiles(np.asarray(frame))
         f = _filter_profiles(raw if self.shading is None else raw / self.shading,
                              self.settings, out=self._buffers)
-        points, windows = [], []
+        points: list[FrontPoint | None] = []
+        windows = []
         for i, follower in enumerate(self.followers):
             window, expect, tol = follower.window(t_s)
             windows.append(window)
@@ -232,7 +234,7 @@ class LineSet:
                 point = _shading_blur_fix(point, self.spread2, self._dln[i], self._cols)
             follower.add(t_s, point.x_px)
             points[i] = point
-        return points, raw
+        return cast("list[FrontPoint]", points), raw  # every None replaced above
 
 
 def locate(frame, lines=3, *, width_px: int | None = None,

@@ -425,6 +425,8 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
     bounds = [ln.velocity_lower_bound_m_s for ln in per_line
               if ln.velocity_lower_bound_m_s is not None]
     stops = [ln for ln in per_line if ln.status == "stopped"]
+    stop_xs = [s.stop_x_m for s in stops if s.stop_x_m is not None]
+    stop_ts = [s.stop_t_s for s in stops if s.stop_t_s is not None]
     if status in ("too_fast", "too_few_frames"):
         v = u = None
     frames_used = len({f for ln in per_line for f in ln.frames_fitted})
@@ -435,7 +437,7 @@ def front_velocity(track: FrontTrack, *, window="auto", tol_rel: float = 0.03) -
         velocity_m_s=v, velocity_u_m_s=u, status=status, lines=per_line,
         frames_used=frames_used, dropped_frames=list(track.dropped_frames),
         velocity_lower_bound_m_s=max(bounds) if bounds else None,
-        stop_x_m=float(np.mean([s.stop_x_m for s in stops])) if stops else None,
-        stop_t_s=float(min(s.stop_t_s for s in stops)) if stops else None,
+        stop_x_m=float(np.mean(stop_xs)) if stop_xs else None,
+        stop_t_s=float(min(stop_ts)) if stop_ts else None,
         timestamp_jitter_s=jitter, metadata=metadata,
     )
