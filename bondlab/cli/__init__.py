@@ -46,8 +46,8 @@ def design(
                                  "(eq. II.18)."),
     Ea: float = typer.Option(None, "--ea", help="Adhesion energy Ea, J/m² (default: "
                              "scene's)."),
-    margin: str = typer.Option(None, "--margin", help="Bisect a margin: bow or Ea "
-                              "(depth: not defined by the screen, says why)."),
+    margin: str = typer.Option(None, "--margin", help="Bisect a margin: bow, Ea or depth "
+                              "(how much more bow, less Ea, shallower cavities)."),
     out: Path = typer.Option(None, "--out", help="Write design.png and the tables (CSV, "
                              "Parquet) here."),
     as_json: bool = JsonOpt,
