@@ -115,3 +115,20 @@ def test_2d_run_keeps_whole_fields_over_t_y_x():
                              z0, 15e-9) for y in ds["y_m"].to_numpy()]
     np.testing.assert_allclose(fronts, ds["x_front_lines_m"].isel(t_lines_s=-1), atol=1e-12)
     assert fronts[-1] > fronts[0]  # the free edge leads the centre line
+
+
+def test_a_two_plate_2d_run_keeps_its_gap_field():
+    """A deformable bottom wafer (BondingPair2D): the fields hold the gap u_top − u_bottom
+    on every row; its centre row is the profiles table's gap."""
+    from bondlab.sim.run import Resolution
+    from bondlab.sim.run2d import simulate_2d
+
+    scene = load_scene("thesis_beam").with_overrides(
+        ["run.t_end=0.05", "substrate.deformable=true", "substrate.support=clamped"])
+    res = simulate_2d(scene, Resolution.for_scene(scene, 1.5), error_estimate=False,
+                      snapshot_interval=0.025)
+    ds = res.to_xarray()
+    assert ds["gap_xy_m"].dims == ("t_s", "y_m", "x_m") and ds.sizes["t_s"] == 3
+    centre = ds["gap_xy_m"].sel(y_m=scene.plate.width / 2)
+    np.testing.assert_array_equal(centre.to_numpy(), ds["gap_m"].to_numpy())
+    assert float(ds["gap_xy_m"].min()) > 0.0  # no negative gap anywhere

@@ -98,6 +98,7 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         self.symmetric, self.nx, self.N = symmetric, t.nx, t.n
         self.n, self.ny = 2 * t.n, 2 * t.ny
         self.y = np.concatenate([t.y, t.y])  # the remap's view: two groups of rows
+        self.row_y = t.y  # the rows of the gap (row_fronts, field)
         self.s_nat = t.s.copy()
         self.s = np.concatenate([np.zeros(t.n), np.full(t.n, -1.0)])
         self.k_spacer = int(np.argmin(np.abs(grid.x - sub.spacer_x)))
@@ -288,6 +289,14 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         j = 0 if self.symmetric else self.top.ny // 2
         G, V = g.reshape(self.top.ny, self.nx), v.reshape(self.top.ny, self.nx)
         return self.grid.x, G[j].copy(), V[j].copy()
+
+    def field(self, y: np.ndarray):
+        """(x, y, gap, pressure) on every row, as :meth:`BondingProblem2D.field`: the gap
+        u_top − u_bottom and the air pressure are (ny, nx) arrays."""
+        g, _, v, _, _ = self.split(y)
+        ny = self.top.ny
+        return (self.grid.x, np.asarray(self.row_y), g.reshape(ny, self.nx).copy(),
+                v.reshape(ny, self.nx).copy())
 
     def row_fronts(self, gap: np.ndarray) -> np.ndarray:
         """The front on every row of the top group, m."""

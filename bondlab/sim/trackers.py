@@ -329,6 +329,7 @@ class LinesTracker(Tracker):
     def handle(self, state):
         self.t.append(state.t)
         self.rows.append(state.problem.row_fronts(state.gap))
-        self.ys.append(np.asarray(state.problem.y))
+        # the rows of the fronts (a two-plate problem's y holds both plates' rows)
+        self.ys.append(np.asarray(getattr(state.problem, "row_y", state.problem.y)))
         self.nodes_max = max(self.nodes_max, int(state.problem.n))
         return None
