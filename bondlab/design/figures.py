@@ -80,8 +80,8 @@ def screen_figure(res: ScreenResult, scene: Scene, dyn=None) -> Figure:
     ax1, ax2 = fig.subplots(2, 1, sharex=True, height_ratios=[1, 2])
     width = res.path.width
     _draw_mask(ax1, scene, width)
-    v = res.verdict
-    title = "bonds fully" if v.bonds_fully else f"stops at x = {v.stop_x * 1e3:.2f} mm"
+    stop_x = res.verdict.stop_x  # None: bonds fully
+    title = "bonds fully" if stop_x is None else f"stops at x = {stop_x * 1e3:.2f} mm"
     title = f"{scene.name}: {title} (static screen)"
     if dyn is not None:
         draw_isochrones(ax1, dyn, width)
@@ -96,10 +96,10 @@ def screen_figure(res: ScreenResult, scene: Scene, dyn=None) -> Figure:
     ax2.plot(x_mm, res.El * 1e3, lw=1.5, label=f"El at the front ({res.substrate.label})")
     for t in res.trenches:
         ax2.axvspan(t.x1 * 1e3, t.x2 * 1e3, color="tab:gray", alpha=0.4, lw=0)
-    if not v.bonds_fully:
+    if stop_x is not None:
         for ax in (ax1, ax2):
-            ax.axvline(v.stop_x * 1e3, color="tab:red", lw=1.2)
-        ax2.plot([v.stop_x * 1e3], [float(res.path.apparent_energy(res.Ea, v.stop_x)) * 1e3],
+            ax.axvline(stop_x * 1e3, color="tab:red", lw=1.2)
+        ax2.plot([stop_x * 1e3], [float(res.path.apparent_energy(res.Ea, stop_x)) * 1e3],
                  "o", color="tab:red", label="stop (screen)")
     ax2.set_xlabel("x along the path (mm)")
     ax2.set_ylabel("energy (mJ/m²)")

@@ -76,6 +76,9 @@ class BeamPath:
     """
 
     floors: list
+    #: The screen's samples of this path, cached by :func:`bondlab.design.screen._samples`
+    #: (absent until then).
+    _screen_samples: tuple[np.ndarray, np.ndarray, np.ndarray]
 
     def __init__(self, scene: Scene, shapes: tuple[list, list] | None = None):
         self.length = scene.plate.length
@@ -93,11 +96,11 @@ class BeamPath:
         self._rects = np.array([(x0, x1, max(y0, 0.0), min(y1, self.width))
                                 for x0, x1, y0, y1 in rects], dtype=float).reshape(-1, 4)
         self._polys = [(np.asarray(xs, float), np.asarray(ys, float)) for xs, ys in polys]
-        xs = [0.0, self.length, *self._rects[:, 0], *self._rects[:, 1]]
+        xs: list[float] = [0.0, self.length, *self._rects[:, 0], *self._rects[:, 1]]
         for px, _ in self._polys:
             xs += list(px)
-        xs = np.unique(np.clip(np.asarray(xs, float), 0.0, self.length))
-        self.breakpoints = xs
+        self.breakpoints: np.ndarray = np.unique(np.clip(np.asarray(xs, float), 0.0,
+                                                         self.length))
         self.segments = self._segments()
         self.floors = []
 

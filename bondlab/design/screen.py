@@ -106,7 +106,8 @@ class ScreenResult:
 def _samples(path: BeamPath) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Samples x (uniform, plus each breakpoint and points just either side of it), wc(x)
     and the in-trench mask, cached on the path (they depend on the geometry only)."""
-    cached = getattr(path, "_screen_samples", None)
+    cached: tuple[np.ndarray, np.ndarray, np.ndarray] | None = getattr(
+        path, "_screen_samples", None)
     if cached is not None:
         return cached
     L = path.length
@@ -210,8 +211,8 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
     past = min(stop_energy + 1e-6 * path.length, np.nextafter(path.length, 0.0))
     Eac = float(path.apparent_energy(Ea, past))
     El = float(cost(past))
-    wc = float(path.bonded_width(stop_energy))
-    return Verdict(stop_energy, "energy", _energy_cause(stop_energy, Eac, El, wc, label))
+    wc_stop = float(path.bonded_width(stop_energy))
+    return Verdict(stop_energy, "energy", _energy_cause(stop_energy, Eac, El, wc_stop, label))
 
 
 def screen(scene: Scene, substrate: Substrate, *, Ea: float | None = None,
@@ -242,10 +243,14 @@ def screen(scene: Scene, substrate: Substrate, *, Ea: float | None = None,
     trenches = [check_trench(a, b, substrate, length=path.length, D=D, q=q, beta=beta,
                              range_betas=range_betas) for a, b in path.trenches()]
     qf = front_weight(scene)
-    kw = dict(q=q, beta=beta, trenches=trenches, range_betas=range_betas, q_front=qf)
-    nominal = verdict(path, substrate, Ea, D, **kw)
-    low = verdict(path, substrate, Ea * (1.0 - EAC_UNCERTAINTY), D, **kw)
-    high = verdict(path, substrate, Ea * (1.0 + EAC_UNCERTAINTY), D, **kw)
+
+    def at(ea: float) -> Verdict:
+        return verdict(path, substrate, ea, D, q=q, beta=beta, trenches=trenches,
+                       range_betas=range_betas, q_front=qf)
+
+    nominal = at(Ea)
+    low = at(Ea * (1.0 - EAC_UNCERTAINTY))
+    high = at(Ea * (1.0 + EAC_UNCERTAINTY))
     return ScreenResult(nominal, x, wc, apparent_energy(Ea, wc, path.width),
                         substrate.front_cost(x, D, qf, path.length), trenches, low, high,
                         Ea, D, substrate, path, qf, getattr(path, "floors", None))
