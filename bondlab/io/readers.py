@@ -8,7 +8,9 @@ The readers are internal: open a source with :func:`bondlab.io.open_sequence`.
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -24,6 +26,9 @@ from bondlab.io.images import (
     _tifffile_checked,
     read_image,
 )
+
+if TYPE_CHECKING:
+    from av.container import InputContainer
 
 # -- readers: one frame at a time, by position ----------------------------------------
 
@@ -80,7 +85,8 @@ class _StackReader:
 
     def __init__(self, path: Path):
         self.path = path
-        self._tif = tif = None
+        self._tif: tifffile.TiffFile | None = None
+        tif = None
         try:
             with _tifffile_checked(str(path), "a complete multi-page TIFF"):
                 tif = tifffile.TiffFile(path)
@@ -112,16 +118,16 @@ class _StackReader:
     def source_of(self, i: int) -> str:
         return f"{self.path} page {i + 1}"
 
-    def _read_contiguous(self, shape, dtype, offset: int, nbytes: int) -> np.ndarray:
+    def _read_contiguous(self, fd: int, shape, dtype, offset: int, nbytes: int) -> np.ndarray:
         dt = np.dtype(dtype).newbyteorder(self.byteorder)
         count = int(np.prod(shape))
         if nbytes < count * dt.itemsize:
             raise ValueError("short page")
         data = np.empty(count, dtype=dt)
-        view = memoryview(data).cast("B")
+        view = data.data.cast("B")
         done = 0
         while done < view.nbytes:  # pread may return less than asked
-            got = os.preadv(self._fd, [view[done:]], offset + done)
+            got = os.preadv(fd, [view[done:]], offset + done)
             if got <= 0:
                 raise ValueError("truncated page")
             done += got
@@ -134,7 +140,7 @@ class _StackReader:
             raise InputError(source, "image", "an open sequence", got="closed")
         try:
             if contiguous and self._fd is not None:
-                image = self._read_contiguous(shape, dtype, *contiguous)
+                image = self._read_contiguous(self._fd, shape, dtype, *contiguous)
             else:
                 with _tifffile_checked(source):
                     image = self._pages[i].asarray()
@@ -145,8 +151,9 @@ class _StackReader:
         return _check_gray(image, source)
 
     def close(self) -> None:
-        if getattr(self, "_tif", None) is not None:
-            self._tif.close()
+        tif = getattr(self, "_tif", None)
+        if tif is not None:
+            tif.close()
             self._tif = None
 
     def __del__(self) -> None:  # a Sequence not closed by its user: no ResourceWarning
@@ -160,7 +167,7 @@ class _VideoReader:
 
     def __init__(self, path: Path):
         self.path = path
-        self._capture = None
+        self._capture: cv2.VideoCapture | None = None
         self._position = 0
         said: list[str] = []
         with _native_stderr(said):
@@ -187,15 +194,16 @@ class _VideoReader:
     def read(self, i: int) -> np.ndarray:
         said: list[str] = []
         with _native_stderr(said):
-            if self._capture is None or i < self._position:
+            capture = self._capture
+            if capture is None or i < self._position:
                 self.close()
-                self._capture = cv2.VideoCapture(str(self.path))
+                capture = self._capture = cv2.VideoCapture(str(self.path))
                 self._position = 0
             while self._position < i:
-                if not self._capture.grab():
+                if not capture.grab():
                     break
                 self._position += 1
-            ok, image = self._capture.read()
+            ok, image = capture.read()
         if not ok:
             raise InputError(self.source_of(i), "image", "a decodable video frame",
                              got=_decoder_said(said))
@@ -260,7 +268,7 @@ class _PyAVReader:
         import av
 
         self.path = path
-        self._container = None
+        self._container: InputContainer | None = None
         said: list[str] = []
         try:
             with _native_stderr(said):
@@ -270,13 +278,13 @@ class _PyAVReader:
                              got=_decoder_said(said) or _one_line(exc)) from None
         self._container = container
         try:
-            self._index(av)
+            self._index(av, container)
         except BaseException:
             self.close()
             raise
 
-    def _index(self, av) -> None:
-        container, path = self._container, self.path
+    def _index(self, av, container: InputContainer) -> None:
+        path = self.path
         if not container.streams.video:
             raise InputError(str(path), "streams", "a video stream", got="none")
         stream = self._stream = container.streams.video[0]
@@ -291,7 +299,8 @@ class _PyAVReader:
             pass  # a damaged tail: the frames before it stay readable
         if not pts:
             raise InputError(str(path), "frames", "at least one readable video frame", got=0)
-        self.times_s = None
+        self.times_s: np.ndarray | None = None
+        self._pts: np.ndarray | None
         pts_sorted = np.sort(np.asarray([-1 if p is None else p for p in pts], np.int64))
         if all(p is not None for p in pts) and np.all(np.diff(pts_sorted) > 0):
             order = np.argsort(np.asarray(pts, dtype=np.int64), kind="stable")
@@ -308,7 +317,7 @@ class _PyAVReader:
         self._slot = {} if self._pts is None else {int(p): k for k, p in enumerate(self._pts)}
         self.count = len(pts)
         self._cache: dict[int, np.ndarray] = {}
-        self._decoder = None
+        self._decoder: Iterator[Any] | None = None
         self._pos = -1  # index of the last frame the decoder gave
         try:
             self.read(0)
@@ -322,14 +331,15 @@ class _PyAVReader:
     def source_of(self, i: int) -> str:
         return f"{self.path} frame {i + 1}"
 
-    def _seek(self, i: int) -> None:
+    def _seek(self, container: InputContainer, i: int) -> Iterator[Any]:
         """Position the decoder before frame ``i``: at its keyframe, or at the start."""
         keys = np.flatnonzero(self._is_key[: i + 1])
         k = int(keys[-1]) if keys.size else 0
         target = 0 if self._pts is None else int(self._pts[k])
-        self._container.seek(target, stream=self._stream, backward=True, any_frame=False)
-        self._decoder = self._container.decode(self._stream)
+        container.seek(target, stream=self._stream, backward=True, any_frame=False)
+        decoder = self._decoder = container.decode(self._stream)
         self._pos = k - 1
+        return decoder
 
     def _ahead_without_key(self, i: int) -> bool:
         if self._decoder is None or i <= self._pos:
@@ -341,12 +351,14 @@ class _PyAVReader:
 
         if i in self._cache:
             return self._cache[i]
-        if self._container is None:
+        container = self._container
+        if container is None:
             raise InputError(self.source_of(i), "image", "an open video", got="closed")
         try:
-            if not self._ahead_without_key(i):
-                self._seek(i)
-            for frame in self._decoder:
+            decoder = self._decoder
+            if decoder is None or not self._ahead_without_key(i):  # (None: not ahead)
+                decoder = self._seek(container, i)
+            for frame in decoder:
                 k = self._pos + 1 if self._pts is None else self._slot.get(frame.pts)
                 if k is None:
                     continue
@@ -368,8 +380,9 @@ class _PyAVReader:
         return _check_gray(self._cache[i], self.source_of(i))
 
     def close(self) -> None:
-        if getattr(self, "_container", None) is not None:
-            self._container.close()
+        container = getattr(self, "_container", None)
+        if container is not None:
+            container.close()
             self._container = None
 
     def __del__(self) -> None:
