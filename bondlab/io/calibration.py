@@ -359,7 +359,7 @@ def _edge_profile(image: np.ndarray, model) -> tuple[float, float, dict]:
         except RuntimeError:  # no convergence: no correction
             return failed
         sigma = abs(float(popt[5]))
-    if not np.all(np.isfinite(cov)):
+    if popt is None or cov is None or not np.all(np.isfinite(cov)):  # (None: not fitted)
         return failed
     gx, gy = np.array([0, 0, 1, 1, 0, 0.0]), np.array([0, 0, 1, -1, 0, 0.0])
     offsets = {"x": (float(gx @ popt), float(np.sqrt(gx @ cov @ gx))),

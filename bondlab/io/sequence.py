@@ -260,23 +260,23 @@ def _open_path(path: Path, *, fps, timestamps, name, roi, direction, px_per_mm) 
             reader.close()
             raise
     if ext in ("tif", "tiff"):
-        reader = _StackReader(path)
+        stack = _StackReader(path)
         match = _FRAME_NAME.match(path.name)
-        if len(reader) == 1 and match:
-            reader.close()
+        if len(stack) == 1 and match:
+            stack.close()
             return _open_folder(
                 path.parent, fps=fps, timestamps=timestamps, name=match["name"], **kwargs
             )
         try:
-            return _open_indexed(reader, path, "stack", fps=fps, timestamps=timestamps,
+            return _open_indexed(stack, path, "stack", fps=fps, timestamps=timestamps,
                                  **kwargs)
         except BaseException:
-            reader.close()
+            stack.close()
             raise
-    if _FRAME_NAME.match(path.name):
+    match = _FRAME_NAME.match(path.name)
+    if match:
         return _open_folder(
-            path.parent, fps=fps, timestamps=timestamps, name=_FRAME_NAME.match(path.name)["name"],
-            **kwargs,
+            path.parent, fps=fps, timestamps=timestamps, name=match["name"], **kwargs
         )
     raise InputError(str(path), "path", "a folder, a .tif/.tiff stack or an .avi (or "
                      + ", ".join(f".{e}" for e in VIDEO_EXTENSIONS[1:])
