@@ -26,6 +26,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -89,7 +90,7 @@ class LiveTracker:
         self._roi, self._direction = roi, direction
         self._n_lines, self._width_px = lines, width_px
         self._sigma_px = sigma_px
-        self._locate = {"sigma_px": sigma_px, "method": method, "min_snr": min_snr,
+        self._locate: dict[str, Any] = {"sigma_px": sigma_px, "method": method, "min_snr": min_snr,
                         "rel_strength": rel_strength, "min_contrast": min_contrast}
         self.window = window
         self._rows: list[tuple] = []
@@ -101,12 +102,13 @@ class LiveTracker:
         self.reference_frame: np.ndarray | None = None
         self.dropped_frames: list[int] = []
 
-    def _start(self, image: np.ndarray) -> None:
-        self._seq = Sequence.from_frames([image], [0.0], roi=self._roi,
-                                         direction=self._direction, px_per_mm=self._calibration)
-        px_x, px_y, u_rel, _ = _scale(self._seq, None)
+    def _start(self, image: np.ndarray) -> Sequence:
+        seq = self._seq = Sequence.from_frames([image], [0.0], roi=self._roi,
+                                               direction=self._direction,
+                                               px_per_mm=self._calibration)
+        px_x, px_y, u_rel, _ = _scale(seq, None)
         self.px_per_m, self.scale_u_rel = (px_x, px_y), u_rel
-        first = self._seq[0]
+        first = seq[0]
         self.reference_frame = first
         edges = beam_edges(first)
         self.geometry = measuring_lines([edges], self._n_lines, self._width_px)
@@ -115,14 +117,16 @@ class LiveTracker:
                            for _ in range(len(self.geometry))]
         self._line_rows = list(self.geometry.itertuples(index=False))
         self._rows_px = self.geometry["row"].to_numpy(float)
+        return seq
 
     def add(self, number: int, time_s: float, image: np.ndarray) -> list[float]:
         """Locate the front on one raw frame; returns its x (m, NaN: none) per line."""
-        if self._seq is None:
-            self._start(image)
+        seq = self._seq
+        if seq is None:
+            seq = self._start(image)
             self._t0 = float(time_s)
-        frame = self._seq.orient(np.asarray(image))
-        t = float(time_s) - self._t0
+        frame = seq.orient(np.asarray(image))
+        t = float(time_s) - cast(float, self._t0)  # set with the sequence, by the first frame
         px_x = self.px_per_m[0]
         xs, points, profiles = [], [], []
         for line, follower in zip(self._line_rows, self._followers, strict=True):
@@ -168,13 +172,14 @@ class LiveTracker:
         """The frames so far as a :class:`~bondlab.vision.track.FrontTrack`."""
         numbers = np.asarray(self._numbers, dtype=np.int64)
         times = np.asarray(self._times, dtype=np.float64)
-        cols = self.reference_frame.shape[1]
+        reference = cast(np.ndarray, self.reference_frame)  # set by the first frame
+        cols = reference.shape[1]
         return FrontTrack(
             fronts=self.fronts, lines=self.geometry, contours=None, frame_numbers=numbers,
             times_s=times, dropped_frames=list(self.dropped_frames),
             frame_interval_s=detect_long_intervals(numbers, times)[1],
             field_m=(0.0, (cols - 1) / self.px_per_m[0]), px_per_m=self.px_per_m,
-            scale_u_rel=self.scale_u_rel, reference_frame=self.reference_frame,
+            scale_u_rel=self.scale_u_rel, reference_frame=reference,
             metadata={"live": True},
         )
 
