@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu, spsolve
+from scipy.sparse.linalg import SuperLU, splu, spsolve
 
 from bondlab.errors import SolverError
 from bondlab.params import Scene
@@ -59,7 +59,7 @@ class BondingPair1D(BondingProblem1D):
         self.ny, self.symmetric, self.y = 2, False, np.zeros(2)  # two "rows" (remap)
         # the stepper's gap check and step scale: g on the top group, u_b + 1 m below
         self.s_state = np.concatenate([np.zeros(nx), np.full(nx, -1.0)])
-        self._lu = None
+        self._lu: SuperLU | None = None
         self._edge_mode = False
 
     #: While True, ``s`` is the bottom wafer's altitude (the top plate's own pieces);
@@ -197,13 +197,14 @@ class BondingPair1D(BondingProblem1D):
     def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
                       first: bool = True) -> np.ndarray:
         """−J⁻¹F with SuperLU (the factorisation kept within a step)."""
-        if first or self._lu is None:
+        lu = self._lu
+        if first or lu is None:
             J = self.jacobian(y, c_udot).tocsc()
             try:
-                self._lu = splu(J, permc_spec="COLAMD")
+                lu = self._lu = splu(J, permc_spec="COLAMD")
             except RuntimeError as exc:
                 raise SolverError(f"sparse LU failed: {exc}", {}) from None
-        return self._lu.solve(-F)
+        return lu.solve(-F)
 
     def profile(self, y: np.ndarray):
         """(x, gap, pressure) along the beam."""

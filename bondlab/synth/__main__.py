@@ -15,6 +15,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import tifffile
 
@@ -39,7 +40,7 @@ FIXTURE_SPECS = {
     ),
 }
 #: The calibration disk fixture: render_disk keyword arguments.
-DISK_FIXTURE = {
+DISK_FIXTURE: dict[str, Any] = {
     "shape": (160, 180), "diameter_mm": 10.0, "px_per_mm_x": 12.0,
     "px_per_mm_y": 12.3,
     "blur_px": 1.5, "noise_rel": 0.01, "bit_depth": 16, "rng": 3,

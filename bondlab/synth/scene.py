@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -255,7 +256,8 @@ def front_positions_m(spec: WaveSpec, t_s: float, rows) -> np.ndarray:
 
 def particle_bubbles(spec: WaveSpec) -> list[tuple[float, float, float, float]]:
     """All bubbles (x_m, y_m, radius_m, height_m): the given ones plus seeded particles."""
-    bubbles = [tuple(float(v) for v in b) for b in spec.bubbles]
+    bubbles = [cast(tuple[float, float, float, float], tuple(float(v) for v in b))
+               for b in spec.bubbles]  # (x_m, y_m, radius_m, height_m) as given
     if spec.n_particles:
         rng = np.random.default_rng([spec.seed, 1])
         top, bottom = spec.beam_edges
