@@ -39,10 +39,12 @@ from bondlab.params import Cavity, Plate, Scene, load_scene, model_dir
 
 __all__ = ["design", "design_scene", "load_target", "parse_waviness", "with_substrate"]
 
-#: The screen's limit on a deformable bottom wafer (the two-plate model is time stepping).
-DEFORMABLE_NOTE = ("substrate.deformable: the screen treats the bottom wafer as rigid, in "
-                   "its natural shape (no static two-plate cost); the dynamic tier runs the "
-                   "two-plate model (bondlab.sim.pair.BondingPair1D, "
+#: The screen on a deformable bottom wafer (bondlab.design.substrate: two plates).
+DEFORMABLE_NOTE = ("substrate.deformable: the screen charges the two-plate cost, the rigid "
+                   "bottom's El times D_b/(D + D_b), where the bottom wafer is free to bend "
+                   "(support 'free'), and the rigid bottom's El, an upper bound, where its "
+                   "ends are clamped (the free pair's is the lower bound); the dynamic tier "
+                   "runs the two-plate model (bondlab.sim.pair.BondingPair1D, "
                    "bondlab.sim.pair2d.BondingPair2D), its cost predicted by "
                    "bondlab.sim.cost.predicted_pair_run_cost_s")
 _MASK_KEYS = {"rect", "polygon", "stripes"}
@@ -117,7 +119,7 @@ def with_substrate(scene: Scene, bow: float | None, waviness: str | None,
         sub = dataclasses.replace(sub, shape="sinusoid", amplitude=a, periods=n)
     adhesion = scene.adhesion
     if Ea is not None:
-        finite_number(Ea, "--Ea", "E", positive=True, expected="an adhesion energy > 0, J/m²")
+        finite_number(Ea, "--ea", "E", positive=True, expected="an adhesion energy > 0, J/m²")
         adhesion = dataclasses.replace(adhesion, Ea=float(Ea))
     return dataclasses.replace(scene, substrate=sub, adhesion=adhesion)
 

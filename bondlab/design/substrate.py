@@ -21,6 +21,18 @@ gains (the energy argument of thesis IV.4.4; docs/physics.md §4).
   k = nπ/R, so El(x) = D a² k⁴ sin²(kx − π) / 2, between 0 and D a² k⁴/2 (derived here: the
   thesis gives the profile, not its cost).
 * ``flat``: κ = 0, El = 0.
+
+**A deformable bottom wafer** (``[substrate] deformable = true``, two plates). Where the
+bottom wafer is free to bend (``support = "free"``), the bonded pair takes the common
+curvature κ that minimises D κ²/2 + D_b (κ − κ_s)²/2, κ = D_b κ_s / (D + D_b) (the two
+Kirchhoff plates of the simulator bend each about its own mid-plane, coupled by the gap
+only), and stores D D_b / (D + D_b) · κ_s² / 2: the rigid bottom's El times
+:attr:`Substrate.pair_factor` = D_b / (D + D_b) (½ for two identical wafers). A bottom
+wafer clamped at its ends (``clamped``, ``spacer``) keeps its natural shape admissible, so
+the rigid bottom's El is an upper bound of its cost and the free pair's a lower bound; the
+screen charges the upper bound there (``pair_factor`` 1) and says so. With the plate's
+weight the relief of :meth:`Substrate.front_cost` is the top plate's, and the factor
+scales the whole cost at the front (exact without weight).
 """
 
 from __future__ import annotations
@@ -35,7 +47,7 @@ from bondlab.errors import InputError
 from bondlab.laws import bow_elastic_energy, spacer_elastic_energy
 from bondlab.params import Scene
 
-__all__ = ["Substrate", "bending_energy", "substrate_of"]
+__all__ = ["Substrate", "bending_energy", "pair_factor", "substrate_of"]
 
 
 def bending_energy(kappa, D):
@@ -67,6 +79,9 @@ class Substrate:
     far_clamp : bool
         ``True``: the bottom beam is also clamped at x_spacer + Rb and comes back down
         after the spacer (Fig. IV.31); ``False``: it stays at b (the scene's ``spacer``).
+    pair_factor : float
+        Fraction of the rigid bottom's elastic cost that bonding stores: D_b / (D + D_b)
+        for a deformable bottom wafer free to bend, 1 for a rigid one (module docstring).
     """
 
     shape: str = "flat"
@@ -77,10 +92,14 @@ class Substrate:
     Rb: float = 0.09
     x_spacer: float = 0.09
     far_clamp: bool = False
+    pair_factor: float = 1.0
 
     def __post_init__(self):
         if self.shape not in ("flat", "bow", "sinusoid", "spacer"):
             raise InputError("substrate", "shape", "flat, bow, sinusoid or spacer", self.shape)
+        if not 0.0 < self.pair_factor <= 1.0:
+            raise InputError("substrate", "pair_factor", "a fraction in (0, 1]",
+                             self.pair_factor)
         for name in ("bow", "amplitude"):
             finite_number(getattr(self, name), "substrate", name, non_negative=True,
                           expected="a finite number >= 0, m")
@@ -156,14 +175,15 @@ class Substrate:
         D κ²/2 otherwise (waviness).
         """
         x = np.asarray(x, dtype=float)
+        f = self.pair_factor  # two plates: D D_b / (D + D_b) for D (module docstring)
         if self.shape == "bow":
-            return np.full(x.shape, float(bow_elastic_energy(self.bow, self.R, D)))
+            return np.full(x.shape, f * float(bow_elastic_energy(self.bow, self.R, D)))
         if self.shape == "spacer":
             xi, inside = self._spacer_xi(x)
             if not self.far_clamp:
                 inside = inside & (x <= self.x_spacer)
-            return np.where(inside, spacer_elastic_energy(xi, self.bow, self.Rb, D), 0.0)
-        return bending_energy(self.curvature(x), D)
+            return np.where(inside, f * spacer_elastic_energy(xi, self.bow, self.Rb, D), 0.0)
+        return f * bending_energy(self.curvature(x), D)
 
     def front_cost(self, x, D: float, q: float = 0.0, length: float | None = None):
         """Elastic cost at the front with the relief of the free plate's weight, J m⁻².
@@ -182,7 +202,7 @@ class Substrate:
             return El
         kap = self.curvature(x)
         relief = q * np.maximum(length - x, 0.0) ** 2 / (2.0 * D)
-        dome = 0.5 * D * np.maximum(-kap - relief, 0.0) ** 2
+        dome = self.pair_factor * 0.5 * D * np.maximum(-kap - relief, 0.0) ** 2
         return np.where(kap < 0.0, dome, El)
 
     @property
@@ -218,7 +238,19 @@ class Substrate:
             out |= {"amplitude_m": self.amplitude, "periods": self.periods}
         if self.shape == "spacer":
             out |= {"Rb_m": self.Rb, "x_spacer_m": self.x_spacer, "far_clamp": self.far_clamp}
+        if self.pair_factor != 1.0:
+            out["pair_factor"] = self.pair_factor
         return out
+
+
+def pair_factor(scene: Scene) -> float:
+    """D_b / (D + D_b) for a deformable bottom wafer free to bend, else 1 (module
+    docstring); D_b from ``substrate.E``, ``substrate.thickness`` and the plate's ν."""
+    sub, pl = scene.substrate, scene.plate
+    if not sub.deformable or sub.support != "free":
+        return 1.0
+    D_b = sub.E / (1.0 - pl.nu**2) * sub.thickness**3 / 12.0
+    return D_b / (pl.D + D_b)
 
 
 def substrate_of(scene: Scene) -> Substrate:
@@ -226,4 +258,4 @@ def substrate_of(scene: Scene) -> Substrate:
     sub = scene.substrate
     return Substrate(shape=sub.shape, R=scene.plate.R, bow=sub.bow, amplitude=sub.amplitude,
                      periods=sub.periods, Rb=sub.spacer_length, x_spacer=sub.spacer_length,
-                     far_clamp=False)
+                     far_clamp=False, pair_factor=pair_factor(scene))
