@@ -7,7 +7,7 @@ to the end time and, after every accepted step, a
 a :class:`~bondlab.sim.trackers.Stop` ends the run, a
 :class:`~bondlab.sim.trackers.Regrid` makes the controller build a new problem (the
 ``regrid`` callback) and move the state and the step history onto it
-(:func:`~bondlab.sim.discrete.remap_state`).
+(:func:`~bondlab.sim.discrete.remap_state`, the gap as a cubic spline along x).
 
 Examples
 --------
@@ -98,7 +98,8 @@ class Controller:
                               {"front_m": event.front_m})
         old = self.stepper.problem
         new = self.regrid(old, event)
-        self.stepper.remap(lambda y: remap_state(y, old, new))
+        # the gap as a cubic spline: a linear remap puts bending energy into the kinks
+        self.stepper.remap(lambda y: remap_state(y, old, new, along="cubic"))
         self.stepper.problem = new
 
     def run(self, t_end: float) -> ControllerRun:

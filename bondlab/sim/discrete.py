@@ -15,6 +15,7 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from bondlab.params import Scene
 from bondlab.sim.grid import Grid1D
@@ -152,7 +153,8 @@ def _row_fraction(problem) -> np.ndarray:
     return problem.y / w
 
 
-def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem) -> np.ndarray:
+def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem,
+                along: str = "linear") -> np.ndarray:
     """A state of ``old`` moved onto the nodes of ``new`` by linear interpolation.
 
     Along x every row is interpolated onto the new x-nodes (both in the same frame; beyond
@@ -167,6 +169,16 @@ def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem) -> np
     y : ndarray
         State of ``old``, shape (3 · old.n,).
     old, new : DiscreteProblem
+    along : {"linear", "cubic"}
+        How the gap is interpolated along x. ``linear`` leaves a kink at every old node:
+        on a finer new grid its curvature is concentrated on one new cell, and the
+        bending energy of a smooth plate moved from cells H onto cells h grows by H/h
+        there (a regrid of the 2D waviness run put 2 % of its energy throughput into the
+        plate that way). ``cubic`` is a cubic spline of the gap (C², so the moved plate
+        keeps its curvature), kept above the smaller of the two old gaps around each new
+        node (no undershoot into the well or the substrate); the pressure and the
+        curvature unknown stay linear (the first Newton iteration makes them
+        consistent).
 
     Returns
     -------
@@ -175,18 +187,33 @@ def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem) -> np
     """
     Y = y.reshape(old.ny, old.nx, 3).copy()
     Y[:, :, 0] -= np.reshape(old.s, (old.ny, old.nx))  # the gap, not the altitude
-    along = np.empty((old.ny, new.nx, 3))
+    moved = np.empty((old.ny, new.nx, 3))
     for j in range(old.ny):
         for k in range(3):
-            along[j, :, k] = np.interp(new.grid.x, old.grid.x, Y[j, :, k])
+            moved[j, :, k] = np.interp(new.grid.x, old.grid.x, Y[j, :, k])
+    if along not in ("linear", "cubic"):
+        raise ValueError(f"remap along={along!r}: 'linear' or 'cubic'")
+    if along == "cubic":
+        moved[:, :, 0] = _cubic_rows(old.grid.x, Y[:, :, 0], new.grid.x)
     if old.ny == new.ny and (old.ny == 1 or np.array_equal(_row_fraction(old),
                                                            _row_fraction(new))):
-        along[:, :, 0] += np.reshape(new.s, (new.ny, new.nx))
-        return along.ravel()
+        moved[:, :, 0] += np.reshape(new.s, (new.ny, new.nx))
+        return moved.ravel()
     f_old, f_new = _row_fraction(old), _row_fraction(new)
     out = np.empty((new.ny, new.nx, 3))
     for i in range(new.nx):
         for k in range(3):
-            out[:, i, k] = np.interp(f_new, f_old, along[:, i, k])
+            out[:, i, k] = np.interp(f_new, f_old, moved[:, i, k])
     out[:, :, 0] += np.reshape(new.s, (new.ny, new.nx))
     return out.ravel()
+
+
+def _cubic_rows(x_old: np.ndarray, rows: np.ndarray, x_new: np.ndarray) -> np.ndarray:
+    """Every row of ``rows`` (on ``x_old``) as a not-a-knot cubic spline on ``x_new``,
+    no lower than the smaller old value of the interval around each new node; beyond
+    the old nodes a row keeps its end value."""
+    xs = np.clip(x_new, x_old[0], x_old[-1])
+    i = np.clip(np.searchsorted(x_old, xs, side="right") - 1, 0, x_old.size - 2)
+    spline = CubicSpline(x_old, rows, axis=1)(xs)
+    floor = np.minimum(rows[:, i], rows[:, i + 1])
+    return np.maximum(spline, floor)

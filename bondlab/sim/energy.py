@@ -266,15 +266,32 @@ class EnergyAudit:
         """|residual| / A."""
         return abs(self.residual) / abs(self.adhesion_work) if self.adhesion_work else np.inf
 
+    @property
+    def residual_rel_largest(self) -> float:
+        """|residual| / the largest term (|A|, |ΔB|, |ΔΓ|, V, |P|).
+
+        The same as :attr:`residual_rel` wherever the adhesion work is the largest term,
+        as in every front that runs; where the energy goes elsewhere (a conformed plate
+        on a waviness springing back: its bending energy dissipated in the air, the
+        adhesion work near zero as one span unbonds and an island bonds) it stays the
+        balance's relative error, where |residual| / A does not.
+        """
+        largest = max(abs(self.adhesion_work), abs(self.bending_energy),
+                      abs(self.gravitational_potential), abs(self.viscous_dissipation),
+                      abs(self.pressure_work))
+        return abs(self.residual) / largest if largest else np.inf
+
     def to_dict(self) -> dict:
-        """JSON-ready: every term in J/m (1D) or J (2D), the residual and ``residual_rel``."""
+        """JSON-ready: every term in J/m (1D) or J (2D), the residual, ``residual_rel`` and
+        ``residual_rel_largest``."""
         terms = {"adhesion_work": self.adhesion_work, "bending_energy": self.bending_energy,
                  "gravitational_potential": self.gravitational_potential,
                  "viscous_dissipation": self.viscous_dissipation,
                  "pressure_work": self.pressure_work, "residual": self.residual}
         out = {f"{k}_{self.unit}": float(v) for k, v in terms.items()}
-        rel = self.residual_rel
-        out["residual_rel"] = float(rel) if np.isfinite(rel) else None
+        for key in ("residual_rel", "residual_rel_largest"):
+            rel = getattr(self, key)
+            out[key] = float(rel) if np.isfinite(rel) else None
         out.update(t_start_s=float(self.t_start_s), t_end_s=float(self.t_end_s))
         return out
 
