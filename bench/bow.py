@@ -3,8 +3,10 @@
 For b = 0, 100, 200, 400 µm (bow II.17 on a fixed bottom wafer), straight and conformed
 starts (``[initial] plate``), gravity on and off, 1D (and 2D at 1.5 cells per zone with
 ``--2d``), each run carries two energy audits (:mod:`bondlab.sim.energy`): the whole run
-(its ``residual_rel``) and its steady part, from ``--t-steady`` to the end, turned into
-energies per bonded area (J/m²) by the front's advance over that span:
+(its ``residual_rel`` = |residual| / A and ``residual_rel_largest`` = |residual| / the
+largest term, the measure where A is not the largest, as on a stopped front) and its
+steady part, from ``--t-steady`` to the end, turned into energies per bonded area (J/m²)
+by the front's advance over that span:
 
 * ``A`` the adhesion work (≈ Ea), ``dB`` the bending energy stored (≈ El = 2 D b²/R⁴,
   eq. IV.16, for a plate bent onto the dome), ``dG`` the gravitational potential (< 0:
@@ -77,6 +79,7 @@ def run_row(scene: Scene, model: str, cells: float, t_steady: float) -> dict:
     return {"v_mm_s": v, "x_end_mm": x[-1] * 1e3, "A": a.adhesion_work / area,
             "dB": a.bending_energy / area, "dG": a.gravitational_potential / area,
             "V": a.viscous_dissipation / area, "residual_rel": whole.audit.residual_rel,
+            "residual_rel_largest": whole.audit.residual_rel_largest,
             "steady_residual_rel": a.residual_rel, "status": run.reason or "steady",
             "wall_s": wall, "cpu_s": cpu}
 
@@ -212,7 +215,8 @@ def main() -> None:
         df = spacer_runs(cells=args.cells, t_end=args.t_end, heights=heights,
                          start=args.start)
         cols = ["model", "H_um", "status", "x_end_mm", "v_mm_s", "v_ratio", "A", "dB", "dG",
-                "V", "drive", "channel", "residual_rel", "wall_s", "cpu_s"]
+                "V", "drive", "channel", "residual_rel", "residual_rel_largest", "wall_s",
+                "cpu_s"]
         print(markdown(df[cols]) if args.markdown else df[cols].round(4).to_string())
         print(markdown(df[["H_um", "mechanism"]]) if args.markdown else
               df[["H_um", "mechanism"]].to_string())
