@@ -270,9 +270,10 @@ class EnergyAudit:
     def residual_rel_largest(self) -> float:
         """|residual| / the largest term (|A|, |ΔB|, |ΔΓ|, V, |P|).
 
-        The same as :attr:`residual_rel` wherever the adhesion work is the largest term,
-        as in every front that runs; where the energy goes elsewhere (a conformed plate
-        on a waviness springing back: its bending energy dissipated in the air, the
+        The same as :attr:`residual_rel` wherever the adhesion work is the largest term
+        (a running front without gravity; with it the weight coming down adds to the
+        dissipation V, a few % above A); where the energy goes elsewhere (a conformed
+        plate on a waviness springing back: its bending energy dissipated in the air, the
         adhesion work near zero as one span unbonds and an island bonds) it stays the
         balance's relative error, where |residual| / A does not.
         """

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bondlab.params import Scene, load_scene
-from bondlab.sim.energy import _step_integral, plate_energy, power_balance
+from bondlab.sim.energy import EnergyAudit, _step_integral, plate_energy, power_balance
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.run import Resolution, simulate_1d
@@ -74,7 +74,30 @@ def _check_closes(overrides, scene=None, default_bound=0.005):
              + a3["viscous_dissipation_J_per_m"] - a3["adhesion_work_J_per_m"])
     assert total == pytest.approx(a3["residual_J_per_m"], rel=1e-9, abs=1e-15)
     json.dumps(r3.to_dict()["energy_audit"], allow_nan=False)
+    # |residual| over the largest term: A, or V where the weight coming down adds to it
+    largest = max(abs(a3[f"{k}_J_per_m"]) for k in (
+        "adhesion_work", "bending_energy", "gravitational_potential",
+        "viscous_dissipation", "pressure_work"))
+    assert a3["residual_rel_largest"] == pytest.approx(
+        abs(a3["residual_J_per_m"]) / largest, rel=1e-12)
+    assert a3["residual_rel_largest"] <= a3["residual_rel"]
     return a3
+
+
+def test_residual_rel_largest_is_the_residual_over_the_largest_term_and_strict_json():
+    """A = 0 (a plate springing back, the well's work netting to zero): residual_rel is
+    infinite (null in the JSON), residual_rel_largest is |ΔB + V| / |ΔB|; no terms at all:
+    both null."""
+    a = EnergyAudit(adhesion_work=0.0, bending_energy=-2.0, gravitational_potential=0.5,
+                    viscous_dissipation=1.4, pressure_work=0.0)
+    assert a.residual == pytest.approx(-0.1, rel=1e-12)
+    assert a.residual_rel_largest == pytest.approx(0.05, rel=1e-12)
+    d = json.loads(json.dumps(a.to_dict(), allow_nan=False))
+    assert d["residual_rel"] is None
+    assert d["residual_rel_largest"] == pytest.approx(0.05, rel=1e-12)
+    none = json.loads(json.dumps(EnergyAudit(0.0, 0.0, 0.0, 0.0, 0.0).to_dict(),
+                                 allow_nan=False))
+    assert none["residual_rel"] is None and none["residual_rel_largest"] is None
 
 
 def test_flat_run_balance_closes_and_the_weight_comes_down():

@@ -101,4 +101,5 @@ def test_cli_json_of_a_2d_run_carries_the_audit_in_joules():
     assert res.exit_code == 0, res.output
     audit = json.loads(res.output)["energy_audit"]
     assert audit["residual_rel"] <= 0.01
+    assert audit["residual_rel_largest"] <= audit["residual_rel"]  # A or V the largest
     assert "adhesion_work_J" in audit and "adhesion_work_J_per_m" not in audit
