@@ -86,7 +86,7 @@ def _check_closes(overrides, scene=None, default_bound=0.005):
 
 def test_residual_rel_largest_is_the_residual_over_the_largest_term_and_strict_json():
     """A = 0 (a plate springing back, the well's work netting to zero): residual_rel is
-    infinite (null in the JSON), residual_rel_largest is |ΔB + V| / |ΔB|; no terms at all:
+    infinite (null in the JSON), residual_rel_largest is |ΔB + ΔΓ + V| / |ΔB|; no terms at all:
     both null."""
     a = EnergyAudit(adhesion_work=0.0, bending_energy=-2.0, gravitational_potential=0.5,
                     viscous_dissipation=1.4, pressure_work=0.0)
