@@ -8,9 +8,10 @@ close, residual_rel 12: a regrid's linear remap had put 6e-6 J into the plate, a
 adhesion work over the run nets to almost zero, so |residual| / A is not the measure
 there; see ``residual_rel_largest`` and tests/sim/test_regrid_energy.py.)
 
-A 1 cm beam (8 s CPU on the 2-core VM): the 2 cm one peels back the same way (centre front 6.5 mm at
-0.2 s, 0.01 mm at 0.6 s, audit residual 5e-4 of the largest term with the cubic remap)
-but takes 150 s CPU."""
+A 1 cm beam (8 s CPU on the 2-core VM): the 2 cm one peels back the same way (centre
+front 6.50 mm at 0.20 s, 0.013 mm at 0.60 s; an island bonds at 70.4–71.0 mm; audit
+residual 5.4e-4 of the largest term with the cubic remap, residual_rel 0.26) but takes
+100 s CPU."""
 
 import numpy as np
 import pytest
