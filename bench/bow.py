@@ -230,7 +230,7 @@ def main() -> None:
     else:
         df = study(("1d", "2d") if args.two_d else ("1d",), cells=args.cells)
     cols = ["model", "g", "start", "b_um", "v_mm_s", "v_ratio", "law", "A", "dB", "dG", "V",
-            "drive", "channel", "residual_rel", "wall_s", "cpu_s"]
+            "drive", "channel", "residual_rel", "residual_rel_largest", "wall_s", "cpu_s"]
     sp = spacer_table(load_scene("thesis_beam").plate.D)
     if args.markdown:
         print(markdown(df[cols]))
