@@ -173,8 +173,8 @@ def remap_state(y: np.ndarray, old: DiscreteProblem, new: DiscreteProblem,
         How the gap is interpolated along x. ``linear`` leaves a kink at every old node:
         on a finer new grid its curvature is concentrated on one new cell, and the
         bending energy of a smooth plate moved from cells H onto cells h grows by H/h
-        there (a regrid of the 2D waviness run put 2 % of its energy throughput into the
-        plate that way). ``cubic`` is a cubic spline of the gap (C², so the moved plate
+        there (the regrids of the 2D waviness run put 7.3e-6 J into the plate that way,
+        2.5 % of its dissipation). ``cubic`` is a cubic spline of the gap (C², so the moved plate
         keeps its curvature), kept above the smaller of the two old gaps around each new
         node (no undershoot into the well or the substrate); the pressure and the
         curvature unknown stay linear (the first Newton iteration makes them

@@ -1,10 +1,12 @@
 """A regrid must not put bending energy into the plate. The linear remap left a kink at
 every old node; moved onto a finer grid its curvature sits on one new cell, and the
 discrete bending energy of a smooth plate grows by about H/h there. In the 2D waviness
-run (a = 60 µm, conformed start) one such regrid put 6e-6 J into the plate, 2 % of the
-run's energy throughput, which the audit then found as its residual. The controller now
-moves the gap as a cubic spline (:func:`bondlab.sim.discrete.remap_state`,
-``along="cubic"``)."""
+run (2 cm beam, a = 60 µm, conformed start, 1.5 cells) the regrids put 7.3e-6 J into the
+plate, which the audit found as its residual (2.5 % of its largest term, the
+dissipation; residual_rel 12.6, the adhesion work netting to −5.8e-7 J). The controller
+now moves the gap as a cubic spline (:func:`bondlab.sim.discrete.remap_state`,
+``along="cubic"``): the same run's residual is −1.5e-7 J (5.4e-4 of the largest term),
+its path and end state unchanged (the same island, 70.41–70.99 mm)."""
 
 import numpy as np
 import pytest

@@ -4,7 +4,7 @@ on the free edge. That is the plate, not the numerics: through the peel-back the
 audit closes (to 1e-3 of its largest term), the well loses energy (the adhesion work over
 that span is negative, Ea times the area that unbonds) and the plate's bending energy
 pays for it and for the air's dissipation. (The audit of the 2 cm beam's run did not
-close, residual_rel 12: a regrid's linear remap had put 6e-6 J into the plate, and the
+close, residual_rel 12: the regrids' linear remap had put 7.3e-6 J into the plate, and the
 adhesion work over the run nets to almost zero, so |residual| / A is not the measure
 there; see ``residual_rel_largest`` and tests/sim/test_regrid_energy.py.)
 
