@@ -3,6 +3,8 @@
 A :class:`Scene` holds everything the closed-form laws and the simulator need, in SI
 units. Every key has a default from the thesis's table II.2, so an empty TOML file is the
 thesis beam. Values are validated when a scene is built, with one message naming the key.
+The module is over the package's 500-line guide on purpose: it is the schema, one
+dataclass per TOML section with its own checks, read top to bottom as the file format.
 
 Examples
 --------

@@ -25,7 +25,6 @@ MAX_FUNCTION_LINES = 60
 #: Modules over 500 lines, and why they are not split (yet).
 LONG_MODULES = {
     "params.py": "the scene schema: one dataclass per section with its checks",
-    "sim/wave.py": "being split by the simulation driver redesign (issue 16 §3)",
 }
 
 #: Functions over 60 body lines (module: function), and why.

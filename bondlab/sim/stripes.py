@@ -7,7 +7,7 @@ window: inside a cavity the attraction Matt is 0 and the air gap is u − s + de
 the time stepper (:mod:`bondlab.sim.problem2d`). Across the beam the nodes are fine only
 at the cavity edges (:func:`stripe_nodes`, an eighth of an x cell there, graded up to two x
 cells): the velocity converges about first order in the edge spacing there
-(:data:`bondlab.sim.wave.STRIPE_ORDER`).
+(:data:`bondlab.sim.wave2d.STRIPE_ORDER`).
 
 Where the stripes repeat at pitch P, the interior of a wide beam is one period repeated:
 :func:`period_scene` is the cell of width P/2 from the centre of a bonded strip (a
@@ -273,13 +273,13 @@ def width_steps(scene: Scene) -> list[Scene]:
 def full_width_solver(scene: Scene):
     """The 2D moving-frame solve of the full width, by continuation in the width.
 
-    Called as :func:`bondlab.sim.wave._solve_2d_robust` (``solver_2d`` of
+    Called as :func:`bondlab.sim.wave2d._solve_2d_robust` (``solver_2d`` of
     :func:`bondlab.sim.wave.travelling_wave`): the beam with :data:`WIDEN_FROM` interior
     stripes (its outer strips those of the scene; :func:`narrower`) from the flat 1D wave,
     then periods added in the middle (:func:`widened_start`) up to the scene's width, on
     the same cells and window.
     """
-    from bondlab.sim.wave import _solve_2d, _solve_2d_robust
+    from bondlab.sim.wave2d import _solve_2d, _solve_2d_robust
 
     def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
         first, *rest = width_steps(beam)

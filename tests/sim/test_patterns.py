@@ -21,7 +21,7 @@ from bondlab.sim.stripes import (
     stripe_wave,
     x_invariant_stripes,
 )
-from bondlab.sim.wave import _solve_2d_robust
+from bondlab.sim.wave2d import _solve_2d_robust
 
 BEAM = load_scene("thesis_beam")
 
@@ -87,7 +87,7 @@ def test_tournament_zones_are_x_invariant_and_repeat():
 def coarse_edges(monkeypatch):
     """Cavity edges at half an x cell instead of an eighth: fewer rows, for the tests
     whose claim does not depend on the edge resolution (an equality, a direction)."""
-    import bondlab.sim.wave as wave
+    import bondlab.sim.wave2d as wave
 
     monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 0.5)
 
@@ -109,7 +109,7 @@ def test_free_long_edges_speed_the_whole_striped_front(monkeypatch):
     # 88.7 mm/s (88.85 ... 88.68 over the last 60 % of its path); the wave on y nodes of
     # that class (uniform, one x cell, as the time stepper's) gives 86.0 mm/s, and one
     # period (no free edge) 38.6: the free edges set the speed of the whole front
-    import bondlab.sim.wave as wave
+    import bondlab.sim.wave2d as wave
 
     monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
     beam = _striped(8e-3, [(1.5e-3, 2.5e-3), (5.5e-3, 6.5e-3)], 4.8e-6, Ea=0.059)
@@ -172,7 +172,7 @@ def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone(monkeypatch):
     # kept here, not rerun) reports 38.627 mm/s steady (38.25 mm/s while its front crosses
     # 47-53 mm, still slowing); the wave, same x cells, y spacing one x cell (the class of
     # the time stepper's y nodes; the default refines the cavity edges, 36.9 mm/s): 38.637
-    import bondlab.sim.wave as wave
+    import bondlab.sim.wave2d as wave
 
     monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
     v = _wave(load_scene("tournament_S3B1_z1"), "period")

@@ -218,7 +218,7 @@ def test_travelling_wave_on_the_hard_cases(override):
 def test_travelling_wave_continuation_in_the_adhesion_reaches_the_same_wave():
     # the continuation (used when the direct solve fails) from the thesis's adhesion to
     # beta = 5 nm, z0 = 25 nm, Ea = 0.08 finds the wave the direct solve finds
-    from bondlab.sim.wave import _adhesion_path, _solve, _solve_continued
+    from bondlab.sim.wave1d import _adhesion_path, _solve, _solve_continued
 
     scene = BASE.with_overrides(["adhesion.beta=5e-9", "adhesion.z0=25e-9",
                                  "adhesion.Ea=0.08"])

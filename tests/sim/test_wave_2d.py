@@ -13,10 +13,11 @@ from jacobian_check import assert_same_jacobian
 from bondlab.errors import InputError
 from bondlab.params import load_scene
 from bondlab.sim.grid import zone_grid
+from bondlab.sim.moving_frame import _WaveSystem, _x_derivative
 from bondlab.sim.problem2d import BondingProblem2D
 from bondlab.sim.run import Resolution
 from bondlab.sim.run2d import simulate_2d, y_nodes
-from bondlab.sim.wave import _WaveSystem, _x_derivative, outer_sensitivity, travelling_wave
+from bondlab.sim.wave import outer_sensitivity, travelling_wave
 
 BEAM = load_scene("thesis_beam")
 
@@ -151,7 +152,7 @@ def test_hard_cases_against_2d_time_stepping(override):
 def test_continuation_in_the_adhesion_reaches_the_direct_2d_wave():
     # the 2D continuation (the fallback when the direct solve fails) from the thesis's
     # adhesion to beta = 5 nm: the same wave as the direct solve (14.199 mm/s)
-    from bondlab.sim.wave import _solve_2d_continued
+    from bondlab.sim.wave2d import _solve_2d_continued
 
     scene = BEAM.with_overrides(["adhesion.beta=5e-9"])
     h = Resolution.for_scene(scene, 1.5).h_fine
