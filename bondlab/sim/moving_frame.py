@@ -150,27 +150,54 @@ class _WaveSystem:
                         [pin_row, sp.csr_matrix((1, 1))]], format="csc")
 
 
+#: Chord Newton in the moving frame: the factorisation of the bordered Jacobian is kept
+#: over the iterations of a pseudo-time step while each step shrinks by at least this
+#: factor, and refreshed when one does not (the factorisation is most of the cost of a
+#: large 2D solve; BENCHMARKS.md, issue 12).
+CHORD_CONTRACTION = 0.3
+
+
+def _factor(system, y, c):
+    """Row-scaled sparse LU of the bordered Jacobian at (y, c), or None when singular."""
+    J = system.jacobian(y, c)
+    scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
+    try:
+        return splu((sp.diags(1.0 / scale) @ J).tocsc()), scale
+    except RuntimeError:
+        return None
+
+
 def _newton(system, y, c, tol, max_iter):
+    """Damped chord Newton on the bordered system: (y, c, iterations, factorisations),
+    y None when it fails."""
     s = system.p.s
+    lu, fresh, last, factorisations = None, False, math.inf, 0
     for it in range(1, max_iter + 1):
         R = system.residual(y, c)
-        J = system.jacobian(y, c)
-        scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
-        try:
-            d = splu((sp.diags(1.0 / scale) @ J).tocsc()).solve(-R / scale)
-        except RuntimeError:
-            return None, c, it
+        if lu is None:
+            lu, fresh = _factor(system, y, c), True
+            factorisations += 1
+            if lu is None:
+                return None, c, it, factorisations
+        d = lu[0].solve(-R / lu[1])
         dy, dc = d[:-1], d[-1]
         du = dy.reshape(-1, 3)[:, 0]
+        size = float(np.max(np.abs(du)))
+        if not fresh and not size <= CHORD_CONTRACTION * last:  # a stale factorisation
+            lu, last = None, math.inf
+            continue
+        fresh, last = False, size
         g = y.reshape(-1, 3)[:, 0] - s
         shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
         lam = min(1.0, float(np.min(shrink)), 0.5 * abs(c) / max(abs(dc), 1e-300))
         y, c = y + lam * dy, c + lam * dc
         if not (np.all(np.isfinite(y)) and math.isfinite(c)) or c <= 0:
-            return None, c, it
-        if lam == 1.0 and np.max(np.abs(du)) < tol and abs(dc) < 1e-9 * abs(c):
-            return y, c, it
-    return None, c, max_iter
+            return None, c, it, factorisations
+        if lam == 1.0 and size < tol and abs(dc) < 1e-9 * abs(c):
+            return y, c, it, factorisations
+        if lam < 1.0:  # a damped step: the next one from a fresh factorisation
+            lu, last = None, math.inf
+    return None, c, max_iter, factorisations
 
 
 #: A gap below this many z0 further than _TOUCHDOWN_AHEAD_M ahead of the pinned front is a
@@ -191,7 +218,15 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
     Implicit steps of the moving-frame dynamics, the speed an unknown that keeps the front
     pinned, with growing steps; done when the state no longer changes (then the
     pseudo-time term is negligible and y solves the steady problem) or when a plain
-    Newton solve (infinite step) converges. Every Newton solve is full (no chord).
+    Newton solve (infinite step) converges. The Newton solves are chord iterations
+    (:data:`CHORD_CONTRACTION`): they converge to the same tolerance as full Newton, so
+    the solution is the same (measured: 1e-12 relative in c on a 16 mm striped beam).
+
+    The pseudo-time steps are kept even from a start close to the solution (a
+    converged wave of a neighbouring beam): plain Newton from there can land on another
+    steady solution of the striped beam (measured: 0.5 % off in c on a 16 mm beam with
+    four stripes, 4 % on its companion at cells x 2), the steps follow the dynamics to
+    the one the front reaches.
 
     Returns
     -------
@@ -202,13 +237,14 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
                           "(the front stops)", {"velocity_m_s": c})
     unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
     iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
+    factorisations = 0
     while True:
         system.dtau = dtau
         u_old = y.reshape(-1, 3)[:, 0].copy()
         system.u_old = u_old
-        out, c_new, it = _newton(system, y, c, 1e-13 if not math.isfinite(dtau) else 1e-11,
-                                 25)
-        iters += it
+        out, c_new, it, nf = _newton(system, y, c,
+                                     1e-13 if not math.isfinite(dtau) else 1e-11, 25)
+        iters, factorisations = iters + it, factorisations + nf
         pseudo_steps += 1
         # a converged speed that falls below 5 % of the start: the front stalls, no wave
         # (a failed Newton solve's last iterate says nothing: retry with a shorter step)
@@ -238,12 +274,13 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
             _PROGRESS.get().report(pseudo_steps, iters, rate, c)
         if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
             break
-        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 else 1.5)
+        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 or nf == 1 else 1.5)
     system.dtau = math.inf
     R, J = system.residual(y, c), system.jacobian(y, c)
     row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
     steady_residual = float(np.max(np.abs(R / row_scale)))  # in units of the unknowns
-    diag = {"newton_iterations": iters, "pseudo_steps": pseudo_steps,
+    diag = {"newton_iterations": iters, "factorisations": factorisations,
+            "pseudo_steps": pseudo_steps,
             "pseudo_rate_rel": float(rate), "steady_residual": steady_residual,
             "nodes": int(system.p.n)}
     return y, float(c), diag
