@@ -252,9 +252,11 @@ def widened_start(scene: Scene, narrow_solution, w_narrow: float):
     return start
 
 
-#: Width continuation of the full-width stripe wave: it starts on the beam with this many
-#: interior periods (the outer strips kept) and adds periods, at most WIDEN_STEP a time.
-WIDEN_FROM, WIDEN_STEP = 2, 1
+#: Width continuation of the full-width stripe wave: it starts on the beam with
+#: WIDEN_FROM interior periods (the outer strips kept) and multiplies the interior periods
+#: by at most WIDEN_FACTOR a step (the start of each from the one before,
+#: :func:`widened_start`).
+WIDEN_FROM, WIDEN_FACTOR = 2, 2.0
 
 
 def width_steps(scene: Scene) -> list[Scene]:
@@ -264,10 +266,11 @@ def width_steps(scene: Scene) -> list[Scene]:
         return [scene]
     n_inner = len([s for s in x_invariant_stripes(scene)
                    if 0.0 < s[0] and s[1] < scene.plate.width])
-    drops = list(range(max(n_inner - WIDEN_FROM, 0), -1, -WIDEN_STEP))
-    if drops[-1] != 0:
-        drops.append(0)
-    return [narrower(scene, d) for d in drops]
+    counts = [min(WIDEN_FROM, n_inner)]
+    while counts[-1] < n_inner:
+        counts.append(min(max(math.floor(counts[-1] * WIDEN_FACTOR), counts[-1] + 1),
+                          n_inner))
+    return [narrower(scene, n_inner - k) for k in counts]
 
 
 def full_width_solver(scene: Scene):
