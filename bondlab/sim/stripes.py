@@ -255,8 +255,10 @@ def widened_start(scene: Scene, narrow_solution, w_narrow: float):
 #: Width continuation of the full-width stripe wave: it starts on the beam with
 #: WIDEN_FROM interior periods (the outer strips kept) and multiplies the interior periods
 #: by at most WIDEN_FACTOR a step (the start of each from the one before,
-#: :func:`widened_start`).
-WIDEN_FROM, WIDEN_FACTOR = 2, 2.0
+#: :func:`widened_start`); a step that does not converge is split in two (half the
+#: periods first). 2 did not converge on S3B1 z1 (8 -> 16 mm, 34 000 nodes, after 6 min
+#: CPU); 1.5 is the +1 period path there (8, 12, 16, 20 mm) and 8 widths for the z3 zones.
+WIDEN_FROM, WIDEN_FACTOR = 2, 1.5
 
 
 def width_steps(scene: Scene) -> list[Scene]:
@@ -280,23 +282,83 @@ def full_width_solver(scene: Scene):
     :func:`bondlab.sim.wave.travelling_wave`): the beam with :data:`WIDEN_FROM` interior
     stripes (its outer strips those of the scene; :func:`narrower`) from the flat 1D wave,
     then periods added in the middle (:func:`widened_start`) up to the scene's width, on
-    the same cells and window.
+    the same cells and window (:func:`width_steps`; a step that fails is split in two,
+    :func:`_between`). The Richardson companion (the same beam again on other cells)
+    starts from this solver's full-width wave moved onto its nodes
+    (:func:`remapped_start`), and by the continuation when that fails.
     """
+    from bondlab.errors import SolverError
     from bondlab.sim.wave import _solve_2d, _solve_2d_robust
 
+    solved = {}  # the last full-width wave of this solver, by beam width
+
     def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+        known = solved.get(beam.plate.width)
+        if known is not None:  # the same beam on other cells (the Richardson companion)
+            try:
+                out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells,
+                                known.guess, cushion, start=remapped_start(known))
+                out.diagnostics.update(continuation_widths_m=[beam.plate.width],
+                                       started_from="full width, other cells")
+                return out
+            except SolverError:
+                pass  # from the narrow beam again
         first, *rest = width_steps(beam)
         out = _solve_2d_robust(first, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
                                guess)
-        widths = [first.plate.width]
-        for step in rest:
-            out = _solve_2d(step, h, x_f, out.diagnostics["ahead_m"], far_curvature,
-                            y_edge_cells, out.guess, cushion,
-                            start=widened_start(step, out, widths[-1]))
+        widths, work, retries = [first.plate.width], _work(out.diagnostics), 0
+        pending = list(rest)
+        while pending:
+            step = pending[0]
+            try:
+                wider = _solve_2d(step, h, x_f, out.diagnostics["ahead_m"], far_curvature,
+                                  y_edge_cells, out.guess, cushion,
+                                  start=widened_start(step, out, widths[-1]))
+            except SolverError:  # too wide a step: half as many periods added first
+                mid = _between(beam, widths[-1], step.plate.width)
+                if mid is None:
+                    raise
+                pending.insert(0, mid)
+                retries += 1
+                continue
+            out = wider
+            pending.pop(0)
             widths.append(step.plate.width)
-        out.diagnostics["continuation_widths_m"] = widths
+            work = [a + b for a, b in zip(work, _work(out.diagnostics), strict=True)]
+        out.diagnostics.update(continuation_widths_m=widths,
+                               continuation_retries=retries,
+                               continuation_factorisations=work[0],
+                               continuation_newton_iterations=work[1])
+        solved[beam.plate.width] = out
         return out
     return solve
+
+
+def _between(scene: Scene, w_lo: float, w_hi: float) -> Scene | None:
+    """The beam of :func:`narrower` halfway (in whole periods) between widths ``w_lo``
+    and ``w_hi`` of ``scene``'s continuation; None when they are one period apart."""
+    pitch, _, _ = stripe_period(scene)
+    periods = round((w_hi - w_lo) / pitch)
+    if periods <= 1:
+        return None
+    return narrower(scene, round((scene.plate.width - w_lo) / pitch) - periods // 2)
+
+
+def _work(diag: dict) -> list[int]:
+    """Factorisations and Newton iterations of one solve."""
+    return [int(diag.get("factorisations", 0)), int(diag.get("newton_iterations", 0))]
+
+
+def remapped_start(known):
+    """A start from a wave of the same beam on other cells (:func:`_solve_2d`'s result),
+    interpolated onto the new nodes (:func:`bondlab.sim.discrete.remap_state`)."""
+    from bondlab.sim.discrete import remap_state
+
+    c, (y, prob) = known.velocity_m_s, known.state
+
+    def start(new):
+        return c, remap_state(y, prob, new)
+    return start
 
 
 #: The layout ``stripe_wave(layout="auto")`` solves (see the module docstring): the full
