@@ -275,6 +275,12 @@ def width_steps(scene: Scene) -> list[Scene]:
     return [narrower(scene, n_inner - k) for k in counts]
 
 
+#: The full-width solver reaches the width on cells × 2 first (the Richardson
+#: companion's cells, a third of the nodes), then solves the requested cells once from
+#: that wave remapped (:func:`remapped_start`); the companion is then that first wave.
+COARSE_FIRST = True
+
+
 def full_width_solver(scene: Scene):
     """The 2D moving-frame solve of the full width, by continuation in the width.
 
@@ -283,26 +289,25 @@ def full_width_solver(scene: Scene):
     stripes (its outer strips those of the scene; :func:`narrower`) from the flat 1D wave,
     then periods added in the middle (:func:`widened_start`) up to the scene's width, on
     the same cells and window (:func:`width_steps`; a step that fails is split in two,
-    :func:`_between`). The Richardson companion (the same beam again on other cells)
-    starts from this solver's full-width wave moved onto its nodes
-    (:func:`remapped_start`), and by the continuation when that fails.
+    :func:`_between`). With :data:`COARSE_FIRST` the continuation runs on cells × 2 (the
+    cells of :func:`bondlab.sim.wave.travelling_wave`'s Richardson companion, with the
+    same start wave and window, so that solve is the companion, returned again when it
+    is asked for) and the requested cells start from its wave remapped onto their nodes
+    (:func:`remapped_start`), by the continuation on them when that fails. Without it
+    the companion starts from the full-width wave remapped.
     """
     from bondlab.errors import SolverError
-    from bondlab.sim.wave import _solve_2d, _solve_2d_robust
+    from bondlab.sim.wave import (
+        _solve_2d,
+        _solve_2d_robust,
+        _solve_robust,
+        _window_ahead,
+        substrate_profile,
+    )
 
-    solved = {}  # the last full-width wave of this solver, by beam width
+    solved = {}  # full-width waves of this solver, by (beam width, cells)
 
-    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
-        known = solved.get(beam.plate.width)
-        if known is not None:  # the same beam on other cells (the Richardson companion)
-            try:
-                out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells,
-                                known.guess, cushion, start=remapped_start(known))
-                out.diagnostics.update(continuation_widths_m=[beam.plate.width],
-                                       started_from="full width, other cells")
-                return out
-            except SolverError:
-                pass  # from the narrow beam again
+    def continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess):
         first, *rest = width_steps(beam)
         out = _solve_2d_robust(first, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
                                guess)
@@ -329,8 +334,51 @@ def full_width_solver(scene: Scene):
                                continuation_retries=retries,
                                continuation_factorisations=work[0],
                                continuation_newton_iterations=work[1])
-        solved[beam.plate.width] = out
+        solved[(beam.plate.width, h)] = out
         return out
+
+    def remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, known, note):
+        try:
+            out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells, known.guess,
+                            cushion, start=remapped_start(known))
+        except SolverError:
+            return None
+        out.diagnostics.update(continuation_widths_m=[beam.plate.width], started_from=note)
+        solved[(beam.plate.width, h)] = out
+        return out
+
+    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+        w = beam.plate.width
+        same = solved.get((w, h))
+        if same is not None and ahead is not None and \
+                abs(same.diagnostics["ahead_m"] - ahead) < 1e-12:
+            return same  # solved on the way (COARSE_FIRST): the companion
+        other = [v for (ww, hh), v in solved.items() if ww == w and hh != h]
+        if other:  # the same beam on other cells (the Richardson companion)
+            out = remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                           other[-1], "full width, other cells")
+            if out is not None:
+                return out
+        elif COARSE_FIRST:
+            if guess is None:  # as _solve_2d_path: the infinitely wide plate's wave
+                one = replace(beam, plate=replace(beam.plate, width=math.inf),
+                              source=beam.source)
+                c1, _, _, y1, x1 = _solve_robust(one, h, x_f, 0.0)
+                guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
+            if ahead is None:
+                ahead = _window_ahead(beam, guess[1],
+                                      guess[2] - substrate_profile(beam, guess[1])[0], x_f)
+            coarse = continued(beam, 2.0 * h, x_f, ahead, far_curvature, y_edge_cells,
+                               cushion, guess)
+            out = remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                           coarse, "full width, cells x 2")
+            if out is not None:
+                out.diagnostics.update(
+                    {k: coarse.diagnostics[k] for k in coarse.diagnostics
+                     if k.startswith("continuation_")},
+                    continuation_cells_m=2.0 * h)
+                return out
+        return continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess)
     return solve
 
 
