@@ -151,9 +151,10 @@ class _WaveSystem:
 
 
 #: Chord Newton in the moving frame: the factorisation of the bordered Jacobian is kept
-#: over the iterations of a pseudo-time step while each step shrinks by at least this
-#: factor, and refreshed when one does not (the factorisation is most of the cost of a
-#: large 2D solve; BENCHMARKS.md, issue 12).
+#: over the iterations of a pseudo-time step, and on into the next steps, while each
+#: Newton step shrinks by at least this factor, and refreshed when one does not or is
+#: damped (the factorisation is most of the cost of a large 2D solve; BENCHMARKS.md,
+#: issue 12).
 CHORD_CONTRACTION = 0.3
 
 
@@ -167,18 +168,19 @@ def _factor(system, y, c):
         return None
 
 
-def _newton(system, y, c, tol, max_iter):
-    """Damped chord Newton on the bordered system: (y, c, iterations, factorisations),
-    y None when it fails."""
+def _newton(system, y, c, tol, max_iter, lu=None):
+    """Damped chord Newton on the bordered system from the factorisation ``lu`` (of
+    :func:`_factor`, an earlier pseudo-time step's; None: a fresh one): (y, c,
+    iterations, factorisations, the factorisation in use), y None when it fails."""
     s = system.p.s
-    lu, fresh, last, factorisations = None, False, math.inf, 0
+    fresh, last, factorisations = False, math.inf, 0
     for it in range(1, max_iter + 1):
         R = system.residual(y, c)
         if lu is None:
             lu, fresh = _factor(system, y, c), True
             factorisations += 1
             if lu is None:
-                return None, c, it, factorisations
+                return None, c, it, factorisations, None
         d = lu[0].solve(-R / lu[1])
         dy, dc = d[:-1], d[-1]
         du = dy.reshape(-1, 3)[:, 0]
@@ -192,12 +194,12 @@ def _newton(system, y, c, tol, max_iter):
         lam = min(1.0, float(np.min(shrink)), 0.5 * abs(c) / max(abs(dc), 1e-300))
         y, c = y + lam * dy, c + lam * dc
         if not (np.all(np.isfinite(y)) and math.isfinite(c)) or c <= 0:
-            return None, c, it, factorisations
+            return None, c, it, factorisations, None
         if lam == 1.0 and size < tol and abs(dc) < 1e-9 * abs(c):
-            return y, c, it, factorisations
+            return y, c, it, factorisations, lu
         if lam < 1.0:  # a damped step: the next one from a fresh factorisation
             lu, last = None, math.inf
-    return None, c, max_iter, factorisations
+    return None, c, max_iter, factorisations, None
 
 
 #: A gap below this many z0 further than _TOUCHDOWN_AHEAD_M ahead of the pinned front is a
@@ -237,13 +239,14 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
                           "(the front stops)", {"velocity_m_s": c})
     unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
     iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
-    factorisations = 0
+    factorisations, lu = 0, None
     while True:
         system.dtau = dtau
         u_old = y.reshape(-1, 3)[:, 0].copy()
         system.u_old = u_old
-        out, c_new, it, nf = _newton(system, y, c,
-                                     1e-13 if not math.isfinite(dtau) else 1e-11, 25)
+        out, c_new, it, nf, lu = _newton(system, y, c,
+                                         1e-13 if not math.isfinite(dtau) else 1e-11, 25,
+                                         lu)
         iters, factorisations = iters + it, factorisations + nf
         pseudo_steps += 1
         # a converged speed that falls below 5 % of the start: the front stalls, no wave
@@ -274,7 +277,7 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
             _PROGRESS.get().report(pseudo_steps, iters, rate, c)
         if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
             break
-        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 or nf == 1 else 1.5)
+        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 or nf <= 1 else 1.5)
     system.dtau = math.inf
     R, J = system.residual(y, c), system.jacobian(y, c)
     row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()
