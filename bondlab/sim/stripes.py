@@ -452,7 +452,7 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     if layout == "auto":
         layout = auto_layout(scene)
     solved = period_scene(scene) if layout == "period" else scene
-    if layout == "full" and len(width_steps(scene)) > 1:
+    if layout == "full":  # (one width when the stripes do not repeat: cells x 2 first)
         options.setdefault("solver_2d", full_width_solver(scene))
     res = travelling_wave(solved, **options)
     res.scene = scene
