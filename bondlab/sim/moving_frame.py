@@ -173,7 +173,7 @@ def _newton(system, y, c, tol, max_iter, lu=None):
     :func:`_factor`, an earlier pseudo-time step's; None: a fresh one): (y, c,
     iterations, factorisations, the factorisation in use), y None when it fails."""
     s = system.p.s
-    fresh, last, factorisations = False, math.inf, 0
+    fresh, last, factorisations, carried = False, math.inf, 0, lu is not None
     for it in range(1, max_iter + 1):
         R = system.residual(y, c)
         if lu is None:
@@ -192,6 +192,13 @@ def _newton(system, y, c, tol, max_iter, lu=None):
         g = y.reshape(-1, 3)[:, 0] - s
         shrink = np.where(du < 0, -0.5 * g / np.minimum(du, -1e-300), np.inf)
         lam = min(1.0, float(np.min(shrink)), 0.5 * abs(c) / max(abs(dc), 1e-300))
+        if carried:  # the first step from an earlier step's factorisation: taken only
+            carried = False  # when it cuts the residual by CHORD_CONTRACTION
+            R_new = system.residual(y + lam * dy, c + lam * dc)
+            if not (lam == 1.0 and np.max(np.abs(R_new / lu[1]))
+                    <= CHORD_CONTRACTION * np.max(np.abs(R / lu[1]))):
+                lu, last = None, math.inf
+                continue
         y, c = y + lam * dy, c + lam * dc
         if not (np.all(np.isfinite(y)) and math.isfinite(c)) or c <= 0:
             return None, c, it, factorisations, None
@@ -214,7 +221,7 @@ _TOUCHDOWN_AHEAD_M = 6e-3
 _PSEUDO_SPEED_M_S = 11.4e-3
 
 
-def _relax(system: _WaveSystem, y: np.ndarray, c: float):
+def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
     """Pseudo-transient continuation to the steady moving-frame solution.
 
     Implicit steps of the moving-frame dynamics, the speed an unknown that keeps the front
@@ -223,6 +230,10 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
     Newton solve (infinite step) converges. The Newton solves are chord iterations
     (:data:`CHORD_CONTRACTION`): they converge to the same tolerance as full Newton, so
     the solution is the same (measured: 1e-12 relative in c on a 16 mm striped beam).
+    ``carry``: the factorisation is carried on into the next pseudo-time steps (a start
+    close to the solution, the width continuation of :mod:`bondlab.sim.stripes`; from a
+    far start, the flat 1D wave, carrying it changed the pseudo-time path of the 4 mm
+    beam of S3B1 z2 into a touchdown ahead of the front).
 
     The pseudo-time steps are kept even from a start close to the solution (a
     converged wave of a neighbouring beam): plain Newton from there can land on another
@@ -241,6 +252,8 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
     iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
     factorisations, lu = 0, None
     while True:
+        if not carry:
+            lu = None
         system.dtau = dtau
         u_old = y.reshape(-1, 3)[:, 0].copy()
         system.u_old = u_old
@@ -277,7 +290,8 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float):
             _PROGRESS.get().report(pseudo_steps, iters, rate, c)
         if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
             break
-        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if it <= 4 or nf <= 1 else 1.5)
+        easy = it <= 4 or nf == 1 or (carry and nf == 0)  # grow fast after an easy step
+        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if easy else 1.5)
     system.dtau = math.inf
     R, J = system.residual(y, c), system.jacobian(y, c)
     row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()

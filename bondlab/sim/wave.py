@@ -441,7 +441,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
         Y = np.zeros((prob.n, 3))
         Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
         c = c1 * _start_speed_ratio(scene)
-    y, c, diag = _relax(system, Y.ravel(), c)
+    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start))
     gap = y.reshape(-1, 3)[:, 0] - prob.s
     if np.min(gap) <= 0:
         raise SolverError("travelling-wave solution has a negative gap",
