@@ -18,9 +18,10 @@ wave every line moves at one speed c, so the free edges drag (speed up) the whol
 the one period is not the beam (:data:`PERIOD_ERROR_REL`, measured against the full
 width and against 2D time stepping of the whole beam). ``layout="full"`` solves the whole
 width by continuation in it (:func:`full_width_solver`: two interior periods with the
-scene's outer strips, then a period added at a time): the 2 cm S3B1 zone-1 beam runs at
-54.61 mm/s at ℓ/3 (374 s CPU for the four widths; 55.42 at ℓ/1.5, 105 s: ± 1.5 %)
-against one period's 36.24.
+scene's outer strips, then × 1.5 the interior periods a step, on the companion's cells
+× 2; the requested cells once from that wave): the 2 cm S3B1 zone-1 beam runs at
+54.61 mm/s at ℓ/3 (55.42 at ℓ/1.5: ± 1.5 %; 48 s CPU for both, 374 + 105 s with full
+Newton and the continuation on both cells) against one period's 36.24.
 """
 
 from __future__ import annotations
@@ -259,6 +260,9 @@ def widened_start(scene: Scene, narrow_solution, w_narrow: float):
 #: periods first). 2 did not converge on S3B1 z1 (8 -> 16 mm, 34 000 nodes, after 6 min
 #: CPU); 1.5 is the +1 period path there (8, 12, 16, 20 mm) and 8 widths for the z3 zones.
 WIDEN_FROM, WIDEN_FACTOR = 2, 1.5
+#: ... and is at least this wide: the 2 mm first beam of the 1 mm-pitch z3 zones (two
+#: interior stripes) touches down ahead of the front on both cells (S3B1 z3).
+WIDEN_FROM_M = 4e-3
 
 
 def width_steps(scene: Scene) -> list[Scene]:
@@ -268,7 +272,9 @@ def width_steps(scene: Scene) -> list[Scene]:
         return [scene]
     n_inner = len([s for s in x_invariant_stripes(scene)
                    if 0.0 < s[0] and s[1] < scene.plate.width])
-    counts = [min(WIDEN_FROM, n_inner)]
+    pitch = stripe_period(scene)[0]
+    wide_enough = math.ceil(n_inner - (scene.plate.width - WIDEN_FROM_M) / pitch - 1e-9)
+    counts = [min(max(WIDEN_FROM, wide_enough), n_inner)]
     while counts[-1] < n_inner:
         counts.append(min(max(math.floor(counts[-1] * WIDEN_FACTOR), counts[-1] + 1),
                           n_inner))
@@ -293,7 +299,9 @@ def full_width_solver(scene: Scene):
     cells of :func:`bondlab.sim.wave.travelling_wave`'s Richardson companion, with the
     same start wave and window, so that solve is the companion, returned again when it
     is asked for) and the requested cells start from its wave remapped onto their nodes
-    (:func:`remapped_start`), by the continuation on them when that fails. Without it
+    (:func:`remapped_start`), by the continuation on them when that or the continuation on
+    cells × 2 fails (S3B1 z3: its 2 mm first beam touches down ahead of the front on
+    cells × 2). Without it
     the companion starts from the full-width wave remapped.
     """
     from bondlab.errors import SolverError
@@ -368,10 +376,14 @@ def full_width_solver(scene: Scene):
             if ahead is None:
                 ahead = _window_ahead(beam, guess[1],
                                       guess[2] - substrate_profile(beam, guess[1])[0], x_f)
-            coarse = continued(beam, 2.0 * h, x_f, ahead, far_curvature, y_edge_cells,
-                               cushion, guess)
-            out = remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
-                           coarse, "full width, cells x 2")
+            try:
+                coarse = continued(beam, 2.0 * h, x_f, ahead, far_curvature, y_edge_cells,
+                                   cushion, guess)
+            except SolverError:  # the continuation on the requested cells instead
+                coarse = None
+            out = None if coarse is None else remapped(
+                beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, coarse,
+                "full width, cells x 2")
             if out is not None:
                 out.diagnostics.update(
                     {k: coarse.diagnostics[k] for k in coarse.diagnostics

@@ -86,13 +86,13 @@ def test_tournament_zones_are_x_invariant_and_repeat():
 
 
 def test_width_continuation_multiplies_the_periods_and_splits_a_failed_step():
-    # S3B1 z1: 5 stripes at pitch 4 mm, from 2 of them; z3: 20 at pitch 1 mm (the outer strips
-    # kept, periods taken out of the middle, bondlab.sim.stripes.narrower)
+    # S3B1 z1: 5 stripes at pitch 4 mm, from 2 of them; z3: 20 at pitch 1 mm, from 4 mm
+    # (the outer strips kept, periods taken out of the middle, bondlab.sim.stripes.narrower)
     z1, z3 = load_scene("tournament_S3B1_z1"), load_scene("tournament_S3B1_z3")
     mm = [round(b.plate.width * 1e3, 9) for b in width_steps(z1)]
     assert mm == [8.0, 12.0, 16.0, 20.0]
     mm = [round(b.plate.width * 1e3, 9) for b in width_steps(z3)]
-    assert mm == [2.0, 3.0, 4.0, 6.0, 9.0, 13.0, 19.0, 20.0]  # x 1.5 interior periods
+    assert mm == [4.0, 6.0, 9.0, 13.0, 19.0, 20.0]  # from 4 mm, x 1.5 interior periods
     assert _between(z3, 4e-3, 9e-3).plate.width == pytest.approx(6e-3, rel=1e-12)
     assert _between(z1, 8e-3, 12e-3) is None  # one period apart: nothing to split
     half = _between(z1, 8e-3, 16e-3)
