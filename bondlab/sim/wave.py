@@ -754,15 +754,17 @@ WAVE_COST_S = 10.7
 WAVE_COST_EXPONENT = 0.622
 
 
-#: Cost of one beam of the full-width stripe wave's continuation in the width, solve and
-#: companion: CPU ≈ FULL_WIDTH_COST_S · (nodes / 10⁴)^FULL_WIDTH_COST_EXPONENT. The full
-#: width's sparse factorisations grow faster than the small problems' of
-#: :data:`WAVE_COST_S`: fitted on three single full-width solves of the 8 mm beam with two
-#: B1 stripes (5304, 7344, 10200 nodes: 10.4, 18.7, 26.4 s CPU on the loaded 2-core VM),
-#: × 1.2 for the companion on cells × 2 (a third of the nodes). Checked on the 2 cm S3B1
-#: zone-1 beam (four widths up to 32656 nodes): predicted 431 s for the solve at ℓ/3 and
-#: its companion at ℓ/1.5, measured 374 + 105 s (1.11×).
-FULL_WIDTH_COST_S = 30.6
+#: Cost of the full-width stripe wave with its companion
+#: (:func:`bondlab.sim.stripes.full_width_solver`): CPU ≈ FULL_WIDTH_COST_S · [Σ over the
+#: beams of the continuation in the width of (nodes on cells × 2 / 10⁴)^e + (nodes of the
+#: scene / 10⁴)^e], e = FULL_WIDTH_COST_EXPONENT: the continuation runs on the companion's
+#: cells, the requested cells once from its wave. The exponent is the growth of the
+#: sparse factorisations, which dominate (80 % of S3B1 z1's CPU time); the constant is
+#: fitted on the tournament zones measured with ``bench/patterns.py --waves --layout
+#: full`` (BENCHMARKS.md, issue 12; 2-core VM loaded by other jobs, one process):
+#: S3B1 z1 (4 widths, 34 112 nodes) 80.1 s, S3B1 z2 (6 widths, 47 888) 174.6 s CPU,
+#: predicted 88 and 160 s (0.91x, 1.09x).
+FULL_WIDTH_COST_S = 8.4
 FULL_WIDTH_COST_EXPONENT = 1.4
 
 
@@ -806,7 +808,7 @@ def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") 
 def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
     """Predicted CPU time of one wave prediction with its error estimate, s
     (:data:`WAVE_COST_S`); stripes in ``layout`` (:func:`bondlab.sim.stripes.stripe_wave`;
-    the full width of repeating stripes also solves its one period first)."""
+    the full width: :data:`FULL_WIDTH_COST_S`)."""
     from bondlab.sim.stripes import auto_layout, width_steps
 
     def cost(nodes):
@@ -815,8 +817,11 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
     if scene.cavities and not scene.plate.is_1d:
         if layout == "auto":
             layout = auto_layout(scene)
-        if layout == "full":  # every beam of the continuation in the width
-            return sum(FULL_WIDTH_COST_S * (wave_nodes(beam, layout="full") / 1e4)
-                       ** FULL_WIDTH_COST_EXPONENT for beam in width_steps(scene))
+        if layout == "full":  # the continuation on cells x 2, then the scene's cells once
+            p, a = scene.plate, scene.adhesion
+            h = adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
+            n = [wave_nodes(beam, 2.0 * h, "full") for beam in width_steps(scene)]
+            n.append(wave_nodes(scene, layout="full"))
+            return FULL_WIDTH_COST_S * sum((k / 1e4) ** FULL_WIDTH_COST_EXPONENT for k in n)
         return cost(wave_nodes(scene, layout=layout))
     return cost(wave_nodes(scene))
