@@ -755,16 +755,20 @@ WAVE_COST_EXPONENT = 0.622
 
 
 #: Cost of the full-width stripe wave with its companion
-#: (:func:`bondlab.sim.stripes.full_width_solver`): CPU ≈ FULL_WIDTH_COST_S · [Σ over the
-#: beams of the continuation in the width of (nodes on cells × 2 / 10⁴)^e + (nodes of the
-#: scene / 10⁴)^e], e = FULL_WIDTH_COST_EXPONENT: the continuation runs on the companion's
-#: cells, the requested cells once from its wave. The exponent is the growth of the
-#: sparse factorisations, which dominate (80 % of S3B1 z1's CPU time); the constant is
-#: fitted on the tournament zones measured with ``bench/patterns.py --waves --layout
-#: full`` (BENCHMARKS.md, issue 12; 2-core VM loaded by other jobs, one process):
-#: S3B1 z1 (4 widths, 34 112 nodes) 80.1 s, S3B1 z2 (6 widths, 47 888) 174.6 s CPU,
-#: predicted 88 and 160 s (0.91x, 1.09x).
-FULL_WIDTH_COST_S = 8.4
+#: (:func:`bondlab.sim.stripes.full_width_solver`): CPU ≈ FULL_WIDTH_FIRST_COST_S ·
+#: (n₀ / 10⁴)^e + FULL_WIDTH_COST_S · [Σ over the other beams of the continuation in the
+#: width of (nodes on cells × 2 / 10⁴)^e + (nodes of the scene / 10⁴)^e], e =
+#: FULL_WIDTH_COST_EXPONENT, n₀ the first beam's nodes on cells × 2: the continuation
+#: runs on the companion's cells, the requested cells once from its wave. The first beam
+#: starts from the flat 1D wave (often by continuation in the adhesion too), the others
+#: from a converged wave: per node it costs an order of magnitude more. The exponent is
+#: the growth of the sparse factorisations, which dominate (80 % of S3B1 z1's CPU time);
+#: the two constants are fitted (least squares of the relative error) on the four zones
+#: measured with ``bench/patterns.py --waves --layout full`` (BENCHMARKS.md, issue 12;
+#: 2-core VM loaded by other jobs, one process, CPU time): S3B1 z1, z2, z3 and S2B5 z1
+#: (one width), 80.1, 174.6, 415.4 and 479.7 s, predicted 1.39, 0.86, 0.68 and 0.72 × that.
+FULL_WIDTH_FIRST_COST_S = 90.9
+FULL_WIDTH_COST_S = 6.2
 FULL_WIDTH_COST_EXPONENT = 1.4
 
 
@@ -822,6 +826,7 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
             h = adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
             n = [wave_nodes(beam, 2.0 * h, "full") for beam in width_steps(scene)]
             n.append(wave_nodes(scene, layout="full"))
-            return FULL_WIDTH_COST_S * sum((k / 1e4) ** FULL_WIDTH_COST_EXPONENT for k in n)
+            t = [(k / 1e4) ** FULL_WIDTH_COST_EXPONENT for k in n]
+            return FULL_WIDTH_FIRST_COST_S * t[0] + FULL_WIDTH_COST_S * sum(t[1:])
         return cost(wave_nodes(scene, layout=layout))
     return cost(wave_nodes(scene))
