@@ -18,9 +18,10 @@ wave every line moves at one speed c, so the free edges drag (speed up) the whol
 the one period is not the beam (:data:`PERIOD_ERROR_REL`, measured against the full
 width and against 2D time stepping of the whole beam). ``layout="full"`` solves the whole
 width by continuation in it (:func:`full_width_solver`: two interior periods with the
-scene's outer strips, then a period added at a time): the 2 cm S3B1 zone-1 beam runs at
-54.61 mm/s at ℓ/3 (374 s CPU for the four widths; 55.42 at ℓ/1.5, 105 s: ± 1.5 %)
-against one period's 36.24.
+scene's outer strips, then × 1.5 the interior periods a step, on the companion's cells
+× 2; the requested cells once from that wave): the 2 cm S3B1 zone-1 beam runs at
+54.61 mm/s at ℓ/3 (55.42 at ℓ/1.5: ± 1.5 %; 48 s CPU for both, 374 + 105 s with full
+Newton and the continuation on both cells) against one period's 36.24.
 """
 
 from __future__ import annotations
@@ -252,9 +253,16 @@ def widened_start(scene: Scene, narrow_solution, w_narrow: float):
     return start
 
 
-#: Width continuation of the full-width stripe wave: it starts on the beam with this many
-#: interior periods (the outer strips kept) and adds periods, at most WIDEN_STEP a time.
-WIDEN_FROM, WIDEN_STEP = 2, 1
+#: Width continuation of the full-width stripe wave: it starts on the beam with
+#: WIDEN_FROM interior periods (the outer strips kept) and multiplies the interior periods
+#: by at most WIDEN_FACTOR a step (the start of each from the one before,
+#: :func:`widened_start`); a step that does not converge is split in two (half the
+#: periods first). 2 did not converge on S3B1 z1 (8 -> 16 mm, 34 000 nodes, after 6 min
+#: CPU); 1.5 is the +1 period path there (8, 12, 16, 20 mm) and 8 widths for the z3 zones.
+WIDEN_FROM, WIDEN_FACTOR = 2, 1.5
+#: ... and is at least this wide: the 2 mm first beam of the 1 mm-pitch z3 zones (two
+#: interior stripes) touches down ahead of the front on both cells (S3B1 z3).
+WIDEN_FROM_M = 4e-3
 
 
 def width_steps(scene: Scene) -> list[Scene]:
@@ -264,10 +272,19 @@ def width_steps(scene: Scene) -> list[Scene]:
         return [scene]
     n_inner = len([s for s in x_invariant_stripes(scene)
                    if 0.0 < s[0] and s[1] < scene.plate.width])
-    drops = list(range(max(n_inner - WIDEN_FROM, 0), -1, -WIDEN_STEP))
-    if drops[-1] != 0:
-        drops.append(0)
-    return [narrower(scene, d) for d in drops]
+    pitch = stripe_period(scene)[0]
+    wide_enough = math.ceil(n_inner - (scene.plate.width - WIDEN_FROM_M) / pitch - 1e-9)
+    counts = [min(max(WIDEN_FROM, wide_enough), n_inner)]
+    while counts[-1] < n_inner:
+        counts.append(min(max(math.floor(counts[-1] * WIDEN_FACTOR), counts[-1] + 1),
+                          n_inner))
+    return [narrower(scene, n_inner - k) for k in counts]
+
+
+#: The full-width solver reaches the width on cells × 2 first (the Richardson
+#: companion's cells, a third of the nodes), then solves the requested cells once from
+#: that wave remapped (:func:`remapped_start`); the companion is then that first wave.
+COARSE_FIRST = True
 
 
 def full_width_solver(scene: Scene):
@@ -277,23 +294,127 @@ def full_width_solver(scene: Scene):
     :func:`bondlab.sim.wave.travelling_wave`): the beam with :data:`WIDEN_FROM` interior
     stripes (its outer strips those of the scene; :func:`narrower`) from the flat 1D wave,
     then periods added in the middle (:func:`widened_start`) up to the scene's width, on
-    the same cells and window.
+    the same cells and window (:func:`width_steps`; a step that fails is split in two,
+    :func:`_between`). With :data:`COARSE_FIRST` the continuation runs on cells × 2 (the
+    cells of :func:`bondlab.sim.wave.travelling_wave`'s Richardson companion, with the
+    same start wave and window, so that solve is the companion, returned again when it
+    is asked for) and the requested cells start from its wave remapped onto their nodes
+    (:func:`remapped_start`), by the continuation on them when that or the continuation on
+    cells × 2 fails (S3B1 z3: its 2 mm first beam touches down ahead of the front on
+    cells × 2). Without it
+    the companion starts from the full-width wave remapped.
     """
-    from bondlab.sim.wave2d import _solve_2d, _solve_2d_robust
+    from bondlab.errors import SolverError
+    from bondlab.sim.problem import substrate_profile
+    from bondlab.sim.wave1d import _solve_robust
+    from bondlab.sim.wave2d import _solve_2d, _solve_2d_robust, _window_ahead
 
-    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+    solved = {}  # full-width waves of this solver, by (beam width, cells)
+
+    def continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess):
         first, *rest = width_steps(beam)
         out = _solve_2d_robust(first, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
                                guess)
-        widths = [first.plate.width]
-        for step in rest:
-            out = _solve_2d(step, h, x_f, out.diagnostics["ahead_m"], far_curvature,
-                            y_edge_cells, out.guess, cushion,
-                            start=widened_start(step, out, widths[-1]))
+        widths, work, retries = [first.plate.width], _work(out.diagnostics), 0
+        pending = list(rest)
+        while pending:
+            step = pending[0]
+            try:
+                wider = _solve_2d(step, h, x_f, out.diagnostics["ahead_m"], far_curvature,
+                                  y_edge_cells, out.guess, cushion,
+                                  start=widened_start(step, out, widths[-1]))
+            except SolverError:  # too wide a step: half as many periods added first
+                mid = _between(beam, widths[-1], step.plate.width)
+                if mid is None:
+                    raise
+                pending.insert(0, mid)
+                retries += 1
+                continue
+            out = wider
+            pending.pop(0)
             widths.append(step.plate.width)
-        out.diagnostics["continuation_widths_m"] = widths
+            work = [a + b for a, b in zip(work, _work(out.diagnostics), strict=True)]
+        out.diagnostics.update(continuation_widths_m=widths,
+                               continuation_retries=retries,
+                               continuation_factorisations=work[0],
+                               continuation_newton_iterations=work[1])
+        solved[(beam.plate.width, h)] = out
         return out
+
+    def remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, known, note):
+        try:
+            out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells, known.guess,
+                            cushion, start=remapped_start(known))
+        except SolverError:
+            return None
+        out.diagnostics.update(continuation_widths_m=[beam.plate.width], started_from=note)
+        solved[(beam.plate.width, h)] = out
+        return out
+
+    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+        w = beam.plate.width
+        same = solved.get((w, h))
+        if same is not None and ahead is not None and \
+                abs(same.diagnostics["ahead_m"] - ahead) < 1e-12:
+            return same  # solved on the way (COARSE_FIRST): the companion
+        other = [v for (ww, hh), v in solved.items() if ww == w and hh != h]
+        if other:  # the same beam on other cells (the Richardson companion)
+            out = remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                           other[-1], "full width, other cells")
+            if out is not None:
+                return out
+        elif COARSE_FIRST:
+            if guess is None:  # as _solve_2d_path: the infinitely wide plate's wave
+                one = replace(beam, plate=replace(beam.plate, width=math.inf),
+                              source=beam.source)
+                c1, _, _, y1, x1 = _solve_robust(one, h, x_f, 0.0)
+                guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
+            if ahead is None:
+                ahead = _window_ahead(beam, guess[1],
+                                      guess[2] - substrate_profile(beam, guess[1])[0], x_f)
+            try:
+                coarse = continued(beam, 2.0 * h, x_f, ahead, far_curvature, y_edge_cells,
+                                   cushion, guess)
+            except SolverError:  # the continuation on the requested cells instead
+                coarse = None
+            out = None if coarse is None else remapped(
+                beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, coarse,
+                "full width, cells x 2")
+            if out is not None:
+                out.diagnostics.update(
+                    {k: coarse.diagnostics[k] for k in coarse.diagnostics
+                     if k.startswith("continuation_")},
+                    continuation_cells_m=2.0 * h)
+                return out
+        return continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess)
     return solve
+
+
+def _between(scene: Scene, w_lo: float, w_hi: float) -> Scene | None:
+    """The beam of :func:`narrower` halfway (in whole periods) between widths ``w_lo``
+    and ``w_hi`` of ``scene``'s continuation; None when they are one period apart."""
+    pitch, _, _ = stripe_period(scene)
+    periods = round((w_hi - w_lo) / pitch)
+    if periods <= 1:
+        return None
+    return narrower(scene, round((scene.plate.width - w_lo) / pitch) - periods // 2)
+
+
+def _work(diag: dict) -> list[int]:
+    """Factorisations and Newton iterations of one solve."""
+    return [int(diag.get("factorisations", 0)), int(diag.get("newton_iterations", 0))]
+
+
+def remapped_start(known):
+    """A start from a wave of the same beam on other cells (:func:`_solve_2d`'s result),
+    interpolated onto the new nodes (:func:`bondlab.sim.discrete.remap_state`)."""
+    from bondlab.sim.discrete import remap_state
+
+    c, (y, prob) = known.velocity_m_s, known.state
+
+    def start(new):
+        return c, remap_state(y, prob, new)
+    return start
 
 
 #: The layout ``stripe_wave(layout="auto")`` solves (see the module docstring): the full
@@ -339,7 +460,7 @@ def stripe_wave(scene: Scene, layout: str = "auto", **options):
     if layout == "auto":
         layout = auto_layout(scene)
     solved = period_scene(scene) if layout == "period" else scene
-    if layout == "full" and len(width_steps(scene)) > 1:
+    if layout == "full":  # (one width when the stripes do not repeat: cells x 2 first)
         options.setdefault("solver_2d", full_width_solver(scene))
     res = travelling_wave(solved, **options)
     res.scene = scene
