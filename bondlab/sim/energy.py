@@ -39,6 +39,7 @@ and transverse width.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -86,7 +87,7 @@ def elastic_form(problem: BondingProblem2D):
     K = (weights @ E[plate]).tocsc()
     cached = (plate, K[:, np.nonzero(plate)[0]].tocsr(), K[:, np.nonzero(~plate)[0]].tocsr(),
               weights @ f0[plate])
-    problem._elastic_form_cache = cached
+    setattr(problem, "_elastic_form_cache", cached)  # noqa: B010  (a per-problem cache)
     return cached
 
 
@@ -289,7 +290,8 @@ class EnergyAudit:
                  "gravitational_potential": self.gravitational_potential,
                  "viscous_dissipation": self.viscous_dissipation,
                  "pressure_work": self.pressure_work, "residual": self.residual}
-        out = {f"{k}_{self.unit}": float(v) for k, v in terms.items()}
+        out: dict[str, float | None] = {f"{k}_{self.unit}": float(v)
+                                        for k, v in terms.items()}
         for key in ("residual_rel", "residual_rel_largest"):
             rel = getattr(self, key)
             out[key] = float(rel) if np.isfinite(rel) else None
@@ -351,8 +353,9 @@ class EnergyTracker(Tracker):
         self._seen += 1
         if self._seen < self.start_step or state.t < self.t_from:
             return None
-        rates = power_balance(state.problem, state.y)
-        energies = plate_energy(state.problem, state.y)
+        problem = cast("BondingProblem1D | BondingProblem2D", state.problem)
+        rates = power_balance(problem, state.y)
+        energies = plate_energy(problem, state.y)
         if not self._started:
             self._started = True
             self._start, self._t_start = energies, state.t

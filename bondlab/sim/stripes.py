@@ -215,6 +215,7 @@ def narrower(scene: Scene, drop: int) -> Scene:
     w = scene.plate.width
     w_new = w - drop * pitch
     stripes = x_invariant_stripes(scene)
+    assert stripes is not None  # stripe_period: the scene's stripes repeat
     n_low = math.ceil((len(stripes) - drop) / 2)  # kept at the lower edge, the rest moved
     keep = [*stripes[:n_low], *[(y0 - drop * pitch, y1 - drop * pitch, d)
                                 for y0, y1, d in stripes[n_low + drop:]]]
@@ -270,9 +271,10 @@ def width_steps(scene: Scene) -> list[Scene]:
     first, the scene last; just the scene when its stripes do not repeat."""
     if stripe_period(scene) is None:
         return [scene]
-    n_inner = len([s for s in x_invariant_stripes(scene)
-                   if 0.0 < s[0] and s[1] < scene.plate.width])
-    pitch = stripe_period(scene)[0]
+    stripes, period = x_invariant_stripes(scene), stripe_period(scene)
+    assert stripes is not None and period is not None  # the stripes repeat (above)
+    n_inner = len([s for s in stripes if 0.0 < s[0] and s[1] < scene.plate.width])
+    pitch = period[0]
     wide_enough = math.ceil(n_inner - (scene.plate.width - WIDEN_FROM_M) / pitch - 1e-9)
     counts = [min(max(WIDEN_FROM, wide_enough), n_inner)]
     while counts[-1] < n_inner:

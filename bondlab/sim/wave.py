@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -251,7 +252,7 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
         None and its ``error``.
     """
     p = scene.plate
-    rows = []
+    rows: list[dict[str, Any]] = []
     if p.is_1d:
         fronts = (fronts_m if fronts_m is not None
                   else np.array([0.15, 0.25, 0.4, 0.55]) * p.length)
@@ -264,7 +265,7 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
         rows.append({"ahead_m": A, "far_curvature_m-1": 0.0, "cushion": "open",
                      "velocity_m_s": base.velocity_m_s})
         aheads = aheads_m if aheads_m is not None else (0.5 * A, 0.75 * A)
-        variants = [{"ahead_m": float(ahead)} for ahead in aheads]
+        variants: list[dict[str, Any]] = [{"ahead_m": float(ahead)} for ahead in aheads]
         if curvatures_m is None:  # a quarter of a free overhang's root curvature
             k = -scene.G * A**2 / (8.0 * p.D)
             curvatures_m = (-k, k) if k > 0 else ()
@@ -272,16 +273,17 @@ def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,
         if base.diagnostics["cut"]:
             variants.append({"ahead_m": A, "cushion": "closed"})
         for v in variants:
-            row = {"ahead_m": v["ahead_m"], "far_curvature_m-1": v.get("far_curvature", 0.0),
-                   "cushion": v.get("cushion", "open")}
+            row: dict[str, Any] = {"ahead_m": v["ahead_m"],
+                                   "far_curvature_m-1": v.get("far_curvature", 0.0),
+                                   "cushion": v.get("cushion", "open")}
             try:
                 r = travelling_wave(scene, h_fine=h_fine, error_estimate=False, **v)
                 row["velocity_m_s"] = r.velocity_m_s
             except SolverError as exc:  # e.g. a curvature that bends the plate down on
                 row.update(velocity_m_s=None, error=str(exc))  # the substrate
             rows.append(row)
-    v = np.array([r["velocity_m_s"] for r in rows if r["velocity_m_s"] is not None])
-    return {"rows": rows, "spread_rel": float((v.max() - v.min()) / v.mean())}
+    vel = np.array([r["velocity_m_s"] for r in rows if r["velocity_m_s"] is not None])
+    return {"rows": rows, "spread_rel": float((vel.max() - vel.min()) / vel.mean())}
 
 
 #: Cost model of one wave prediction (the solve, its Richardson companion on cells × 2 and
