@@ -93,7 +93,7 @@ def test_simulate_out_writes_netcdf(tmp_path):
 def test_2d_run_keeps_whole_fields_over_t_y_x():
     """A 2D run's snapshots hold every row: the centre row is the profiles table, and the
     front found on each row of the last snapshot is the lines table's front on that row."""
-    from bondlab.sim.fronts import front_position
+    from bondlab.sim.fronts import gap_front
     from bondlab.sim.run import Resolution
     from bondlab.sim.run2d import simulate_2d
 
@@ -111,7 +111,7 @@ def test_2d_run_keeps_whole_fields_over_t_y_x():
     np.testing.assert_array_equal(centre.to_numpy(), ds["gap_m"].to_numpy())
     last = ds.isel(t_s=-1)
     z0 = scene.adhesion.z0
-    fronts = [front_position(ds["x_m"].to_numpy(), last["gap_xy_m"].sel(y_m=y).to_numpy(),
+    fronts = [gap_front(ds["x_m"].to_numpy(), last["gap_xy_m"].sel(y_m=y).to_numpy(),
                              z0, 15e-9) for y in ds["y_m"].to_numpy()]
     np.testing.assert_allclose(fronts, ds["x_front_lines_m"].isel(t_lines_s=-1), atol=1e-12)
     assert fronts[-1] > fronts[0]  # the free edge leads the centre line

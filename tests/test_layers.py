@@ -120,3 +120,18 @@ def test_moved_module_is_a_deprecated_alias(old, new, name):
     assert value is getattr(importlib.import_module(new), name)
     with pytest.raises(AttributeError):
         shim._private  # noqa: B018
+
+
+def test_one_name_per_meaning_and_the_old_simulation_names_warn():
+    """The gap's contact line and the IR profile's front had one name, and so had a run's
+    outcome and a measured velocity's status: the simulator's are renamed (issue 16 §4)."""
+    import bondlab.sim.fronts as fronts
+    import bondlab.sim.result as result
+    import bondlab.vision as vision
+
+    assert fronts.gap_front is not vision.front_position
+    assert result.RUN_STATUSES != vision.STATUSES
+    with pytest.warns(DeprecationWarning, match="use gap_front"):
+        assert fronts.front_position is fronts.gap_front
+    with pytest.warns(DeprecationWarning, match="use RUN_STATUSES"):
+        assert result.STATUSES is result.RUN_STATUSES

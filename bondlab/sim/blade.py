@@ -18,7 +18,7 @@ from bondlab.errors import InputError, SolverError
 from bondlab.laws import static_unbonded_length
 from bondlab.params import Scene
 from bondlab.sim.driver import Resolution, versions
-from bondlab.sim.fronts import front_position
+from bondlab.sim.fronts import gap_front
 from bondlab.sim.grid import Grid1D, adhesive_zone_length, zone_grid
 from bondlab.sim.problem import BondingProblem1D, check_1d, check_rigid_bottom
 from bondlab.sim.result import BladeResult
@@ -110,7 +110,7 @@ def _solve_blade(scene: Scene, h_fine: float):
     gap = y.reshape(-1, 3)[:, 0] - problem.s
     if np.min(gap) <= 0:
         raise SolverError("static solution has a negative gap", {"min_gap_m": float(gap.min())})
-    x_front = front_position(grid.x, gap, a.z0, problem.front_tol)
+    x_front = gap_front(grid.x, gap, a.z0, problem.front_tol)
     if not grid.x_fine_start < x_front < grid.x_fine:
         raise SolverError("static contact point left the refined zone",
                           {"front_m": x_front, "zone_m": (grid.x_fine_start, grid.x_fine)})

@@ -27,7 +27,7 @@ from bondlab.laws import velocity_infinite
 from bondlab.params import Scene
 from bondlab.sim.controller import Controller
 from bondlab.sim.discrete import DiscreteProblem
-from bondlab.sim.fronts import bonded_spans, front_position
+from bondlab.sim.fronts import bonded_spans, gap_front
 from bondlab.sim.grid import FineZonePolicy, Grid1D, adhesive_zone_length, front_zone_grid
 from bondlab.sim.pair import BondingPair1D
 from bondlab.sim.problem import BondingProblem1D
@@ -152,7 +152,7 @@ def _initial_front(scene: Scene, h_fine: float) -> float:
     probe = BondingProblem1D(scene, front_zone_grid(scene.plate.length, h_fine,
                                                     scene.plate.length))
     gap = probe.initial_state().reshape(-1, 3)[:, 0] - probe.s
-    return front_position(probe.grid.x, gap, scene.adhesion.z0, probe.front_tol)
+    return gap_front(probe.grid.x, gap, scene.adhesion.z0, probe.front_tol)
 
 
 def run_wave(scene: Scene, res: Resolution, *, t_end: float, progress: bool = False,

@@ -1,13 +1,27 @@
-"""Where the bonding front is: the contact line of a gap profile (docs/physics.md §3)."""
+"""Where the bonding front is: the contact line of a gap profile (docs/physics.md §3).
+
+(:func:`gap_front` was ``front_position`` before, the name of the IR-profile locator
+:func:`bondlab.vision.front.front_position`; the old name is kept for one release.)
+"""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-__all__ = ["bonded_spans", "front_position"]
+__all__ = ["bonded_spans", "gap_front"]
 
 
-def front_position(x: np.ndarray, gap: np.ndarray, z0: float, tol: float) -> float:
+def __getattr__(name: str) -> object:
+    if name == "front_position":
+        warnings.warn("bondlab.sim.fronts.front_position is deprecated and will be removed "
+                      "in the next release; use gap_front", DeprecationWarning, stacklevel=2)
+        return gap_front
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def gap_front(x: np.ndarray, gap: np.ndarray, z0: float, tol: float) -> float:
     """The front: largest x where |gap − z0| < tol, interpolated to the crossing (m).
 
     Returns ``x[0]`` when nothing is bonded but the start edge.

@@ -12,7 +12,7 @@ from scipy.sparse.linalg import SuperLU, splu, spsolve
 
 from bondlab.errors import SolverError
 from bondlab.params import Scene
-from bondlab.sim.fronts import front_position
+from bondlab.sim.fronts import gap_front
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.problem import BondingProblem1D
 
@@ -213,4 +213,4 @@ class BondingPair1D(BondingProblem1D):
 
     def leading_front(self, gap: np.ndarray) -> float:
         """The front of the top group's gap, m."""
-        return front_position(self.grid.x, gap[: self.nx], self.z0, self.front_tol)
+        return gap_front(self.grid.x, gap[: self.nx], self.z0, self.front_tol)

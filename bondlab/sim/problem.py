@@ -30,7 +30,7 @@ from bondlab.laws import static_unbonded_length
 from bondlab.masks import cavity_depth, cavity_shapes
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
-from bondlab.sim.fronts import front_position
+from bondlab.sim.fronts import gap_front
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.linalg import BAND, banded_solve
 
@@ -234,7 +234,7 @@ class BondingProblem1D(AdhesionWell):
 
     def leading_front(self, gap: np.ndarray) -> float:
         """The front (largest x with |g − z0| < tol), m."""
-        return front_position(self.grid.x, gap, self.z0, self.front_tol)
+        return gap_front(self.grid.x, gap, self.z0, self.front_tol)
 
     def row_fronts(self, gap: np.ndarray) -> np.ndarray:
         """The front of the one row, m (as :meth:`BondingProblem2D.row_fronts`)."""

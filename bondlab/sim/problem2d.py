@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from bondlab.masks import cavity_depth
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
-from bondlab.sim.fronts import front_position
+from bondlab.sim.fronts import gap_front
 from bondlab.sim.grid import Grid1D, dual_cell_widths
 from bondlab.sim.linalg import SparseNewton
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
@@ -305,7 +305,7 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
     def row_fronts(self, gap: np.ndarray) -> np.ndarray:
         """Front position on every row y_j, m."""
         G = gap.reshape(self.ny, self.nx)
-        return np.array([front_position(self.grid.x, G[j], self.z0, self.front_tol)
+        return np.array([gap_front(self.grid.x, G[j], self.z0, self.front_tol)
                          for j in range(self.ny)])
 
     def profile(self, y: np.ndarray):

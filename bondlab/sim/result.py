@@ -9,10 +9,22 @@ import pandas as pd
 
 from bondlab.params import Scene
 
-__all__ = ["BladeResult", "SimulationResult"]
+__all__ = ["RUN_STATUSES", "BladeResult", "SimulationResult"]
 
-#: Statuses of a wave simulation.
-STATUSES = ("steady", "stopped", "reached_end", "unsteady")
+#: Statuses of a wave simulation (a run's outcome; a measured velocity's are
+#: :data:`bondlab.vision.velocity.STATUSES`). ``STATUSES``, its name before, is kept for
+#: one release.
+RUN_STATUSES = ("steady", "stopped", "reached_end", "unsteady")
+
+
+def __getattr__(name: str) -> object:
+    if name == "STATUSES":
+        import warnings
+
+        warnings.warn("bondlab.sim.result.STATUSES is deprecated and will be removed in the "
+                      "next release; use RUN_STATUSES", DeprecationWarning, stacklevel=2)
+        return RUN_STATUSES
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass

@@ -306,14 +306,21 @@ def full_width_solver(scene: Scene):
     cells × 2). Without it
     the companion starts from the full-width wave remapped.
     """
-    from bondlab.errors import SolverError
-    from bondlab.sim.problem import substrate_profile
-    from bondlab.sim.wave1d import _solve_robust
-    from bondlab.sim.wave2d import _solve_2d, _solve_2d_robust, _window_ahead
+    return FullWidthSolver()
 
-    solved = {}  # full-width waves of this solver, by (beam width, cells)
 
-    def continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess):
+class FullWidthSolver:
+    """The solver :func:`full_width_solver` returns: it keeps the full-width waves it has
+    solved, by (beam width, cells), for the Richardson companion."""
+
+    def __init__(self):
+        self.solved: dict = {}
+
+    def continued(self, beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess):
+        """The continuation in the width on cells ``h`` (a failed step split in two)."""
+        from bondlab.errors import SolverError
+        from bondlab.sim.wave2d import _solve_2d, _solve_2d_robust
+
         first, *rest = width_steps(beam)
         out = _solve_2d_robust(first, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
                                guess)
@@ -340,56 +347,74 @@ def full_width_solver(scene: Scene):
                                continuation_retries=retries,
                                continuation_factorisations=work[0],
                                continuation_newton_iterations=work[1])
-        solved[(beam.plate.width, h)] = out
+        self.solved[(beam.plate.width, h)] = out
         return out
 
-    def remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, known, note):
+    def remapped(self, beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, known,
+                 note):
+        """The beam on cells ``h`` from a wave of it on other cells, or None if it fails."""
+        from bondlab.errors import SolverError
+        from bondlab.sim.wave2d import _solve_2d
+
         try:
             out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells, known.guess,
                             cushion, start=remapped_start(known))
         except SolverError:
             return None
         out.diagnostics.update(continuation_widths_m=[beam.plate.width], started_from=note)
-        solved[(beam.plate.width, h)] = out
+        self.solved[(beam.plate.width, h)] = out
         return out
 
-    def solve(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+    def coarse_first(self, beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                     guess):
+        """:data:`COARSE_FIRST`: the continuation on cells × 2, then cells ``h`` once from
+        its wave (None when either fails), and the start wave and window it used."""
+        from bondlab.errors import SolverError
+        from bondlab.sim.problem import substrate_profile
+        from bondlab.sim.wave1d import _solve_robust
+        from bondlab.sim.wave2d import _window_ahead
+
+        if guess is None:  # as _solve_2d_path: the infinitely wide plate's wave
+            one = replace(beam, plate=replace(beam.plate, width=math.inf),
+                          source=beam.source)
+            c1, _, _, y1, x1 = _solve_robust(one, h, x_f, 0.0)
+            guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
+        if ahead is None:
+            ahead = _window_ahead(beam, guess[1],
+                                  guess[2] - substrate_profile(beam, guess[1])[0], x_f)
+        try:
+            coarse = self.continued(beam, 2.0 * h, x_f, ahead, far_curvature, y_edge_cells,
+                                    cushion, guess)
+        except SolverError:  # the continuation on the requested cells instead
+            return None, guess, ahead
+        out = self.remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                            coarse, "full width, cells x 2")
+        if out is not None:
+            out.diagnostics.update(
+                {k: coarse.diagnostics[k] for k in coarse.diagnostics
+                 if k.startswith("continuation_")},
+                continuation_cells_m=2.0 * h)
+        return out, guess, ahead
+
+    def __call__(self, beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                 guess=None):
         w = beam.plate.width
-        same = solved.get((w, h))
+        same = self.solved.get((w, h))
         if same is not None and ahead is not None and \
                 abs(same.diagnostics["ahead_m"] - ahead) < 1e-12:
             return same  # solved on the way (COARSE_FIRST): the companion
-        other = [v for (ww, hh), v in solved.items() if ww == w and hh != h]
+        other = [v for (ww, hh), v in self.solved.items() if ww == w and hh != h]
+        out = None
         if other:  # the same beam on other cells (the Richardson companion)
-            out = remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
-                           other[-1], "full width, other cells")
-            if out is not None:
-                return out
+            out = self.remapped(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                                other[-1], "full width, other cells")
         elif COARSE_FIRST:
-            if guess is None:  # as _solve_2d_path: the infinitely wide plate's wave
-                one = replace(beam, plate=replace(beam.plate, width=math.inf),
-                              source=beam.source)
-                c1, _, _, y1, x1 = _solve_robust(one, h, x_f, 0.0)
-                guess = (c1, x1, y1.reshape(-1, 3)[:, 0])
-            if ahead is None:
-                ahead = _window_ahead(beam, guess[1],
-                                      guess[2] - substrate_profile(beam, guess[1])[0], x_f)
-            try:
-                coarse = continued(beam, 2.0 * h, x_f, ahead, far_curvature, y_edge_cells,
-                                   cushion, guess)
-            except SolverError:  # the continuation on the requested cells instead
-                coarse = None
-            out = None if coarse is None else remapped(
-                beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, coarse,
-                "full width, cells x 2")
-            if out is not None:
-                out.diagnostics.update(
-                    {k: coarse.diagnostics[k] for k in coarse.diagnostics
-                     if k.startswith("continuation_")},
-                    continuation_cells_m=2.0 * h)
-                return out
-        return continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess)
-    return solve
+            out, guess, ahead = self.coarse_first(beam, h, x_f, ahead, far_curvature,
+                                                  y_edge_cells, cushion, guess)
+        if out is not None:
+            return out
+        return self.continued(beam, h, x_f, ahead, far_curvature, y_edge_cells, cushion,
+                              guess)
 
 
 def _between(scene: Scene, w_lo: float, w_hi: float) -> Scene | None:
