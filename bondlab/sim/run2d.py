@@ -97,6 +97,42 @@ def _line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
     return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"].to_numpy()})
 
 
+def _nearest_line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
+    """The front table (t_s, x_front_m) of the row nearest ``y_m`` at every step (the
+    rows change when a moving zone rebuilds them)."""
+    near = (lines["y_m"] - y_m).abs().groupby(lines["t_s"], sort=False).idxmin()
+    sel = lines.loc[near.to_numpy()]
+    return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"].to_numpy()})
+
+
+def reference_row(scene: Scene, symmetric: bool, samples: int = 2001) -> float:
+    """The row whose front a 2D time run reports, m from the lower long edge.
+
+    The centre line, unless a cavity lies on it somewhere along the beam: then the middle
+    of the band of rows that no cavity crosses nearest the centre line (over a cavity the
+    plate bridges at the bonding height and a row's "front" is not a bonding front: the
+    triangle's centre line, a stripe on the centre). Where every row crosses a cavity
+    (full-width trenches) the centre line again.
+    """
+    w = scene.plate.width
+    centre = 0.5 * w
+    if not scene.cavities:
+        return centre
+    y = (np.arange(samples) + 0.5) * w / samples
+    x = np.linspace(0.0, scene.plate.length, samples)
+    clear = ~(cavity_depth(scene, x, y) > 0).any(axis=1)
+    if symmetric:
+        clear &= y >= centre
+    k = int(np.argmin(np.abs(y - centre)))
+    if clear[k] or not clear.any():
+        return centre
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], clear.astype(int), [0]])))
+    bands = edges.reshape(-1, 2)  # [first, past-the-last) of each clear band
+    gap = np.where(bands[:, 1] <= k, k - bands[:, 1] + 1, bands[:, 0] - k)
+    first, stop = bands[int(np.argmin(gap))]
+    return float(0.5 * (y[first] + y[stop - 1]))
+
+
 def _lines_table(tracker: LinesTracker) -> pd.DataFrame:
     """The rows of every step (they change when a moving zone rebuilds them)."""
     t = np.repeat(tracker.t, [r.size for r in tracker.rows])
@@ -172,6 +208,13 @@ class Run2D:
     def center_front(self) -> pd.DataFrame:
         """The front table (t_s, x_front_m) of the centre line."""
         return _line(self.lines, self.y_center)
+
+    def reference_front(self, scene: Scene) -> tuple[float, pd.DataFrame]:
+        """The reported row (:func:`reference_row`) and its front table."""
+        y_ref = reference_row(scene, self.symmetric)
+        if y_ref == 0.5 * scene.plate.width:
+            return self.y_center, self.center_front
+        return y_ref, _nearest_line(self.lines, y_ref)
 
 
 def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
@@ -258,9 +301,11 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
     Returns
     -------
     SimulationResult
-        ``front`` is the leading front; ``lines`` holds the front on every row
-        (``t_s``, ``y_m``, ``x_front_m``); the velocities of the centre line and of the
-        free edge are in ``velocity_m_s`` and ``extra["velocity_edge_m_s"]``.
+        ``front`` is the front of the reported row (:func:`reference_row`: the centre
+        line, or the middle of the bonded band nearest it where a cavity lies on the
+        centre line; ``extra["y_reference_m"]``); ``lines`` holds the front on every row
+        (``t_s``, ``y_m``, ``x_front_m``); the velocities of that row and of the free
+        edge are in ``velocity_m_s`` and ``extra["velocity_edge_m_s"]``.
     """
     if scene.scenario != "wave":
         raise InputError(scene.source, "scenario", '"wave" for a time run', scene.scenario)
@@ -272,10 +317,12 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
              solver_options=solver_options, y_edge_cells=y_edge_cells, zone=zone,
              cross=cross)
     run, edge_y = r.run, float(r.y[-1])
-    centre, edge = r.center_front, _line(r.lines, edge_y)
-    extra = {"front_center_m": float(centre["x_front_m"].iloc[-1]),
+    y_ref, centre = r.reference_front(scene)
+    edge = _line(r.lines, edge_y)
+    extra = {"front_center_m": float(r.center_front["x_front_m"].iloc[-1]),
              "front_edge_m": float(edge["x_front_m"].iloc[-1]),
-             "y_center_m": r.y_center, "y_edge_m": edge_y}
+             "front_reference_m": float(centre["x_front_m"].iloc[-1]),
+             "y_center_m": r.y_center, "y_edge_m": edge_y, "y_reference_m": y_ref}
     out = outcome(centre, window, scene.plate.length, run.reason, run.diagnostics)
     if out.velocity_m_s is not None:
         t = edge["t_s"].to_numpy()
@@ -293,7 +340,7 @@ def simulate_2d(scene: Scene, resolution: Resolution | None = None, *, window="a
         coarse = res.coarser()
         c = _run(scene, coarse, progress=progress, solver_options=solver_options,
                  y_edge_cells=y_edge_cells, zone=zone, cross=cross)
-        companion_error(result, c.run, coarse, c.center_front)
+        companion_error(result, c.run, coarse, c.reference_front(scene)[1])
     return result
 
 

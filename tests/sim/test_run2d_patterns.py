@@ -97,3 +97,33 @@ def test_travelling_zone_over_a_pattern_agrees_with_the_whole_path_zone():
     # the rows of every step are recorded; the centre line and the free edge always
     lines = moving.lines
     assert set(np.round(lines["y_m"].unique(), 12)) >= {0.002, 0.004}
+
+
+@pytest.mark.parametrize("name, y_mm", [
+    ("triangle_S13B6", 19.5),      # the cavity's 18 mm base leaves the band 19 ... 20 mm
+    ("tournament_S3B1_z1", 12.0),  # a cavity on the centre line: the strip 10.5 ... 13.5 mm
+    ("tournament_S8B6_z3", 10.0),  # a bonded strip on the centre line
+    ("trench_S17B1_4cm", 10.0),    # every row crosses a trench: the centre line
+    ("thesis_beam", 10.0),
+])
+def test_reported_row_is_the_bonded_band_nearest_the_centre_line(name, y_mm):
+    from bondlab.sim.run2d import is_symmetric, reference_row
+
+    scene = load_scene(name)
+    assert reference_row(scene, is_symmetric(scene)) == pytest.approx(y_mm * 1e-3, abs=2e-5)
+
+
+def test_a_run_reports_the_front_of_a_bonded_row_not_of_the_plate_over_a_cavity():
+    # a 1 mm stripe on the centre line of a 4 mm beam from x = 12 mm: the reported row is
+    # the middle of the strip 2.5 ... 4 mm, its front is the one recorded on that row
+    # (60 mm: on a 50 mm beam the 150 um blade's opening is near its Maszara length at
+    # Ea = 0.059 J/m² and the front does not advance)
+    scene = _sequence(width=0.004, length=0.06, t_end=0.4, x0=0.012, stripes=(1.5e-3,))
+    r = simulate_2d(scene, Resolution.for_scene(scene, 1.0), error_estimate=False)
+    y_ref = r.extra["y_reference_m"]
+    assert y_ref == pytest.approx(3.25e-3, abs=2e-5)
+    last = r.lines[r.lines["t_s"] == r.lines["t_s"].max()]
+    near = last.iloc[int(np.argmin(np.abs(last["y_m"].to_numpy() - y_ref)))]
+    assert r.extra["front_reference_m"] == pytest.approx(float(near["x_front_m"]), abs=1e-12)
+    assert r.front["x_front_m"].iloc[-1] == r.extra["front_reference_m"]
+    assert r.velocity_m_s is not None and r.velocity_m_s > 0
