@@ -10,10 +10,14 @@ One process, ``OMP_NUM_THREADS=1``; every figure is given as CPU time
 
 * ``triangle``: ``model/scenes/triangle_S13B6.toml`` by 2D time stepping (what the fidelity
   table picks), default cells (ℓ/3) and the Richardson companion (2ℓ/3, tolerance × 8),
-  both on the grid of :mod:`bondlab.sim.pattern_grid`. The velocity of the leading front
-  is fitted over ±2.5 mm around the position of each bonded width wc(x) = w − 18 mm ·
+  both on the grid of :mod:`bondlab.sim.pattern_grid`. The velocity of the reported row
+  (:func:`bondlab.sim.run2d.reference_row`: the middle of the band y = 19 … 20 mm that the
+  cavity never crosses; the centre line is in the cavity from the vertex on) is fitted
+  over ±2.5 mm around the position of each bonded width wc(x) = w − 18 mm ·
   (x − 30 mm) / 140 mm, wc = 18 … 9 mm; its error is the Richardson estimate of the two
-  runs at that wc; beside it the 2D law (IV.6) at Eac = Ea · wc / w (docs/physics.md §6).
+  runs at that wc. Beside it the median and the range over the rows of the bonded strip
+  at that x (|y − w/2| ≥ (w − wc)/2), and the 2D law (IV.6) at Eac = Ea · wc / w
+  (docs/physics.md §6).
 * ``trench``: ``model/scenes/trench_S17B1_4cm.toml`` by the model the fidelity table picks
   (1D: full-width trenches are a 1D pattern), default resolution, and the same beam
   without trenches as the reference: entry (front at the trench's start) and exit (front
@@ -71,15 +75,29 @@ def triangle() -> None:
           f"{d['regrids']} zone moves, {d['steps']} steps; status {fine.status}; "
           f"CPU {cpu_f:.0f} s + companion {cpu_c:.0f} s = {cpu_f + cpu_c:.0f} s "
           f"(wall {wall_f + wall_c:.0f} s)\n")
-    print("| wc (mm) | x (mm) | v (mm/s) | error est. | 2D law at Eac = Ea·wc/w (mm/s) |")
-    print("|---|---|---|---|---|")
+    print(f"reported row y = {fine.extra['y_reference_m'] * 1e3:.2f} mm\n")
+    print("| wc (mm) | x (mm) | v, reported row (mm/s) | error est. | v, bonded strip rows: "
+          "median (range) (mm/s) | 2D law at Eac = Ea·wc/w (mm/s) |")
+    print("|---|---|---|---|---|---|")
     for wc in np.arange(18e-3, 8.9e-3, -1e-3):
         x = VERTEX_M + (p.width - wc) * HEIGHT_M / BASE_M
         v_f, v_c = _slope(fine.front, x), _slope(coarse.front, x)
         err = richardson(v_f, v_c).error_rel if np.isfinite(v_f + v_c) else float("nan")
+        strip = _strip_velocities(fine.lines, x, p.width, wc)
         law = float(velocity_2d(a.Ea * wc / p.width, a.z0, scene.fluid.eta, p.D, p.width))
         print(f"| {wc * 1e3:.0f} | {x * 1e3:.1f} | {v_f * 1e3:.2f} | {err * 100:.2f} % | "
-              f"{law * 1e3:.2f} |")
+              f"{np.median(strip) * 1e3:.2f} ({strip.min() * 1e3:.2f} … "
+              f"{strip.max() * 1e3:.2f}) | {law * 1e3:.2f} |")
+
+
+def _strip_velocities(lines, x: float, width: float, wc: float) -> np.ndarray:
+    """Velocities of the rows of the bonded strip at x (outside the triangle), m/s."""
+    out = []
+    for y, row in lines.groupby(lines["y_m"].round(9)):
+        if abs(y - 0.5 * width) >= 0.5 * (width - wc):
+            out.append(_slope(row, x))
+    v = np.array(out)
+    return v[np.isfinite(v)] if np.isfinite(v).any() else np.array([np.nan])
 
 
 def _crossing(front, x0: float, x1: float) -> tuple[float, float]:
