@@ -220,6 +220,12 @@ _TOUCHDOWN_AHEAD_M = 6e-3
 #: that differs by a time scale only (η, eq. II.7) takes the same path.
 _PSEUDO_SPEED_M_S = 11.4e-3
 
+#: From a close start (``carry``: a converged wave of a neighbouring beam or of other
+#: cells) the pseudo-time steps of :func:`_relax` begin this many times longer: fewer
+#: steps, and so fewer factorisations, to the same wave (S3B1 z1 full width: 60.3 s CPU
+#: instead of 91.6 s on the same machine, c equal to 1.1e-8; BENCHMARKS.md, issue 12).
+CLOSE_START_DTAU = 30.0
+
 
 def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
     """Pseudo-transient continuation to the steady moving-frame solution.
@@ -230,8 +236,9 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
     Newton solve (infinite step) converges. The Newton solves are chord iterations
     (:data:`CHORD_CONTRACTION`): they converge to the same tolerance as full Newton, so
     the solution is the same (measured: 1e-12 relative in c on a 16 mm striped beam).
-    ``carry``: the factorisation is carried on into the next pseudo-time steps (a start
-    close to the solution, the width continuation of :mod:`bondlab.sim.stripes`; from a
+    ``carry``: a start close to the solution (the width continuation of
+    :mod:`bondlab.sim.stripes`): the first step is :data:`CLOSE_START_DTAU` times longer
+    and the factorisation is carried on into the next pseudo-time steps (from a
     far start, the flat 1D wave, carrying it changed the pseudo-time path of the 4 mm
     beam of S3B1 z2 into a touchdown ahead of the front).
 
@@ -249,7 +256,8 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
         raise SolverError("travelling-wave solve: the starting front does not advance "
                           "(the front stops)", {"velocity_m_s": c})
     unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
-    iters, dtau, pseudo_steps, rate, c_start = 0, 2e-3 * unit, 0, math.inf, c
+    dtau0 = 2e-3 * unit * (CLOSE_START_DTAU if carry else 1.0)
+    iters, dtau, pseudo_steps, rate, c_start = 0, dtau0, 0, math.inf, c
     factorisations, lu = 0, None
     while True:
         if not carry:

@@ -135,6 +135,30 @@ def test_free_long_edges_speed_the_whole_striped_front(monkeypatch):
     assert v_full > 2.0 * _wave(beam, "period")
 
 
+def test_a_close_start_takes_longer_pseudo_time_steps_to_the_same_wave(monkeypatch):
+    # the 8 mm two-stripe beam at l/1.5: the requested cells start from the wave on
+    # cells x 2 remapped; from there the first pseudo-time step CLOSE_START_DTAU = 30
+    # times longer reaches the same wave (measured: c equal to 2e-12) with fewer
+    # factorisations (6 against 10) than the far start's ramp
+    import bondlab.sim.moving_frame as frame
+    import bondlab.sim.wave2d as wave
+
+    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
+    beam = _striped(8e-3, [(1.5e-3, 2.5e-3), (5.5e-3, 6.5e-3)], 4.8e-6, Ea=0.059)
+
+    def run():
+        return stripe_wave(beam, "full", h_fine=_h(beam), y_edge_cells=1.0,
+                           error_estimate=False)
+
+    close = run()
+    monkeypatch.setattr(frame, "CLOSE_START_DTAU", 1.0)
+    ramp = run()
+    assert close.diagnostics["started_from"] == "full width, cells x 2"
+    assert close.velocity_m_s == pytest.approx(ramp.velocity_m_s, rel=1e-9)
+    assert close.diagnostics["factorisations"] < ramp.diagnostics["factorisations"]
+    assert close.diagnostics["pseudo_steps"] < ramp.diagnostics["pseudo_steps"]
+
+
 def test_deeper_cavities_and_narrower_strips_are_faster(coarse_edges):
     # B1 zone 1 (5 x 1 mm, 3 mm strips) and zone 2 (10 x 0.5 mm, 1.5 mm strips), one period
     mask = load_mask("tournament_B1")
