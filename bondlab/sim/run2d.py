@@ -120,7 +120,7 @@ def reference_row(scene: Scene, symmetric: bool, samples: int = 2001) -> float:
         return centre
     y = (np.arange(samples) + 0.5) * w / samples
     x = np.linspace(0.0, scene.plate.length, samples)
-    clear = ~(cavity_depth(scene, x, y) > 0).any(axis=1)
+    clear: np.ndarray = ~np.any(np.asarray(cavity_depth(scene, x, y)) > 0, axis=1)
     if symmetric:
         clear &= y >= centre
     k = int(np.argmin(np.abs(y - centre)))
