@@ -92,14 +92,8 @@ def y_nodes(scene: Scene, h_edge: float, symmetric: bool, growth: float = 1.2,
 
 
 def _line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
-    """The front table (t_s, x_front_m) of one row of a lines table."""
-    sel = lines[np.isclose(lines["y_m"], y_m)]
-    return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"].to_numpy()})
-
-
-def _nearest_line(lines: pd.DataFrame, y_m: float) -> pd.DataFrame:
-    """The front table (t_s, x_front_m) of the row nearest ``y_m`` at every step (the
-    rows change when a moving zone rebuilds them)."""
+    """The front table (t_s, x_front_m) of the row nearest ``y_m`` at every step of a
+    lines table (the rows change when a moving zone rebuilds them)."""
     near = (lines["y_m"] - y_m).abs().groupby(lines["t_s"], sort=False).idxmin()
     sel = lines.loc[near.to_numpy()]
     return pd.DataFrame({"t_s": sel["t_s"].to_numpy(), "x_front_m": sel["x_front_m"].to_numpy()})
@@ -212,9 +206,8 @@ class Run2D:
     def reference_front(self, scene: Scene) -> tuple[float, pd.DataFrame]:
         """The reported row (:func:`reference_row`) and its front table."""
         y_ref = reference_row(scene, self.symmetric)
-        if y_ref == 0.5 * scene.plate.width:
-            return self.y_center, self.center_front
-        return y_ref, _nearest_line(self.lines, y_ref)
+        y_row = self.y_center if y_ref == 0.5 * scene.plate.width else y_ref
+        return y_row, _line(self.lines, y_row)
 
 
 def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
