@@ -18,6 +18,8 @@ One process, ``OMP_NUM_THREADS=1``; every figure is given as CPU time
   runs at that wc. Beside it the median and the range over the rows of the bonded strip
   at that x (|y − w/2| ≥ (w − wc)/2), and the 2D law (IV.6) at Eac = Ea · wc / w
   (docs/physics.md §6).
+* ``triangle-flat``: the same beam without its cavity (t_end 2.5 s, default cells): the
+  flat front's velocity at the x of wc = 18 and 17 mm.
 * ``trench``: ``model/scenes/trench_S17B1_4cm.toml`` by the model the fidelity table picks
   (1D: full-width trenches are a 1D pattern), default resolution, and the same beam
   without trenches as the reference: entry (front at the trench's start) and exit (front
@@ -90,6 +92,20 @@ def triangle() -> None:
               f"{strip.max() * 1e3:.2f}) | {law * 1e3:.2f} |")
 
 
+def triangle_flat() -> None:
+    """The triangle's beam without its cavity (t_end 2.5 s), default cells: the flat
+    front's velocity at the x of wc = 18 and 17 mm, beside the triangle's."""
+    d = load_scene("triangle_S13B6", ["run.t_end=2.5"]).to_dict()
+    d.pop("cavity", None)
+    scene = Scene.from_dict(d, name="triangle_S13B6_without_cavity")
+    flat, cpu, wall = _timed(simulate_2d, scene, error_estimate=False)
+    print(f"triangle_S13B6 without its cavity: status {flat.status}; CPU {cpu:.0f} s "
+          f"(wall {wall:.0f} s)")
+    for wc in (18e-3, 17e-3):
+        x = VERTEX_M + (scene.plate.width - wc) * HEIGHT_M / BASE_M
+        print(f"x = {x * 1e3:.1f} mm: v = {_slope(flat.front, x) * 1e3:.2f} mm/s")
+
+
 def _strip_velocities(lines, x: float, width: float, wc: float) -> np.ndarray:
     """Velocities of the rows of the bonded strip at x (outside the triangle), m/s."""
     out = []
@@ -154,10 +170,11 @@ def compare() -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("triangle", "trench", "compare"))
+    ap.add_argument("what", choices=("triangle", "triangle-flat", "trench", "compare"))
     args = ap.parse_args()
     print(f"<!-- {platform.platform()}, {platform.python_version()} -->")
-    {"triangle": triangle, "trench": trench, "compare": compare}[args.what]()
+    {"triangle": triangle, "triangle-flat": triangle_flat, "trench": trench,
+     "compare": compare}[args.what]()
 
 
 if __name__ == "__main__":
