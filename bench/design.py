@@ -1,6 +1,7 @@
 """Cost of both tiers of ``bondlab design``, and the S17B3 prediction bands.
 
     python bench/design.py [--runs N] [--no-dynamic] [--s17b3-dynamic] [--pair-cost]
+                           [--clamped-pair]
 
 1. The screen on the triangle mask with a 400 µm bow (``bondlab design triangle --bow
    400e-6 --screen-only``, the issue's acceptance case): median wall and CPU (process)
@@ -15,7 +16,8 @@
 3. The S17B3 spacer experiment (thesis V.5): for H = 200, 350, 400, 500 µm and b over
    [H/3, H], the screen's outcome (bonds fully / no start / stops before or after the
    spacer), the b range of each outcome, and the stop x and the bonded width wc there,
-   for the scene files' geometry and for the Ch. V bench geometry
+   for the scene files' geometry, for the Ch. V bench geometry and for a deformable
+   bottom wafer clamped at both ends and lifted by b at the spacer
    (:mod:`bondlab.design.spacer`), beside the thesis's observation. With
    ``--s17b3-dynamic``: 1D runs (coarse) at b = H/3 and H for each H on the bench
    geometry, with the simulator's straight start and started on the substrate
@@ -25,6 +27,12 @@
    one (``time.process_time`` of :func:`bondlab.sim.driver.run_wave`) on the thesis beam
    with a deformable bottom wafer clamped at both ends: 1D at 1.5, 3 and 6 cells, 2D at
    1.5 cells, short runs.
+5. ``--clamped-pair``: the screen's cost on a bottom wafer clamped at both ends
+   (:mod:`bondlab.design.clamped`) against the 1D two-plate simulation, weightless
+   thesis beam (w = inf, identical wafers, 1.5 cells): bows of 400 and 500 µm between
+   clamps (straight start), spacer lifts of 140 and 200 µm at x = 85 mm (started on
+   the lifted wafer, ``[initial] plate = "conformed"``), with the rigid bottom's screen
+   for comparison (about 25 min of CPU in all).
 """
 
 from __future__ import annotations
@@ -35,7 +43,8 @@ import statistics
 import time
 
 from bondlab.design import design
-from bondlab.design.spacer import BENCH, SCENE, spacer_bands, summarise_bands
+from bondlab.design.command import design_scene, with_substrate
+from bondlab.design.spacer import BENCH, PAIR, SCENE, spacer_bands, summarise_bands
 from bondlab.params import load_scene
 
 OBSERVED = {200e-6: "does not stop", 350e-6: "stops after the spacer",
@@ -149,6 +158,47 @@ def pair_cost() -> None:
               f"| {pred:.2f} | {cpu:.2f} | {cpu / pred:.2f} |")
 
 
+def _verdict(rec: dict) -> str:
+    if rec["bonds_fully"]:
+        return "bonds fully"
+    return f"stops at {rec['stop_x_m'] * 1e3:.1f} mm"
+
+
+def clamped_pair() -> None:
+    """Screen (rigid bottom, clamped two plates) against the two-plate 1D simulation."""
+    base = load_scene("thesis_beam_1d").with_overrides(
+        ["gravity.g=0", "substrate.deformable=true"])
+    rows = [("bow", 400e-6), ("bow", 500e-6), ("spacer", 140e-6), ("spacer", 200e-6)]
+    print("\n| bottom wafer | screen, rigid bottom | screen, two plates | simulation, two "
+          "plates | CPU (s) |")
+    print("|---|---|---|---|---|")
+    for kind, value in rows:
+        if kind == "bow":
+            sc = with_substrate(base.with_overrides(["substrate.support=clamped"]), value,
+                                None, None)
+            rigid = with_substrate(base.with_overrides(["substrate.deformable=false"]),
+                                   value, None, None)
+            label = f"bow {value * 1e6:.0f} µm, clamped at both ends"
+        else:
+            # started on the lifted wafer: a straight plate never starts over its
+            # concave-up start edge (the record's known cause)
+            sc = base.with_overrides(["substrate.support=spacer", "substrate.spacer_x=0.085",
+                                      f"substrate.spacer_height={value}",
+                                      "initial.plate=conformed"])
+            rigid = None  # a rigid flat bottom: nothing to pay
+            label = f"flat, lifted {value * 1e6:.0f} µm at 85 mm, clamped at both ends"
+        rigid_says = "bonds fully (flat)" if rigid is None else _verdict(
+            design_scene(rigid, screen_only=True))
+        c0 = time.process_time()
+        rec = design_scene(sc, cells_per_zone=1.5)
+        dyn = rec["dynamic"]
+        sim = ("bonds fully" if dyn["bonds_fully"] else
+               f"stops at {dyn['stop_x_m'] * 1e3:.1f} mm" if dyn["bonds_fully"] is False
+               else dyn["status"])
+        print(f"| {label} | {rigid_says} | {_verdict(rec['screen'])} | {sim} | "
+              f"{time.process_time() - c0:.0f} |", flush=True)
+
+
 def _range_mm(lo: float, hi: float) -> str:
     """``lo–hi`` in mm, one value when equal, a dash when undefined (NaN: bonds fully)."""
     if lo != lo:
@@ -160,7 +210,9 @@ def bands_table() -> None:
     scene = load_scene("S17B3_H200")
     for name, geo in (("scene files (clamp at x = 0, spacer at x = Rb = 90 mm, flat after)",
                        SCENE),
-                      ("Ch. V bench (spacer at 85 mm, clamped at 85 ∓ 90 mm)", BENCH)):
+                      ("Ch. V bench (spacer at 85 mm, clamped at 85 ∓ 90 mm)", BENCH),
+                      ("two plates (a deformable bottom wafer clamped at 0 and 200 mm, "
+                       "lifted by b at 85 mm)", PAIR)):
         summary = summarise_bands(spacer_bands(scene, geo, samples=121))
         print(f"\n### S17B3, Ea = 30 mJ/m², geometry: {name}\n")
         print("| H (µm) | thesis | screen outcome | b (µm) | stop x (mm) | wc at stop (mm) |")
@@ -179,9 +231,14 @@ def main() -> None:
     ap.add_argument("--s17b3-dynamic", action="store_true", help="1D runs of S17B3 too")
     ap.add_argument("--pair-cost", action="store_true",
                     help="only the two-plate cost model against measured runs")
+    ap.add_argument("--clamped-pair", action="store_true",
+                    help="only the clamped two-plate screen against the simulation")
     args = ap.parse_args()
     if args.pair_cost:
         pair_cost()
+        return
+    if args.clamped_pair:
+        clamped_pair()
         return
     print(f"# bench/design.py — {platform.machine()}, Python {platform.python_version()}, "
           f"one process, median of {args.runs} runs")

@@ -42,11 +42,13 @@ __all__ = ["design", "design_scene", "load_target", "parse_waviness", "with_subs
 #: The screen on a deformable bottom wafer (bondlab.design.substrate: two plates).
 DEFORMABLE_NOTE = ("substrate.deformable: the screen charges the two-plate cost, the rigid "
                    "bottom's El times D_b/(D + D_b), where the bottom wafer is free to bend "
-                   "(support 'free'), and the rigid bottom's El, an upper bound, where its "
-                   "ends are clamped (the free pair's is the lower bound); the dynamic tier "
-                   "runs the two-plate model (bondlab.sim.pair.BondingPair1D, "
-                   "bondlab.sim.pair2d.BondingPair2D), its cost predicted by "
-                   "bondlab.sim.cost.predicted_pair_run_cost_s")
+                   "(support 'free'), and the front's cost on the clamped two-plate beam "
+                   "(bondlab.design.clamped: from the free pair's at the start edge to "
+                   "(1 + D/D_b) times the rigid bottom's at the far clamp) where its ends "
+                   "are clamped; both without the plates' weight, which scales it as on a "
+                   "rigid bottom; the dynamic tier runs the two-plate model "
+                   "(bondlab.sim.pair.BondingPair1D, bondlab.sim.pair2d.BondingPair2D), its "
+                   "cost predicted by bondlab.sim.cost.predicted_pair_run_cost_s")
 _MASK_KEYS = {"rect", "polygon", "stripes"}
 _SCENE_KEYS = {"scenario", "plate", "fluid", "adhesion", "blade", "initial", "substrate",
                "edges", "gravity", "run", "cavity"}

@@ -54,6 +54,8 @@ def scene_with(scene: Scene, substrate: Substrate) -> Scene:
                               amplitude=substrate.amplitude, periods=substrate.periods)
     if shape == "spacer":
         sub = dataclasses.replace(sub, spacer_length=substrate.Rb)
+    if substrate.clamped is not None:
+        sub = dataclasses.replace(sub, spacer_height=substrate.clamped.spacer_height)
     return dataclasses.replace(scene, substrate=sub)
 
 

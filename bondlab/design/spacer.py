@@ -13,7 +13,11 @@ Two geometries of the bottom beam (eqs. IV.14/IV.15 on each branch):
 * ``BENCH``: Fig. IV.31 as the thesis describes the Ch. V set-up — the spacer at x = 85 mm,
   the bottom beam clamped at both ends, Rb = 9 cm on each side (so at x = −5 mm and
   x = 175 mm: ASSUMED, the clamp positions are not given), the profile coming back down
-  after the spacer.
+  after the spacer;
+* ``PAIR``: the bottom beam as a deformable wafer (the thesis wafer, two-plate model),
+  clamped at the start edge and at the far edge (x = 200 mm) and lifted by b at the spacer
+  (x = 85 mm), as the simulator's ``support = "spacer"`` holds it; its shape, and the cost
+  of the front on it, come from :mod:`bondlab.design.clamped`, not from IV.14.
 
 The thesis observed: no stop at H = 200 µm; a stop before the spacer at 500 µm; a stop
 after it at 350 and 400 µm. These bands are a prediction, not fitted to that.
@@ -26,17 +30,21 @@ import dataclasses
 import numpy as np
 import pandas as pd
 
+from bondlab.design.clamped import ClampedBottom
 from bondlab.design.path import BeamPath
 from bondlab.design.screen import screen
 from bondlab.design.substrate import Substrate
-from bondlab.params import Scene
+from bondlab.params import Plate, Scene
 
-__all__ = ["BENCH", "H_VALUES", "SCENE", "outcome", "spacer_bands", "summarise_bands"]
+__all__ = ["BENCH", "H_VALUES", "PAIR", "SCENE", "outcome", "spacer_bands", "summarise_bands"]
 
 #: The scene files' spacer: clamp at x = 0, spacer at x = Rb = 90 mm, flat after it.
 SCENE = Substrate(shape="spacer", Rb=0.09, x_spacer=0.09, far_clamp=False)
 #: The Ch. V bench: spacer at 85 mm, clamped at both ends, Rb = 9 cm each side (assumed).
 BENCH = Substrate(shape="spacer", Rb=0.09, x_spacer=0.085, far_clamp=True)
+#: A deformable bottom wafer (the thesis plate's D) clamped at 0 and 200 mm, lifted at 85 mm.
+PAIR = Substrate(shape="flat", clamped=ClampedBottom(D_b=Plate().D, length=Plate().length,
+                                                     spacer_x=0.085))
 #: The spacer heights of sample S17B3, m.
 H_VALUES = (200e-6, 350e-6, 400e-6, 500e-6)
 
@@ -59,7 +67,8 @@ def spacer_bands(scene: Scene, geometry: Substrate, H_values=H_VALUES, Ea: float
     scene : Scene
         The top beam with its triangle cavity (e.g. ``S17B3_H200``; its bow is replaced).
     geometry : Substrate
-        :data:`SCENE` or :data:`BENCH` (its bow is replaced by each b).
+        :data:`SCENE`, :data:`BENCH` or :data:`PAIR` (its bow, or its spacer's lift,
+        is replaced by each b).
     H_values : sequence of float
         Spacer heights, m.
     Ea : float
@@ -78,7 +87,7 @@ def spacer_bands(scene: Scene, geometry: Substrate, H_values=H_VALUES, Ea: float
     rows = []
     for H in H_values:
         for b in np.linspace(H / 3.0, H, samples):
-            res = screen(scene, dataclasses.replace(geometry, bow=float(b)), Ea=Ea, path=path)
+            res = screen(scene, geometry.with_deviation(float(b)), Ea=Ea, path=path)
             x = res.verdict.stop_x
             rows.append({"H_m": H, "b_m": float(b), "bonds_fully": x is None,
                          "stop_x_m": np.nan if x is None else x,

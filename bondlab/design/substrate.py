@@ -28,11 +28,13 @@ curvature κ that minimises D κ²/2 + D_b (κ − κ_s)²/2, κ = D_b κ_s / (D
 Kirchhoff plates of the simulator bend each about its own mid-plane, coupled by the gap
 only), and stores D D_b / (D + D_b) · κ_s² / 2: the rigid bottom's El times
 :attr:`Substrate.pair_factor` = D_b / (D + D_b) (½ for two identical wafers). A bottom
-wafer clamped at its ends (``clamped``, ``spacer``) keeps its natural shape admissible, so
-the rigid bottom's El is an upper bound of its cost and the free pair's a lower bound; the
-screen charges the upper bound there (``pair_factor`` 1) and says so. With the plate's
-weight the relief of :meth:`Substrate.front_cost` is the top plate's, and the factor
-scales the whole cost at the front (exact without weight).
+wafer clamped at its ends (``clamped``, ``spacer``) is :attr:`Substrate.clamped`
+(:mod:`bondlab.design.clamped`): the front's cost is the configurational force of the
+clamped two-plate beam, which varies along the path and can exceed the rigid bottom's
+locally (the integral of the cost, the stored energy, never does); the natural shape is
+``shape`` and the altitude (:meth:`Substrate.height`) adds the spacer's lift of the bare
+bottom wafer. With the plate's weight the relief of :meth:`Substrate.front_cost` is the
+top plate's, and it scales the two-plate cost at the front (exact without weight).
 """
 
 from __future__ import annotations
@@ -43,11 +45,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from bondlab._validate import finite_number
+from bondlab.design.clamped import ClampedBottom
 from bondlab.errors import InputError
 from bondlab.laws import bow_elastic_energy, spacer_elastic_energy
 from bondlab.params import Scene
 
-__all__ = ["Substrate", "bending_energy", "pair_factor", "substrate_of"]
+__all__ = ["Substrate", "bending_energy", "clamped_bottom", "pair_factor", "substrate_of"]
 
 
 def bending_energy(kappa, D):
@@ -82,6 +85,9 @@ class Substrate:
     pair_factor : float
         Fraction of the rigid bottom's elastic cost that bonding stores: D_b / (D + D_b)
         for a deformable bottom wafer free to bend, 1 for a rigid one (module docstring).
+    clamped : ClampedBottom or None
+        A deformable bottom wafer clamped at its ends (and lifted by a spacer): the front's
+        cost is the two-plate beam's (:mod:`bondlab.design.clamped`); None: rigid or free.
     """
 
     shape: str = "flat"
@@ -93,6 +99,7 @@ class Substrate:
     x_spacer: float = 0.09
     far_clamp: bool = False
     pair_factor: float = 1.0
+    clamped: ClampedBottom | None = None
 
     def __post_init__(self):
         if self.shape not in ("flat", "bow", "sinusoid", "spacer"):
@@ -122,7 +129,27 @@ class Substrate:
         return np.clip(xi, 0.0, self.Rb), inside
 
     def height(self, x) -> np.ndarray:
-        """Altitude s(x) of the bottom wafer, m."""
+        """Altitude of the bottom wafer before bonding, m: the natural shape s(x), plus
+        the spacer's lift of a clamped deformable bottom wafer."""
+        return self.natural_height(x) + self._lift(x)[0]
+
+    def slope(self, x) -> np.ndarray:
+        """Slope of :meth:`height`, 1."""
+        return self.natural_slope(x) + self._lift(x)[1]
+
+    def curvature(self, x) -> np.ndarray:
+        """Curvature of :meth:`height`, m⁻¹ (the module docstring gives each shape's)."""
+        return self.natural_curvature(x) + self._lift(x)[2]
+
+    def _lift(self, x):
+        """The bare clamped bottom wafer's displacement from its natural shape (spacer)."""
+        x = np.asarray(x, dtype=float)
+        if self.clamped is None:
+            return 0.0, 0.0, 0.0
+        return self.clamped.rest(x, self.natural_height, self.natural_slope)
+
+    def natural_height(self, x) -> np.ndarray:
+        """Natural shape s(x) of the bottom wafer, m."""
         x = np.asarray(x, dtype=float)
         if self.shape == "bow":  # eq. II.17
             return self.bow - self.bow * (x - self.R) ** 2 / self.R**2
@@ -137,7 +164,7 @@ class Substrate:
             return np.where(beyond, self.bow, np.where(inside, s, 0.0))
         return np.zeros_like(x)
 
-    def slope(self, x) -> np.ndarray:
+    def natural_slope(self, x) -> np.ndarray:
         """Slope s'(x), 1."""
         x = np.asarray(x, dtype=float)
         if self.shape == "bow":
@@ -153,8 +180,8 @@ class Substrate:
             return np.where(inside & (x <= self.x_spacer), ds, 0.0)
         return np.zeros_like(x)
 
-    def curvature(self, x) -> np.ndarray:
-        """Curvature κ(x) = s''(x), m⁻¹ (the module docstring gives each shape's)."""
+    def natural_curvature(self, x) -> np.ndarray:
+        """Curvature κ(x) = s''(x), m⁻¹."""
         x = np.asarray(x, dtype=float)
         if self.shape == "bow":
             return np.full(x.shape, -2.0 * self.bow / self.R**2)
@@ -175,6 +202,9 @@ class Substrate:
         D κ²/2 otherwise (waviness).
         """
         x = np.asarray(x, dtype=float)
+        if self.clamped is not None:  # the clamped two-plate beam (bondlab.design.clamped)
+            return self.clamped.cost(x, D, self.natural_height, self.natural_slope,
+                                     self.natural_curvature)
         f = self.pair_factor  # two plates: D D_b / (D + D_b) for D (module docstring)
         if self.shape == "bow":
             return np.full(x.shape, f * float(bow_elastic_energy(self.bow, self.R, D)))
@@ -183,7 +213,7 @@ class Substrate:
             if not self.far_clamp:
                 inside = inside & (x <= self.x_spacer)
             return np.where(inside, f * spacer_elastic_energy(xi, self.bow, self.Rb, D), 0.0)
-        return f * bending_energy(self.curvature(x), D)
+        return f * bending_energy(self.natural_curvature(x), D)
 
     def front_cost(self, x, D: float, q: float = 0.0, length: float | None = None):
         """Elastic cost at the front with the relief of the free plate's weight, J m⁻².
@@ -194,7 +224,8 @@ class Substrate:
         the curvature jump only, D (|κ| − q L²/(2D))²/2, and nothing once the weight
         bends the plate more than the substrate (it then lies on it ahead). Where κ ≥ 0
         the plate meets the substrate ahead and pays El = D κ²/2 (IV.15). Without weight
-        (q = 0 or ``length`` None) this is :meth:`elastic_energy` (IV.15, IV.16).
+        (q = 0 or ``length`` None) this is :meth:`elastic_energy` (IV.15, IV.16); on two
+        plates the same fraction ((|κ| − κ_q)/|κ|)² of their cost (module docstring).
         """
         x = np.asarray(x, dtype=float)
         El = self.elastic_energy(x, D)
@@ -202,27 +233,43 @@ class Substrate:
             return El
         kap = self.curvature(x)
         relief = q * np.maximum(length - x, 0.0) ** 2 / (2.0 * D)
-        dome = self.pair_factor * 0.5 * D * np.maximum(-kap - relief, 0.0) ** 2
-        return np.where(kap < 0.0, dome, El)
+        dome = kap < 0.0
+        left = np.maximum(-kap - relief, 0.0) / np.where(dome, -kap, 1.0)
+        return np.where(dome, El * left**2, El)
 
     @property
     def label(self) -> str:
         """Short name of the cause, used in the stop message."""
-        return {"sinusoid": "waviness"}.get(self.shape, self.shape)
+        name = "spacer" if self._lifted else {"sinusoid": "waviness"}.get(self.shape,
+                                                                          self.shape)
+        return name if self.clamped is None else f"{name}, two plates"
+
+    @property
+    def _lifted(self) -> bool:
+        """A naturally flat bottom wafer that only the spacer lifts (its H is the bow)."""
+        return self.shape == "flat" and self.clamped is not None \
+            and self.clamped.spacer_x is not None
 
     @property
     def deviation_name(self) -> str | None:
         """The parameter that measures how far from flat the substrate is."""
+        if self._lifted:
+            return "spacer_height"
         return {"bow": "bow", "spacer": "bow", "sinusoid": "amplitude"}.get(self.shape)
 
     @property
     def deviation(self) -> float:
         """Value of :attr:`deviation_name` (0 for a flat substrate), m."""
+        if self._lifted and self.clamped is not None:
+            return float(self.clamped.spacer_height)
         name = self.deviation_name
         return 0.0 if name is None else float(getattr(self, name))
 
     def with_deviation(self, value: float) -> Substrate:
-        """The same shape with bow (or amplitude) ``value``; a flat one becomes a bow."""
+        """The same shape with bow (or amplitude, or the spacer's lift H) ``value``; a flat
+        one becomes a bow."""
+        if self._lifted and self.clamped is not None:
+            return replace(self, clamped=replace(self.clamped, spacer_height=float(value)))
         if self.shape == "flat":
             return replace(self, shape="bow", bow=float(value))
         if self.deviation_name == "amplitude":
@@ -240,6 +287,11 @@ class Substrate:
             out |= {"Rb_m": self.Rb, "x_spacer_m": self.x_spacer, "far_clamp": self.far_clamp}
         if self.pair_factor != 1.0:
             out["pair_factor"] = self.pair_factor
+        if self.clamped is not None:
+            c = self.clamped
+            out["clamped_bottom"] = {"D_b_N_m": c.D_b, "length_m": c.length,
+                                     "spacer_x_m": c.spacer_x,
+                                     "spacer_height_m": c.spacer_height}
         return out
 
 
@@ -253,9 +305,23 @@ def pair_factor(scene: Scene) -> float:
     return D_b / (pl.D + D_b)
 
 
+def clamped_bottom(scene: Scene) -> ClampedBottom | None:
+    """The deformable bottom wafer clamped at both ends of the beam (and lifted by the
+    spacer), as :class:`bondlab.sim.pair.BondingPair1D` holds it; None unless
+    ``substrate.deformable`` with support ``clamped`` or ``spacer``."""
+    sub, pl = scene.substrate, scene.plate
+    if not sub.deformable or sub.support == "free":
+        return None
+    spacer = sub.support == "spacer"
+    return ClampedBottom(D_b=sub.E / (1.0 - pl.nu**2) * sub.thickness**3 / 12.0,
+                         length=pl.length, spacer_x=sub.spacer_x if spacer else None,
+                         spacer_height=sub.spacer_height if spacer else 0.0)
+
+
 def substrate_of(scene: Scene) -> Substrate:
     """The scene's substrate (``[substrate]``), as the simulator sees it."""
     sub = scene.substrate
     return Substrate(shape=sub.shape, R=scene.plate.R, bow=sub.bow, amplitude=sub.amplitude,
                      periods=sub.periods, Rb=sub.spacer_length, x_spacer=sub.spacer_length,
-                     far_clamp=False, pair_factor=pair_factor(scene))
+                     far_clamp=False, pair_factor=pair_factor(scene),
+                     clamped=clamped_bottom(scene))

@@ -50,9 +50,11 @@ def test_a_stiffer_bottom_wafer_takes_less_of_the_curvature():
 
 
 @pytest.mark.parametrize("support", ["clamped", "spacer"])
-def test_a_clamped_bottom_wafer_is_charged_the_rigid_upper_bound(support):
+def test_a_clamped_bottom_wafer_is_charged_the_clamped_two_plate_cost(support):
     sc = with_substrate(_beam(support), 700e-6, None, None)
     assert pair_factor(sc) == 1.0
+    assert substrate_of(sc).clamped is not None
     rec = design_scene(sc, screen_only=True)
-    assert DEFORMABLE_NOTE in rec["notes"] and "upper bound" in DEFORMABLE_NOTE
-    assert rec["bonds_fully"] is False  # 700 µm > the rigid margin (600 µm)
+    assert DEFORMABLE_NOTE in rec["notes"] and "bondlab.design.clamped" in DEFORMABLE_NOTE
+    assert rec["bonds_fully"] is False  # 700 µm > the clamped pair's margin (424 µm)
+    assert "clamped_bottom" in rec["substrate"]
