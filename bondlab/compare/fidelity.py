@@ -77,6 +77,7 @@ from bondlab.errors import InputError, SolverError
 from bondlab.laws import law_for_scene, law_parameters, reduction_distance
 from bondlab.params import Scene
 from bondlab.sim.models import AVAILABLE_MODELS, Prediction, predict
+from bondlab.sim.pair_wave import is_free_pair
 
 __all__ = [
     "CLOSED_FORM_RANGE_WEIGHT",
@@ -132,7 +133,7 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
     d = float(reduction_distance(a.Ea, a.z0, p.D)) if a.Ea > 0 else math.inf
     return {
         "scenario": scene.scenario,
-        "substrate": "deformable" if scene.substrate.deformable else scene.substrate.shape,
+        "substrate": _substrate_kind(scene),
         "cavities": _cavity_kind(scene),
         "question": question,
         **values,
@@ -140,6 +141,13 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
         "d_m": d,
         "law": law_for_scene(scene),
     }
+
+
+def _substrate_kind(scene: Scene) -> str:
+    """The substrate feature: its shape, ``free pair`` or ``deformable`` (two plates)."""
+    if scene.substrate.deformable:
+        return "free pair" if is_free_pair(scene) else "deformable"
+    return scene.substrate.shape
 
 
 @dataclass(frozen=True)
@@ -201,8 +209,10 @@ def _cost(rule: FidelityRule, scene: Scene) -> float:
     per zone, t_end, pattern), from the wave's nodes for the travelling wave, the rule's
     figure otherwise (closed forms, static blade solves)."""
     if rule.model in ("1d", "2d") and scene.scenario == "wave":
-        from bondlab.sim.cost import predicted_time_run_cost_s
+        from bondlab.sim.cost import predicted_pair_run_cost_s, predicted_time_run_cost_s
 
+        if scene.substrate.deformable:  # two plates
+            return predicted_pair_run_cost_s(scene, rule.model)
         return predicted_time_run_cost_s(scene, rule.model)
     return rule.predicted_cost_s(scene)
 
@@ -235,6 +245,9 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
     """
     features = scene_features(scene, question)
     adequate = [r for r in FIDELITY_RULES if not r.misfits(features)]
+    if scene.substrate.deformable:  # two plates: time stepping costs 50-100x a rigid run,
+        # so the table's order (cheapest first for one plate) gives way to the prediction
+        adequate.sort(key=lambda r: _cost(r, scene))
     cheapest = adequate[0] if adequate else _RULES["2d"]
     if model != "auto":
         if model not in available:
@@ -251,13 +264,16 @@ def choose_model(scene: Scene, model: str = "auto", *, question: str = "steady",
     for rule in adequate:
         if rule.model in available:
             reason = rule.why
-            skipped = [r.model for r in adequate if r is not rule and
-                       FIDELITY_RULES.index(r) < FIDELITY_RULES.index(rule)]
+            skipped = [r.model for r in adequate[:adequate.index(rule)]]
             if skipped:
                 reason += (f" (cheaper adequate model {', '.join(skipped)} not available in "
                            "this version)")
             inadequate = [r for r in FIDELITY_RULES[:FIDELITY_RULES.index(rule)]
                           if r not in adequate and r.model in available]
+            if scene.substrate.deformable and len(adequate) > 1:
+                reason += (" (two plates: the adequate models "
+                           + ", ".join(r.model for r in adequate)
+                           + " taken by their predicted cost)")
             if inadequate:
                 reason += "; cheaper models left out: " + "; ".join(
                     f"{r.model} ({', '.join(r.misfits(features))})" for r in inadequate)

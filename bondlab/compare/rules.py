@@ -28,6 +28,9 @@ __all__ = [
 #: Every model bondlab knows of, cheapest first (not all are in every version).
 MODELS = ("law", "1d", "wave", "2d")
 _ALL_SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
+#: A deformable bottom wafer: ``free pair`` (flat, free to bend: its gap is one plate, so
+#: the travelling wave has it, bondlab.sim.pair_wave) or ``deformable`` (any other).
+_PAIRS = ("deformable", "free pair")
 _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 
 #: How much a misfit weighs when a fallback must be chosen: a model that cannot answer the
@@ -152,7 +155,7 @@ class FidelityRule:
         for m in self.misfits(features):
             key = m.split(" ", 1)[0].replace("w/d", "w_over_d")
             key = "Ea_J_m2" if key == "Ea" else key
-            if m == "substrate = deformable":  # the bottom wafer left out entirely
+            if m in ("substrate = deformable", "substrate = free pair"):  # bottom left out
                 total += MISFIT_WEIGHTS["deformable"]
             elif key in MISFIT_WEIGHTS and key not in ("w_over_d", "Ea_J_m2"):
                 total += MISFIT_WEIGHTS[key]
@@ -165,9 +168,11 @@ class FidelityRule:
     def predicted_cost_s(self, scene: Scene) -> float:
         """Predicted wall time for this scene."""
         if self.cost_model == "wave" and scene.scenario == "wave":
+            from bondlab.sim.pair_wave import equivalent_plate, is_free_pair
             from bondlab.sim.wave import predicted_wave_cost_s
 
-            return predicted_wave_cost_s(scene)
+            return predicted_wave_cost_s(equivalent_plate(scene) if is_free_pair(scene)
+                                         else scene)
         if self.cost_scales_with_t_end and scene.scenario == "wave":
             return self.cost_s * scene.run.t_end / 5.0
         return self.cost_s
@@ -184,7 +189,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "bondlab.laws.VALIDITY); error = the law's tolerance there against the converged "
         "simulators, not a discretisation error", closed_form=True),
     FidelityRule(
-        "1d", ("wave", "blade"), (*_ALL_SUBSTRATES, "deformable"), ("none", "trench"),
+        "1d", ("wave", "blade"), (*_ALL_SUBSTRATES, *_PAIRS), ("none", "trench"),
         ("steady", "transient"),
         (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "
@@ -195,19 +200,20 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         # speed, by the 2D law over v∞ (eq. IV.6 / IV.2): 1.19 at w/d = 5.6 (2 cm beam)
         patterns=(("trench", 0.0, math.inf, TRENCH_WIDTH_ERROR_REL),)),
     FidelityRule(
-        "wave", ("wave",), ("flat",), ("none", "stripes"), ("steady",),
+        "wave", ("wave",), ("flat", "free pair"), ("none", "stripes"), ("steady",),
         (0.0, math.inf), (1e-4, 10.0), 7.0, False, 0.01, True,
         "steady front on a flat uniform beam, or on cavity stripes over the whole length "
         "(x-invariant): one travelling-wave solve in the co-moving frame (1D for w = inf, "
         "2D on half the beam otherwise, the stripes' cavities in the moving window; within 1 % "
-        "of 2D time stepping, 0.3 % Richardson error on flat beams)",
+        "of 2D time stepping, 0.3 % Richardson error on flat beams); two free plates on a "
+        "flat bottom wafer as one plate of rigidity D D_b/(D + D_b) (bondlab.sim.pair_wave)",
         patterns=(("stripes", 0.0, math.inf, STRIPES_ERROR_REL),), cost_model="wave",
         # 2D wave against 2D time stepping (2 cm beam, 1.5 cells): within 0.8 % for z0 =
         # 25-100 nm, beta = 2-10 nm, Ea = 0.04-0.2 J/m²; at z0 = 5 nm 26 % off (gravity)
         # or no convergence (no gravity)
         ranges=(("z0_m", *WAVE_2D_Z0_RANGE_M),)),
     FidelityRule(
-        "2d", ("wave", "blade"), (*_ALL_SUBSTRATES, "deformable"), _ALL_CAVITIES,
+        "2d", ("wave", "blade"), (*_ALL_SUBSTRATES, *_PAIRS), _ALL_CAVITIES,
         ("steady", "transient"),
         (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "

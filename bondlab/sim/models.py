@@ -34,7 +34,6 @@ from bondlab._validate import ARGUMENT
 from bondlab.errors import InputError, SolverError
 from bondlab.laws import scene_laws
 from bondlab.params import Scene
-from bondlab.sim.problem import check_rigid_bottom
 
 __all__ = ["AVAILABLE_MODELS", "Prediction", "predict"]
 
@@ -209,7 +208,10 @@ def _predict(scene: Scene, model: str, **options) -> Prediction:
         if scene.scenario != "wave":
             raise InputError(scene.source, "scenario", '"wave" for the travelling-wave model',
                              scene.scenario)
-        check_rigid_bottom(scene, "travelling-wave model")
+        if scene.substrate.deformable:  # two free plates: the gap as one plate
+            from bondlab.sim.pair_wave import equivalent_plate
+
+            scene = equivalent_plate(scene)
         opts = {k: v for k, v in options.items() if k in _WAVE_OPTIONS}
         layout = opts.pop("stripes", "auto")  # stripes: one period or the full width
         if "h_fine" not in opts and options.get("resolution") is not None:
