@@ -52,7 +52,7 @@ __all__ = [
 SCENARIOS = ("wave", "blade")
 PROFILES = ("parabolic", "cubic")
 PLATE_STARTS = ("straight", "conformed")
-SUPPORTS = ("clamped", "spacer", "free")
+SUPPORTS = ("clamped", "spacer", "free", "chuck")
 SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
 MECH_EDGES = ("pivot", "clamped", "free", "symmetry", "blade")
 FLUID_EDGES = ("reservoir", "watertight", "symmetry")
@@ -244,7 +244,8 @@ class Substrate:
         The deformable bottom wafer's support: ``clamped`` at both ends; ``spacer``,
         clamped at both ends and held at ``spacer_height`` at ``spacer_x`` (Fig. IV.31);
         ``free``, held with the top wafer at the start edge and free elsewhere (two
-        identical free wafers: the symmetric pair).
+        identical free wafers: the symmetric pair); ``chuck``, lying on a flat rigid
+        chuck at altitude 0 under its own weight, free to lift off it (1D time runs).
     spacer_height, spacer_x : float
         H and the spacer's position for ``support = "spacer"``, m.
     """

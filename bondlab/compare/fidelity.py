@@ -144,8 +144,11 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
 
 
 def _substrate_kind(scene: Scene) -> str:
-    """The substrate feature: its shape, ``free pair`` or ``deformable`` (two plates)."""
+    """The substrate feature: its shape, or for two plates ``free pair``, ``chuck`` (a
+    bottom wafer lying on a chuck, 1D only) or ``deformable``."""
     if scene.substrate.deformable:
+        if scene.substrate.support == "chuck":
+            return "chuck"
         return "free pair" if is_free_pair(scene) else "deformable"
     return scene.substrate.shape
 

@@ -29,7 +29,8 @@ __all__ = [
 MODELS = ("law", "1d", "wave", "2d")
 _ALL_SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
 #: A deformable bottom wafer: ``free pair`` (flat, free to bend: its gap is one plate, so
-#: the travelling wave has it, bondlab.sim.pair_wave) or ``deformable`` (any other).
+#: the travelling wave has it, bondlab.sim.pair_wave), ``chuck`` (lying on a chuck: 1D
+#: time stepping only) or ``deformable`` (any other).
 _PAIRS = ("deformable", "free pair")
 _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 
@@ -155,7 +156,8 @@ class FidelityRule:
         for m in self.misfits(features):
             key = m.split(" ", 1)[0].replace("w/d", "w_over_d")
             key = "Ea_J_m2" if key == "Ea" else key
-            if m in ("substrate = deformable", "substrate = free pair"):  # bottom left out
+            if m in ("substrate = deformable", "substrate = free pair",
+                     "substrate = chuck"):  # the bottom wafer left out
                 total += MISFIT_WEIGHTS["deformable"]
             elif key in MISFIT_WEIGHTS and key not in ("w_over_d", "Ea_J_m2"):
                 total += MISFIT_WEIGHTS[key]
@@ -189,7 +191,7 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         "bondlab.laws.VALIDITY); error = the law's tolerance there against the converged "
         "simulators, not a discretisation error", closed_form=True),
     FidelityRule(
-        "1d", ("wave", "blade"), (*_ALL_SUBSTRATES, *_PAIRS), ("none", "trench"),
+        "1d", ("wave", "blade"), (*_ALL_SUBSTRATES, *_PAIRS, "chuck"), ("none", "trench"),
         ("steady", "transient"),
         (20.0, math.inf), (1e-4, 10.0), 0.5, True, 0.006, True,
         "w ≫ d (w/d ≥ 20, d = reduction distance IV.9): the width does not matter and the "

@@ -46,7 +46,8 @@ DEFORMABLE_NOTE = ("substrate.deformable: the screen charges the two-plate cost,
                    "(bondlab.design.clamped: from the free pair's at the start edge to "
                    "(1 + D/D_b) times the rigid bottom's at the far clamp) where its ends "
                    "are clamped; both without the plates' weight, which scales it as on a "
-                   "rigid bottom; the dynamic tier runs the two-plate model "
+                   "rigid bottom; on a chuck (support 'chuck') the rigid bottom's El, not a "
+                   "bound (the wafer can lift off); the dynamic tier runs the two-plate model "
                    "(bondlab.sim.pair.BondingPair1D, bondlab.sim.pair2d.BondingPair2D), its "
                    "cost predicted by bondlab.sim.cost.predicted_pair_run_cost_s")
 _MASK_KEYS = {"rect", "polygon", "stripes"}

@@ -310,7 +310,7 @@ def clamped_bottom(scene: Scene) -> ClampedBottom | None:
     spacer), as :class:`bondlab.sim.pair.BondingPair1D` holds it; None unless
     ``substrate.deformable`` with support ``clamped`` or ``spacer``."""
     sub, pl = scene.substrate, scene.plate
-    if not sub.deformable or sub.support == "free":
+    if not sub.deformable or sub.support in ("free", "chuck"):
         return None
     spacer = sub.support == "spacer"
     return ClampedBottom(D_b=sub.E / (1.0 - pl.nu**2) * sub.thickness**3 / 12.0,

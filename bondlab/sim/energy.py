@@ -45,7 +45,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from bondlab.sim.grid import dual_cell_widths
-from bondlab.sim.pair import BondingPair1D
+from bondlab.sim.pair import BondingPair1D, chuck_potential
 from bondlab.sim.pair2d import BondingPair2D
 from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.problem2d import BondingProblem2D
@@ -113,7 +113,8 @@ def _bending_1d(problem, u: np.ndarray, w_ends: np.ndarray, D: float) -> float:
     curv = w_ends.copy()
     a, b, c = problem.a[1:-1], problem.b[1:-1], problem.c[1:-1]
     curv[1:-1] = a * u[:-2] + b * u[1:-1] + c * u[2:]
-    return 0.5 * D * float(np.sum(dual_cell_widths(problem.grid.x) * curv**2))
+    with np.errstate(under="ignore"):  # a wafer at rest on a chuck: curvatures of 1e-200
+        return 0.5 * D * float(np.sum(dual_cell_widths(problem.grid.x) * curv**2))
 
 
 def _pair_energy(problem: BondingPair1D, y: np.ndarray) -> tuple[float, float, float]:
@@ -124,6 +125,8 @@ def _pair_energy(problem: BondingPair1D, y: np.ndarray) -> tuple[float, float, f
     bending = (_bending_1d(problem, u_top, w, problem.D)
                + _bending_1d(problem, ub, wb, problem.D_b))
     gravity = -float(np.sum(d * (problem.G * u_top + problem.G_b * ub)))
+    if problem.support == "chuck":  # the chuck's contact potential, with the weight's
+        gravity += float(np.sum(d * chuck_potential(problem.s_nat + ub)))
     well = float(np.sum(d * problem.adhesion_depth(g)))
     return bending, gravity, well
 

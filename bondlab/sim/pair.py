@@ -10,13 +10,46 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import SuperLU, splu, spsolve
 
-from bondlab.errors import SolverError
+from bondlab.errors import InputError, SolverError
 from bondlab.params import Scene
 from bondlab.sim.fronts import gap_front
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.problem import BondingProblem1D
 
-__all__ = ["BondingPair1D"]
+__all__ = ["CHUCK_SMOOTHING", "CHUCK_STIFFNESS", "BondingPair1D", "chuck_potential",
+           "chuck_pressure"]
+
+#: Contact stiffness of the chuck, Pa/m: 1 kPa (the air's pressure near a front) sinks
+#: the wafer 0.1 µm; the foundation length (D_b / k)^(1/4) = 4.8 mm for the thesis wafer,
+#: many cells, so the contact's edge is resolved. Stiffer is closer to a rigid chuck but
+#: stiffer to integrate: on the flat thesis beam the front after 0.6 s is 13.28, 13.33,
+#: 13.36, 13.41 mm at k = 1e10, 3e10, 1e11, 1e12 (1 % over two decades), and a 100 µm
+#: dome pressed flat by the top wafer's weight fails (Newton's iterates cross the gap)
+#: at k = 1e12.
+CHUCK_STIFFNESS = 1e10
+#: Width of the C¹ ramp at the chuck's surface, m: 100 × the Jacobian's step (1e-9 m),
+#: so the finite differences see the ramp; the wafer's weight alone sinks it 18 nm.
+CHUCK_SMOOTHING = 1e-7
+
+
+def chuck_pressure(z: np.ndarray, k: float = CHUCK_STIFFNESS,
+                   eps: float = CHUCK_SMOOTHING) -> np.ndarray:
+    """Upward contact pressure on a wafer at altitude z over the chuck (z < 0: inside), Pa.
+
+    0 above the chuck, k z²/(2ε) within ε under its surface, k (−z − ε/2) deeper (C¹).
+    """
+    d = np.maximum(-np.asarray(z, dtype=float), 0.0)
+    with np.errstate(under="ignore"):  # depths of 1e-200 m are no contact
+        return np.where(d < eps, k * d**2 / (2.0 * eps), k * (d - 0.5 * eps))
+
+
+def chuck_potential(z: np.ndarray, k: float = CHUCK_STIFFNESS,
+                    eps: float = CHUCK_SMOOTHING) -> np.ndarray:
+    """Potential of :func:`chuck_pressure`, ∫_z^0 P dz', J m⁻² (for the energy audit)."""
+    d = np.maximum(-np.asarray(z, dtype=float), 0.0)
+    with np.errstate(under="ignore"):
+        return np.where(d < eps, k * d**3 / (6.0 * eps),
+                        k * (eps**2 / 6 + d**2 / 2 - eps * d / 2))
 
 
 class BondingPair1D(BondingProblem1D):
@@ -38,7 +71,11 @@ class BondingPair1D(BondingProblem1D):
     u_b = H (``substrate.spacer_height``) at the node nearest ``substrate.spacer_x``
     (Fig. IV.31); ``free``, held with the top wafer at the start edge, where the pair's
     mid-plane keeps its slope, (u_top + u_b)_x = 0, and free elsewhere (no support under
-    it: two identical free wafers are the symmetric pair, the opening shared between them).
+    it: two identical free wafers are the symmetric pair, the opening shared between them);
+    ``chuck``, lying on a flat rigid chuck at altitude 0, pressed on it at the start edge
+    (where bonding is started; no moment there), free at the far edge, and pushed up
+    where it would sink into the chuck by the contact pressure :func:`chuck_pressure`
+    (a stiff one-sided foundation, :data:`CHUCK_STIFFNESS`), so it can lift off.
     The slot-0 unknowns are the time-differentiated ones: g for the top group, and u_b
     (algebraic: its rows carry no u_t) for the bottom one, whose "substrate" for the
     stepper's gap check is −1 m; the real gap's positivity is checked in the residual.
@@ -54,6 +91,9 @@ class BondingPair1D(BondingProblem1D):
         self.D_b = sub.E / (1.0 - pl.nu**2) * sub.thickness**3 / 12.0
         self.G_b = -pl.rho * scene.gravity.g * sub.thickness
         self.support = sub.support
+        if self.support == "chuck" and scene.gravity.g <= 0.0:
+            raise InputError(scene.source, "gravity.g", "> 0 for a bottom wafer lying on a "
+                             "chuck (its weight holds it there)", scene.gravity.g)
         self.k_spacer = int(np.argmin(np.abs(grid.x - sub.spacer_x)))
         self.H = sub.spacer_height
         self.ny, self.symmetric, self.y = 2, False, np.zeros(2)  # two "rows" (remap)
@@ -85,17 +125,33 @@ class BondingPair1D(BondingProblem1D):
 
     def _bottom_start(self) -> np.ndarray:
         """The bottom wafer at rest on its support under its own weight (v = Matt = 0);
-        a ``free`` one (pivoted at the start edge only) starts in its natural shape."""
+        a ``free`` one (pivoted at the start edge only) starts in its natural shape. On a
+        chuck the contact makes it nonlinear: Newton until the update is below 1e-13 m.
+
+        Raises
+        ------
+        SolverError
+            The wafer does not come to rest on the chuck (no convergence in 100 steps).
+        """
         if self.support == "free":
             return np.zeros(self.nx)  # the opening is shared in initial_state
         y = np.zeros(6 * self.nx)
         y[: 3 * self.nx].reshape(-1, 3)[:, 0] = 1.0  # far from the well: Matt = 0
-        for _ in range(2):  # linear in the bottom unknowns: one Newton step, one check
+        bot = np.arange(3 * self.nx, 6 * self.nx)
+        steps = 100 if self.support == "chuck" else 2  # linear: one step, one check
+        if self.support == "chuck":  # from just inside it: the contact has its stiffness
+            y[3 * self.nx::3] = -2.0 * CHUCK_SMOOTHING - np.min(self.s_nat)
+        for _ in range(steps):
             F = self.residual(y, np.zeros(self.nx * 2), check=False)
             J = self.jacobian(y, 0.0).tocsc()
-            bot = np.arange(3 * self.nx, 6 * self.nx)
-            Jb = J[bot][:, bot]
-            y[bot] += spsolve(Jb, -F[bot])
+            dy = spsolve(J[bot][:, bot], -F[bot])
+            y[bot] += dy
+            if self.support == "chuck" and np.max(np.abs(dy[::3])) < 1e-13:
+                break
+        else:
+            if self.support == "chuck":
+                raise SolverError("the bottom wafer does not come to rest on the chuck "
+                                  "(Newton, 100 steps)", {"support": "chuck"})
         return y[3 * self.nx:].reshape(-1, 3)[:, 0].copy()
 
     def initial_state(self) -> np.ndarray:
@@ -144,7 +200,13 @@ class BondingPair1D(BondingProblem1D):
             + matt[1:-1] - self.G_b
         Bm[:, 0], Bm[:, 2] = Bm[:, 2].copy(), y.reshape(2, nx, 3)[1, :, 2]  # slot 0: plate
         h0, he = self.h0, self.he
-        if self.support == "free":  # held at the start edge by the pair's mid-plane
+        if self.support == "chuck":  # pressed on it at the start edge, free at the far
+            Bm[1:-1, 0] -= chuck_pressure(self.s_nat[1:-1] + ub[1:-1])  # one, on it
+            Bm[0, 0] = self.s_nat[0] + ub[0]
+            Bm[-1, 0] = -2.0 * self.D_b * (wb[-1] - wb[-2]) / he**2 + v[-1] + matt[-1] \
+                - self.G_b - chuck_pressure(self.s_nat[-1] + ub[-1])
+            Bm[0, 1], Bm[-1, 1] = wb[0], wb[-1]
+        elif self.support == "free":  # held at the start edge by the pair's mid-plane
             Bm[0, 0] = ub[0]
             Bm[0, 1] = (u[1] - u[0] + ub[1] - ub[0]) / h0  # (u_top + u_b)_x = 0
             Bm[-1, 0] = -2.0 * self.D_b * (wb[-1] - wb[-2]) / he**2 + v[-1] + matt[-1] \
@@ -198,7 +260,9 @@ class BondingPair1D(BondingProblem1D):
                       first: bool = True) -> np.ndarray:
         """−J⁻¹F with SuperLU (the factorisation kept within a step)."""
         lu = self._lu
-        if first or lu is None:
+        # on a chuck the contact's stiffness changes within a step: full Newton (the kept
+        # Jacobian diverged at k = 1e11 Pa/m; a fresh one each time costs 1.3x)
+        if first or lu is None or self.support == "chuck":
             J = self.jacobian(y, c_udot).tocsc()
             try:
                 lu = self._lu = splu(J, permc_spec="COLAMD")

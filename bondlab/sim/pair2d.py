@@ -28,7 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from bondlab.errors import SolverError
+from bondlab.errors import InputError, SolverError
 from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.grid import Grid1D
@@ -86,6 +86,10 @@ class BondingPair2D(SparseNewton, AdhesionWell):
 
     def __init__(self, scene: Scene, grid: Grid1D, y: np.ndarray, symmetric: bool,
                  front_tol: float = 15e-9):
+        if scene.substrate.support == "chuck":
+            raise InputError(scene.source, "substrate.support", "clamped, spacer or free "
+                             "in 2D (a bottom wafer lying on a chuck is 1D: model 1d)",
+                             "chuck")
         self.scene, self.grid = scene, grid
         self.top = BondingProblem2D(scene, grid, y, symmetric, front_tol=front_tol)
         self.bot = BondingProblem2D(bottom_scene(scene), grid, y, symmetric)

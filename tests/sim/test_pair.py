@@ -115,3 +115,75 @@ def test_models_without_the_two_plate_model_refuse_a_deformable_bottom():
     blade = load_scene("thesis_blade", ["substrate.deformable=true", "plate.width=inf"])
     with pytest.raises(InputError, match="substrate.deformable"):
         blade_equilibrium_1d(blade)
+
+
+def test_a_bowed_wafer_lying_on_the_chuck_sags_as_a_simply_supported_beam():
+    """A dome (eq. II.17) on the flat chuck touches it at its two ends; its weight bends
+    it as a beam on two supports, 5 q L⁴/(384 D_b) at the centre below the chord through
+    its ends (measured 1e-6; the far end sinks 1.4 µm into the chuck under its reaction)."""
+    s, p, ub = _bottom(["substrate.support=chuck", "substrate.shape=bow",
+                        "substrate.bow=400e-6"])
+    q = s.plate.rho * s.gravity.g * s.substrate.thickness
+    L = s.plate.length
+    sag = 0.5 * (ub[0] + ub[-1]) - ub[len(ub) // 2]
+    assert sag == pytest.approx(5 * q * L**4 / (384 * p.D_b), rel=1e-4)
+    z = p.s_nat + ub
+    assert abs(z[0]) < 1e-12 and -2e-6 < z[-1] < 0.0  # pressed at the start, resting
+
+
+def test_a_flat_wafer_lying_on_the_chuck_sinks_into_its_ramp_only():
+    """Under its weight q alone it rests in the C¹ ramp: k d²/(2ε) = q, d = √(2εq/k)
+    (beyond the start edge's boundary layer: it is pressed on the chuck there)."""
+    from bondlab.sim.pair import CHUCK_SMOOTHING, CHUCK_STIFFNESS
+
+    s, p, ub = _bottom(["substrate.support=chuck"])
+    q = s.plate.rho * s.gravity.g * s.substrate.thickness
+    d = np.sqrt(2 * CHUCK_SMOOTHING * q / CHUCK_STIFFNESS)
+    x = p.grid.x
+    np.testing.assert_allclose(-ub[(x > 0.07) & (x < 0.19)], d, rtol=5e-3)
+
+
+def test_a_wafer_on_the_chuck_peels_off_it_near_the_front():
+    """Held down by its weight only (16.6 Pa), the bottom wafer is lifted by the pair
+    near the front and stays on the chuck far ahead: the front runs faster than on a
+    rigid wafer, nearly as fast as on a free pair (12.20, 13.28, 13.46 mm after 0.6 s)."""
+    pair = BASE.with_overrides(["substrate.deformable=true", "substrate.support=chuck"])
+    res = Resolution.for_scene(pair, 1.5)
+    last = _Last()
+    x_chuck = run_wave(pair, res, t_end=0.6, extra_trackers=(last,)).front[
+        "x_front_m"].iloc[-1]
+    x_rigid = run_wave(BASE, res, t_end=0.6).front["x_front_m"].iloc[-1]
+    free = BASE.with_overrides(["substrate.deformable=true", "substrate.support=free"])
+    x_free = run_wave(free, res, t_end=0.6).front["x_front_m"].iloc[-1]
+    assert x_rigid * 1.05 < x_chuck < x_free * 1.005
+    g, _, _, ub, _ = last.problem.split(last.y)
+    x, z = last.problem.grid.x, last.problem.s_nat + ub
+    assert np.interp(x_chuck, x, z) > 0.3e-6  # lifted off at the front
+    assert abs(np.interp(0.18, x, z)) < 5e-8  # on the chuck far ahead
+    assert np.min(g) > 0.0
+
+
+def test_the_audit_of_a_run_on_the_chuck_closes():
+    """A 100 µm dome pressed flat onto the chuck by the top wafer's weight (through the
+    air) while the front starts: residual 1.9e-3 at 3 cells (5.4e-2 at 1.5, where the
+    coarse cells ahead do not resolve the 4.8 mm contact edge)."""
+    s = BASE.with_overrides(["substrate.deformable=true", "substrate.support=chuck",
+                             "substrate.shape=bow", "substrate.bow=100e-6", "run.t_end=0.6"])
+    r = simulate_1d(s, Resolution.for_scene(s, 3.0), error_estimate=False)
+    assert r.front["x_front_m"].iloc[-1] > 0.008
+    assert r.energy_audit["residual_rel"] < 0.01
+
+
+def test_a_weightless_wafer_cannot_lie_on_the_chuck():
+    s = BASE.with_overrides(["substrate.deformable=true", "substrate.support=chuck",
+                             "gravity.g=0"])
+    with pytest.raises(InputError, match="gravity.g"):
+        simulate_1d(s, Resolution.for_scene(s, 1.5), error_estimate=False)
+
+
+def test_the_2d_pair_refuses_the_chuck():
+    from bondlab.sim.run2d import simulate_2d
+
+    s = load_scene("thesis_beam", ["substrate.deformable=true", "substrate.support=chuck"])
+    with pytest.raises(InputError, match="substrate.support"):
+        simulate_2d(s)
