@@ -131,9 +131,10 @@ def _refine(f, a: float, b: float, tol: float) -> float:
     return b
 
 
-def _energy_cause(x: float, Eac: float, El: float, wc: float, label: str) -> str:
-    """The stop message: the values just past the stop (a jump) or at the crossing."""
-    where = f"x = {x * 1e3:.2f} mm (wc = {wc * 1e3:.2f} mm)"
+def _energy_cause(x: float, Eac: float, El: float, wc: float | None, label: str) -> str:
+    """The stop message: the values just past the stop (a jump) or at the crossing; no
+    bonded width (``wc`` None) on the infinitely wide plate."""
+    where = f"x = {x * 1e3:.2f} mm" + ("" if wc is None else f" (wc = {wc * 1e3:.2f} mm)")
     start = "the front does not start: " if x <= 0.0 else ""
     if El - Eac > 0.01 * El:
         return (f"{start}El {El * 1e3:.3g} mJ/m² > Eac {Eac * 1e3:.3g} mJ/m² at {where} "
@@ -211,7 +212,7 @@ def verdict(path: BeamPath, substrate: Substrate, Ea: float, D: float, *, q: flo
     past = min(stop_energy + 1e-6 * path.length, np.nextafter(path.length, 0.0))
     Eac = float(path.apparent_energy(Ea, past))
     El = float(cost(past))
-    wc_stop = float(path.bonded_width(stop_energy))
+    wc_stop = None if path.one_d else float(path.bonded_width(stop_energy))
     return Verdict(stop_energy, "energy", _energy_cause(stop_energy, Eac, El, wc_stop, label))
 
 
