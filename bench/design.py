@@ -30,9 +30,9 @@
 5. ``--clamped-pair``: the screen's cost on a bottom wafer clamped at both ends
    (:mod:`bondlab.design.clamped`) against the 1D two-plate simulation, weightless
    thesis beam (w = inf, identical wafers, 1.5 cells): bows of 400 and 500 µm between
-   clamps (straight start), spacer lifts of 140 and 200 µm at x = 85 mm (started on
+   clamps (straight start), spacer lifts of 140, 200 and 230 µm at x = 85 mm (started on
    the lifted wafer, ``[initial] plate = "conformed"``), with the rigid bottom's screen
-   for comparison (about 25 min of CPU in all).
+   for comparison (about 20 min of CPU in all).
 """
 
 from __future__ import annotations
@@ -168,7 +168,8 @@ def clamped_pair() -> None:
     """Screen (rigid bottom, clamped two plates) against the two-plate 1D simulation."""
     base = load_scene("thesis_beam_1d").with_overrides(
         ["gravity.g=0", "substrate.deformable=true"])
-    rows = [("bow", 400e-6), ("bow", 500e-6), ("spacer", 140e-6), ("spacer", 200e-6)]
+    rows = [("bow", 400e-6), ("bow", 500e-6), ("spacer", 140e-6), ("spacer", 200e-6),
+            ("spacer", 230e-6)]
     print("\n| bottom wafer | screen, rigid bottom | screen, two plates | simulation, two "
           "plates | CPU (s) |")
     print("|---|---|---|---|---|")
