@@ -29,8 +29,9 @@ calls = []
 
 def slow_second(*args, **kwargs):
     calls.append(args[0])
-    if len(calls) == 2:
-        time.sleep(120)  # the test sends SIGINT meanwhile
+    if len(calls) == 2:  # the test sends SIGINT meanwhile; short sleeps, because a
+        for _ in range(1200):  # signal caught just before one long sleep's system call
+            time.sleep(0.1)  # does not wake it (CI hung 120 s once)
     return original(*args, **kwargs)
 
 batch.process_experiment = slow_second
@@ -88,7 +89,12 @@ def test_ctrl_c_stops_the_batch_saves_what_finished_and_resumes(campaign, tmp_pa
         time.sleep(0.05)
     assert first.is_file(), proc.communicate()
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=120)
+    try:
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:  # a hung child must not leak its pipes into the next test
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
 
     assert proc.returncode == 130, stderr
     lines = stderr.strip().splitlines()
