@@ -17,10 +17,13 @@ from bondlab.synth.campaign import render_campaign
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 
-# The batch in a subprocess; its second experiment waits (up to 120 s) so the test's
-# SIGINT lands while it runs, whatever the machine's speed: deterministic.
+# The batch in a subprocess; its second experiment marks that it has started, then waits
+# (up to 120 s) so the test's SIGINT lands while it runs, whatever the machine's speed.
+# The test waits for the mark, not for the first result: a SIGINT sent as the first
+# experiment's files were still being finished hung the child in CI (twice).
 _BATCH_SCRIPT = """
-import sys, time
+import os, sys, time
+from pathlib import Path
 import bondlab.batch as batch
 from bondlab.cli import main
 
@@ -29,9 +32,10 @@ calls = []
 
 def slow_second(*args, **kwargs):
     calls.append(args[0])
-    if len(calls) == 2:  # the test sends SIGINT meanwhile; short sleeps, because a
-        for _ in range(1200):  # signal caught just before one long sleep's system call
-            time.sleep(0.1)  # does not wake it (CI hung 120 s once)
+    if len(calls) == 2:  # the test sends SIGINT meanwhile
+        Path(os.environ["BONDLAB_TEST_MARK"]).touch()
+        for _ in range(1200):
+            time.sleep(0.1)
     return original(*args, **kwargs)
 
 batch.process_experiment = slow_second
@@ -80,14 +84,16 @@ def campaign(tmp_path_factory):
 
 def test_ctrl_c_stops_the_batch_saves_what_finished_and_resumes(campaign, tmp_path):
     out = tmp_path / "out"
+    mark = tmp_path / "second_started"
     proc = subprocess.Popen([sys.executable, "-c", _BATCH_SCRIPT, str(campaign), "--out",
-                             str(out), "--workers", "1"], env=_env(), text=True,
+                             str(out), "--workers", "1"],
+                            env={**_env(), "BONDLAB_TEST_MARK": str(mark)}, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     first = out / "experiments" / "W20-Ea40__cycle1" / "result.json"
     deadline = time.monotonic() + 120
-    while not first.is_file() and proc.poll() is None and time.monotonic() < deadline:
+    while not mark.is_file() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert first.is_file(), proc.communicate()
+    assert mark.is_file() and first.is_file(), proc.communicate()
     proc.send_signal(signal.SIGINT)
     try:
         stdout, stderr = proc.communicate(timeout=120)
