@@ -19,8 +19,9 @@ FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 
 # The batch in a subprocess; its second experiment marks that it has started, then waits
 # (up to 120 s) so the test's SIGINT lands while it runs, whatever the machine's speed.
-# The test waits for the mark, not for the first result: a SIGINT sent as the first
-# experiment's files were still being finished hung the child in CI (twice).
+# The test waits for the mark, not for the first result. The child gets SIGINT's default
+# action back (``_default_sigint``): a test run started in the background of a shell
+# without job control inherits SIGINT ignored, and the child would never see Ctrl-C.
 _BATCH_SCRIPT = """
 import os, sys, time
 from pathlib import Path
@@ -67,6 +68,11 @@ main()
 """
 
 
+def _default_sigint():
+    """Child's pre-exec: SIGINT to its default action (Python then installs its handler)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _env():
     env = dict(os.environ)
     root = str(Path(__file__).resolve().parents[1])
@@ -88,7 +94,8 @@ def test_ctrl_c_stops_the_batch_saves_what_finished_and_resumes(campaign, tmp_pa
     proc = subprocess.Popen([sys.executable, "-c", _BATCH_SCRIPT, str(campaign), "--out",
                              str(out), "--workers", "1"],
                             env={**_env(), "BONDLAB_TEST_MARK": str(mark)}, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=_default_sigint)
     first = out / "experiments" / "W20-Ea40__cycle1" / "result.json"
     deadline = time.monotonic() + 120
     while not mark.is_file() and proc.poll() is None and time.monotonic() < deadline:
