@@ -126,7 +126,8 @@ def _pair_energy(problem: BondingPair1D, y: np.ndarray) -> tuple[float, float, f
                + _bending_1d(problem, ub, wb, problem.D_b))
     gravity = -float(np.sum(d * (problem.G * u_top + problem.G_b * ub)))
     if problem.support == "chuck":  # the chuck's contact potential, with the weight's
-        gravity += float(np.sum(d * chuck_potential(problem.s_nat + ub)))
+        contact = chuck_potential(problem.s_nat + ub, problem.chuck_stiffness)
+        gravity += float(np.sum(d * contact))
     well = float(np.sum(d * problem.adhesion_depth(g)))
     return bending, gravity, well
 

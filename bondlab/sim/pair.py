@@ -91,6 +91,8 @@ class BondingPair1D(BondingProblem1D):
         self.D_b = sub.E / (1.0 - pl.nu**2) * sub.thickness**3 / 12.0
         self.G_b = -pl.rho * scene.gravity.g * sub.thickness
         self.support = sub.support
+        #: Contact stiffness of the chuck, Pa/m (bench/two_plates.py varies it).
+        self.chuck_stiffness = CHUCK_STIFFNESS
         if self.support == "chuck" and scene.gravity.g <= 0.0:
             raise InputError(scene.source, "gravity.g", "> 0 for a bottom wafer lying on a "
                              "chuck (its weight holds it there)", scene.gravity.g)
@@ -201,10 +203,11 @@ class BondingPair1D(BondingProblem1D):
         Bm[:, 0], Bm[:, 2] = Bm[:, 2].copy(), y.reshape(2, nx, 3)[1, :, 2]  # slot 0: plate
         h0, he = self.h0, self.he
         if self.support == "chuck":  # pressed on it at the start edge, free at the far
-            Bm[1:-1, 0] -= chuck_pressure(self.s_nat[1:-1] + ub[1:-1])  # one, on it
+            k = self.chuck_stiffness
+            Bm[1:-1, 0] -= chuck_pressure(self.s_nat[1:-1] + ub[1:-1], k)  # one, on it
             Bm[0, 0] = self.s_nat[0] + ub[0]
             Bm[-1, 0] = -2.0 * self.D_b * (wb[-1] - wb[-2]) / he**2 + v[-1] + matt[-1] \
-                - self.G_b - chuck_pressure(self.s_nat[-1] + ub[-1])
+                - self.G_b - chuck_pressure(self.s_nat[-1] + ub[-1], k)
             Bm[0, 1], Bm[-1, 1] = wb[0], wb[-1]
         elif self.support == "free":  # held at the start edge by the pair's mid-plane
             Bm[0, 0] = ub[0]
