@@ -25,7 +25,10 @@ clamped at both ends, b from ``--bows``) and ``--spacer`` (1D, Tab. IV.4's bench
 bottom wafer clamped at both ends over a rigid spacer of height H at 85 mm, Ea =
 56 mJ/m², H from ``--heights``).
 
-    python bench/bow.py [--2d | --deformable | --chuck | --pair2d | --spacer] [--cells 3]
+``--chuck`` (a bottom wafer as thick as the top one, bowed by nature, lying on a chuck;
+straight start, g = 9.81) runs 1D, or 2D with ``--2d``.
+
+    python bench/bow.py [--2d | --deformable | --chuck [--2d] | --pair2d | --spacer] [--cells 3]
         [--bows 0,400] [--heights 0,350] [--t-end 5] [--markdown]
 """
 
@@ -91,8 +94,9 @@ def study(models=("1d",), cells=3.0, cells_2d=1.5, t_end=5.0, t_steady=1.0,
 
     ``models``: ``1d``, ``2d`` (fixed bottom wafer), ``1d-deformable`` and
     ``2d-deformable`` (the two-plate model: a bottom wafer as thick as the top one, bowed
-    by nature and clamped at both ends in its natural shape), ``1d-chuck`` (the same
-    bottom wafer lying on a chuck, ``substrate.support = "chuck"``).
+    by nature and clamped at both ends in its natural shape), ``1d-chuck`` and
+    ``2d-chuck`` (the same bottom wafer lying on a chuck, ``substrate.support =
+    "chuck"``).
     """
     rows = []
     for model in models:
@@ -198,8 +202,8 @@ def main() -> None:
     ap.add_argument("--deformable", action="store_true",
                     help="only the two-plate rows (1D, b = 0 and 400 µm, straight start)")
     ap.add_argument("--chuck", action="store_true",
-                    help="only the rows of a bottom wafer lying on a chuck (1D, straight, "
-                         "g = 9.81)")
+                    help="only the rows of a bottom wafer lying on a chuck (1D, or 2D with "
+                         "--2d; straight, g = 9.81)")
     ap.add_argument("--pair2d", action="store_true",
                     help="only the 2D two-plate rows (b = 0..400 µm, straight, g = 9.81)")
     ap.add_argument("--spacer", action="store_true",
@@ -230,8 +234,9 @@ def main() -> None:
         df = study(("2d-deformable",), cells_2d=args.cells, bows=bows, starts=("straight",),
                    gravities=(9.81,), t_end=args.t_end)
     elif args.chuck:
-        df = study(("1d-chuck",), cells=args.cells, bows=bows, starts=("straight",),
-                   gravities=(9.81,), t_end=args.t_end)
+        df = study(("2d-chuck" if args.two_d else "1d-chuck",), cells=args.cells,
+                   cells_2d=args.cells, bows=bows, starts=("straight",), gravities=(9.81,),
+                   t_end=args.t_end)
     elif args.deformable:
         df = study(("1d-deformable",), cells=args.cells, bows=(0.0, 400e-6),
                    starts=("straight",))

@@ -245,7 +245,7 @@ class Substrate:
         clamped at both ends and held at ``spacer_height`` at ``spacer_x`` (Fig. IV.31);
         ``free``, held with the top wafer at the start edge and free elsewhere (two
         identical free wafers: the symmetric pair); ``chuck``, lying on a flat rigid
-        chuck at altitude 0 under its own weight, free to lift off it (1D time runs).
+        chuck at altitude 0 under its own weight, free to lift off it (1D and 2D time runs).
     spacer_height, spacer_x : float
         H and the spacer's position for ``support = "spacer"``, m.
     """

@@ -145,7 +145,7 @@ def scene_features(scene: Scene, question: str = "steady") -> dict:
 
 def _substrate_kind(scene: Scene) -> str:
     """The substrate feature: its shape, or for two plates ``free pair``, ``chuck`` (a
-    bottom wafer lying on a chuck, 1D only) or ``deformable``."""
+    bottom wafer lying on a chuck: time stepping only) or ``deformable``."""
     if scene.substrate.deformable:
         if scene.substrate.support == "chuck":
             return "chuck"

@@ -30,7 +30,7 @@ MODELS = ("law", "1d", "wave", "2d")
 _ALL_SUBSTRATES = ("flat", "bow", "sinusoid", "spacer")
 #: A deformable bottom wafer: ``free pair`` (flat, free to bend: its gap is one plate, so
 #: the travelling wave has it, bondlab.sim.pair_wave), ``chuck`` (lying on a chuck: 1D
-#: time stepping only) or ``deformable`` (any other).
+#: and 2D time stepping) or ``deformable`` (any other).
 _PAIRS = ("deformable", "free pair")
 _ALL_CAVITIES = ("none", "trench", "stripes", "pattern")
 
@@ -215,12 +215,12 @@ FIDELITY_RULES: tuple[FidelityRule, ...] = (
         # or no convergence (no gravity)
         ranges=(("z0_m", *WAVE_2D_Z0_RANGE_M),)),
     FidelityRule(
-        "2d", ("wave", "blade"), (*_ALL_SUBSTRATES, *_PAIRS), _ALL_CAVITIES,
+        "2d", ("wave", "blade"), (*_ALL_SUBSTRATES, *_PAIRS, "chuck"), _ALL_CAVITIES,
         ("steady", "transient"),
         (0.0, _FINITE), (1e-4, 10.0), 46.0, True, 0.006, True,
         "cavities, bow, trenches or transients on a beam of finite width: 2D time "
-        "stepping; a deformable bottom wafer (the two-plate model, bondlab.sim.pair2d) "
-        "in time runs"),
+        "stepping; a deformable bottom wafer (the two-plate model, bondlab.sim.pair2d, "
+        "also lying on a chuck) in time runs"),
 )
 
 

@@ -142,6 +142,9 @@ def _pair2d_energy(problem: BondingPair2D, y: np.ndarray) -> tuple[float, float,
                + _form_energy(problem.bottom_form, ub))
     area = cell_areas(top)
     gravity = -float(np.sum(area * (problem.G * u_top + problem.G_b * ub)))
+    if problem.support == "chuck":  # the chuck's contact potential, with the weight's
+        contact = chuck_potential(problem.s_nat + ub, problem.chuck_stiffness)
+        gravity += float(np.sum(area * np.where(problem.plate_b, contact, 0.0)))
     well = float(np.sum(area * problem.adhesion_depth(g)))
     return bending, gravity, well
 

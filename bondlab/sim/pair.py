@@ -17,7 +17,7 @@ from bondlab.sim.grid import Grid1D
 from bondlab.sim.problem import BondingProblem1D
 
 __all__ = ["CHUCK_SMOOTHING", "CHUCK_STIFFNESS", "BondingPair1D", "chuck_potential",
-           "chuck_pressure"]
+           "chuck_pressure", "chuck_pressure_slope"]
 
 #: Contact stiffness of the chuck, Pa/m: 1 kPa (the air's pressure near a front) sinks
 #: the wafer 0.1 µm; the foundation length (D_b / k)^(1/4) = 4.8 mm for the thesis wafer,
@@ -41,6 +41,14 @@ def chuck_pressure(z: np.ndarray, k: float = CHUCK_STIFFNESS,
     d = np.maximum(-np.asarray(z, dtype=float), 0.0)
     with np.errstate(under="ignore"):  # depths of 1e-200 m are no contact
         return np.where(d < eps, k * d**2 / (2.0 * eps), k * (d - 0.5 * eps))
+
+
+def chuck_pressure_slope(z: np.ndarray, k: float = CHUCK_STIFFNESS,
+                         eps: float = CHUCK_SMOOTHING) -> np.ndarray:
+    """−∂P/∂z of :func:`chuck_pressure` (≥ 0: the contact's stiffness at altitude z), Pa/m."""
+    d = np.maximum(-np.asarray(z, dtype=float), 0.0)
+    with np.errstate(under="ignore"):
+        return np.where(d < eps, k * d / eps, k)
 
 
 def chuck_potential(z: np.ndarray, k: float = CHUCK_STIFFNESS,

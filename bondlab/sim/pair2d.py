@@ -16,7 +16,11 @@ free edges. The bottom wafer's support (``substrate.support``) acts on the lines
 and x = L across the beam: ``clamped`` (u_b = 0, ∂x u_b = 0 on both), ``spacer`` (the
 same, and u_b = H on the line nearest ``spacer_x``, Fig. IV.31), ``free`` (u_b = 0 on the
 start line, where the pair's mid-plane keeps its slope, ∂x(u_top + u_b) = 0, and free
-elsewhere: two identical free wafers are the symmetric pair).
+elsewhere: two identical free wafers are the symmetric pair), ``chuck`` (lying on a flat
+rigid chuck at altitude 0: pressed on it on the start line, s + u_b = 0 with no moment,
+free on the far line and the long sides, and pushed up where it would sink into the
+chuck by the one-sided contact pressure of :func:`bondlab.sim.pair.chuck_pressure`, as in
+1D; full Newton steps, the contact's stiffness changing within a step).
 """
 
 from __future__ import annotations
@@ -33,7 +37,13 @@ from bondlab.params import Scene
 from bondlab.sim.discrete import AdhesionWell
 from bondlab.sim.grid import Grid1D
 from bondlab.sim.linalg import SparseNewton
-from bondlab.sim.pair import BondingPair1D
+from bondlab.sim.pair import (
+    CHUCK_SMOOTHING,
+    CHUCK_STIFFNESS,
+    BondingPair1D,
+    chuck_pressure,
+    chuck_pressure_slope,
+)
 from bondlab.sim.problem2d import BondingProblem2D
 
 __all__ = ["BondingPair2D", "bottom_scene"]
@@ -41,9 +51,10 @@ __all__ = ["BondingPair2D", "bottom_scene"]
 
 def bottom_scene(scene: Scene) -> Scene:
     """The bottom wafer as a plate: its thickness and E, flat (u_b is measured from its
-    natural shape), no cavities; the start line clamped unless the support is ``free``."""
+    natural shape), no cavities; the start line clamped unless the support is ``free`` or
+    ``chuck`` (a pivot there, the far line free)."""
     sub = scene.substrate
-    free = sub.support == "free"
+    free = sub.support in ("free", "chuck")
     bottom = scene.with_overrides([
         f"plate.thickness={sub.thickness}", f"plate.E={sub.E}", "substrate.shape=flat",
         "substrate.deformable=false", f"edges.start={'pivot' if free else 'clamped'}",
@@ -86,10 +97,9 @@ class BondingPair2D(SparseNewton, AdhesionWell):
 
     def __init__(self, scene: Scene, grid: Grid1D, y: np.ndarray, symmetric: bool,
                  front_tol: float = 15e-9):
-        if scene.substrate.support == "chuck":
-            raise InputError(scene.source, "substrate.support", "clamped, spacer or free "
-                             "in 2D (a bottom wafer lying on a chuck is 1D: model 1d)",
-                             "chuck")
+        if scene.substrate.support == "chuck" and scene.gravity.g <= 0.0:
+            raise InputError(scene.source, "gravity.g", "> 0 for a bottom wafer lying on a "
+                             "chuck (its weight holds it there)", scene.gravity.g)
         self.scene, self.grid = scene, grid
         self.top = BondingProblem2D(scene, grid, y, symmetric, front_tol=front_tol)
         self.bot = BondingProblem2D(bottom_scene(scene), grid, y, symmetric)
@@ -106,6 +116,8 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         self.s_nat = t.s.copy()
         self.s = np.concatenate([np.zeros(t.n), np.full(t.n, -1.0)])
         self.k_spacer = int(np.argmin(np.abs(grid.x - sub.spacer_x)))
+        #: Contact stiffness of the chuck, Pa/m (:data:`bondlab.sim.pair.CHUCK_STIFFNESS`).
+        self.chuck_stiffness = CHUCK_STIFFNESS
         self._build()
         self._lu = None
         self.factorizations = 0
@@ -116,7 +128,7 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         plate nodes, and the same rows as the energy form sees them."""
         b, N = self.bot, self.N
         A = b._A.tolil()
-        if self.support != "free":  # the far line clamped: w_b = 2 (u_{e−1} − u_e)/h_e²
+        if self.support in ("clamped", "spacer"):  # far line clamped: w_b = 2 (u_{e−1} − u_e)/h_e²
             he = b.hx[-1]
             for k in np.nonzero(b.far_node)[0]:
                 A[3 * k + 1, 3 * k] += 2.0 / he**2
@@ -154,6 +166,8 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         zero = sp.csr_matrix((N, 3 * N))
         b_b = np.zeros((N, 3))
         b_b[:, 0] = np.where(plate, -self.G_b, 0.0) - np.where(spacer, self.H, 0.0)
+        if self.support == "chuck":  # pressed on the chuck on the start line: s + u_b = 0
+            b_b[t.start_node, 0] = self.s_nat[t.start_node]
         if self.support == "free":  # start line: (g + s + 2 u_b)_x = 0, not w_b's row
             curv, coup_s, c_s = self._midplane_rows(curv)
         else:
@@ -206,6 +220,8 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         matt, _ = self.attraction(g)
         F[0, :, 2] -= np.where(self._plate_t, matt, 0.0)
         F[1, :, 0] += np.where(self.plate_b, matt, 0.0)
+        if self.support == "chuck":
+            F[1, :, 0] -= np.where(self.plate_b, self._on_chuck(y)[0], 0.0)
         _, mf, grad = self._film(g, v)
         div = np.zeros(N)
         np.add.at(div, t.fa, mf * grad / t.fdca)
@@ -236,10 +252,27 @@ class BondingPair2D(SparseNewton, AdhesionWell):
         r += [3 * k[rr], 3 * k[pt] + 2, 3 * (N + k[pb])]
         c += [3 * k[rr], 3 * k[pt], 3 * k[pb]]
         d += [np.full(rr.sum(), -12.0 * self.eta * c_udot), -dmatt[pt], dmatt[pb]]
+        if self.support == "chuck":
+            r.append(3 * (N + k[pb]))
+            c.append(3 * (N + k[pb]))
+            d.append(self._on_chuck(y)[1][pb])
         J = self._A + sp.csr_matrix((np.concatenate(d), (np.concatenate(r),
                                                          np.concatenate(c))),
                                     shape=(6 * N, 6 * N))
         return J.tocsc()
+
+    def _on_chuck(self, y: np.ndarray):
+        """The chuck's upward pressure on the bottom wafer at every node and its
+        stiffness −∂P/∂z (:func:`bondlab.sim.pair.chuck_pressure`), Pa and Pa/m."""
+        z = self.s_nat + self.split(y)[3]
+        return (chuck_pressure(z, self.chuck_stiffness),
+                chuck_pressure_slope(z, self.chuck_stiffness))
+
+    def newton_update(self, y: np.ndarray, c_udot: float, F: np.ndarray,
+                      first: bool = True) -> np.ndarray:
+        """−J⁻¹F (:class:`~bondlab.sim.linalg.SparseNewton`); on a chuck a fresh
+        factorisation every iteration (the contact's stiffness changes within a step)."""
+        return super().newton_update(y, c_udot, F, first or self.support == "chuck")
 
     # -- start, fronts, profiles --------------------------------------------------------
     def initial_state(self) -> np.ndarray:
@@ -255,12 +288,35 @@ class BondingPair2D(SparseNewton, AdhesionWell):
 
     def bottom_at_rest(self, y: np.ndarray) -> np.ndarray:
         """``y`` with the bottom wafer at rest on its support under its own weight, the
-        top group as it is (v and Matt left out: the bottom rows are then linear)."""
+        top group as it is (v and Matt left out: the bottom rows are then linear, but for
+        the chuck's contact, solved by Newton from just inside the chuck, as in 1D, until
+        the update is below 1e-13 m).
+
+        Raises
+        ------
+        SolverError
+            The wafer does not come to rest on the chuck (no convergence in 100 steps).
+        """
         N3, A = 3 * self.N, self._A
         y = y.copy()
         rhs = -(self._b[N3:] + A[N3:, :N3] @ np.where(np.arange(N3) % 3 == 2, 0.0, y[:N3]))
-        y[N3:] = spsolve(A[N3:, N3:].tocsc(), rhs)
-        return y
+        A_bb = A[N3:, N3:].tocsc()
+        if self.support != "chuck":
+            y[N3:] = spsolve(A_bb, rhs)
+            return y
+        rows = 3 * np.nonzero(self.plate_b)[0]
+        y[N3::3] = -2.0 * CHUCK_SMOOTHING - np.min(self.s_nat)  # just inside it (as 1D)
+        for _ in range(100):
+            P, k = self._on_chuck(y)
+            F = A_bb @ y[N3:] - rhs
+            F[rows] -= P[self.plate_b]
+            J = A_bb + sp.csc_matrix((k[self.plate_b], (rows, rows)), shape=A_bb.shape)
+            dy = spsolve(J, -F)
+            y[N3:] += dy
+            if np.max(np.abs(dy[0::3])) < 1e-13:
+                return y
+        raise SolverError("the bottom wafer does not come to rest on the chuck "
+                          "(Newton, 100 steps)", {"support": "chuck"})
 
     def _consistent(self, y: np.ndarray, c_udot: float = 1e12, max_iter: int = 200):
         """The start made consistent: w, v, the bottom wafer and the algebraic gaps (the

@@ -179,11 +179,3 @@ def test_a_weightless_wafer_cannot_lie_on_the_chuck():
                              "gravity.g=0"])
     with pytest.raises(InputError, match="gravity.g"):
         simulate_1d(s, Resolution.for_scene(s, 1.5), error_estimate=False)
-
-
-def test_the_2d_pair_refuses_the_chuck():
-    from bondlab.sim.run2d import simulate_2d
-
-    s = load_scene("thesis_beam", ["substrate.deformable=true", "substrate.support=chuck"])
-    with pytest.raises(InputError, match="substrate.support"):
-        simulate_2d(s)

@@ -4,6 +4,7 @@ bottom wafer, the bottom wafer's statics against beam closed forms, the energy a
 import numpy as np
 import pytest
 
+from bondlab.errors import InputError
 from bondlab.params import load_scene
 from bondlab.sim.driver import Resolution, run_wave
 from bondlab.sim.energy import EnergyTracker
@@ -112,3 +113,72 @@ def test_spacer_holds_the_bottom_wafer_at_h_on_its_line_and_lifts_it_as_a_beam()
     exact = H * shape / shape[-1]
     np.testing.assert_allclose(ub[0, left], exact, atol=2e-3 * H)  # measured 1.2e-3
     np.testing.assert_allclose(ub[-1, left], exact, atol=1e-2 * H)  # the free edge: 5e-3
+
+
+def _dome_on_chuck(nu, ny):
+    """A 400 µm dome (eq. II.17) at rest on the flat chuck under its own weight q
+    (half beam, ``ny`` uniform rows): its sag below the chord through its ends over the
+    plate's simply supported 5 q L⁴/(384 D_b), per row, and its altitude."""
+    s = BASE.with_overrides(["substrate.deformable=true", "substrate.support=chuck",
+                             "substrate.shape=bow", "substrate.bow=400e-6",
+                             f"plate.nu={nu}"])
+    L = s.plate.length
+    x = np.linspace(0.0, L, 201)
+    p = BondingPair2D(s, Grid1D(x, x[1], L), np.linspace(0, s.plate.width / 2, ny), True)
+    ub = p.bottom_at_rest(np.zeros(6 * p.N)).reshape(2, p.top.ny, p.nx, 3)[1, :, :, 0]
+    q = s.plate.rho * s.gravity.g * s.substrate.thickness
+    sag = 0.5 * (ub[:, 0] + ub[:, -1]) - ub[:, p.nx // 2]
+    return sag / (5 * q * L**4 / (384 * p.D_b)), p.s_nat.reshape(p.top.ny, p.nx) + ub
+
+
+def test_a_bowed_wafer_lying_on_the_chuck_sags_as_a_beam_on_two_supports():
+    """ν = 0: the 2D dome on the chuck touches it at its two ends and sags exactly as the
+    simply supported beam (measured 2e-5); pressed on the chuck on the start line,
+    resting in the contact ramp on the far one."""
+    ratio, z = _dome_on_chuck(0.0, 7)
+    np.testing.assert_allclose(ratio, 1.0, rtol=1e-4)
+    assert np.max(np.abs(z[:, 0])) < 1e-12
+    assert np.all((z[:, -1] < 0.0) & (z[:, -1] > -2e-6))
+
+
+def test_with_poisson_the_free_edged_dome_on_the_chuck_sags_between_plate_and_beam():
+    """ν = 0.29, free long edges: the rigidity lies between the plate's D_b and the
+    beam's D_b (1 − ν²). The free-edge closure is first order in the row spacing
+    (measured 1.1052 / 1.0974 / 1.0935 on the centre line at 9 / 17 / 33 rows), so the
+    bound holds for the extrapolation of 17 and 33 rows: 1.0896 on the centre line, 1.0931
+    on the free edge (0.12 % above the beam's 1.0918: the extrapolation's own error)."""
+    coarse, _ = _dome_on_chuck(0.29, 17)
+    fine, _ = _dome_on_chuck(0.29, 33)
+    limit = 2.0 * fine[::2] - coarse  # the rows the two grids share
+    assert np.all(limit > 1.0)
+    assert limit[0] < 1.0 / (1.0 - 0.29**2)
+    assert np.all(limit < 1.002 / (1.0 - 0.29**2))
+
+
+def test_a_wafer_on_the_chuck_in_2d_peels_off_it_near_the_front():
+    """A flat bottom wafer lying on the chuck (2D, gravity on): lifted near the front
+    (measured 0.47 µm), on the chuck far ahead; its front runs between the rigid wafer's
+    and the free pair's (8.954 mm after 0.2 s against 8.645 and 9.126), as in 1D; the
+    audit, the chuck's contact potential included, closes (2.6e-4)."""
+    chuck = BASE.with_overrides(["substrate.deformable=true", "substrate.support=chuck"])
+    free = BASE.with_overrides(["substrate.deformable=true", "substrate.support=free"])
+    res = Resolution.for_scene(BASE, 1.5)
+    rc, last, audit = _run(chuck, BondingPair2D, res)
+    rr, _, _ = _run(BASE, BondingProblem2D, res)
+    rf, _, _ = _run(free, BondingPair2D, res)
+    x_c, x_r, x_f = (r.front["x_front_m"].iloc[-1] for r in (rc, rr, rf))
+    assert 1.02 * x_r < x_c < x_f
+    p = last.problem
+    z = (p.s_nat + p.split(last.y)[3]).reshape(p.top.ny, p.nx)
+    assert np.all(np.interp(x_c, p.grid.x, z[0]) > 0.3e-6)
+    assert abs(np.interp(0.18, p.grid.x, z[0])) < 5e-8
+    assert audit.residual_rel < 0.01
+
+
+def test_a_weightless_wafer_cannot_lie_on_the_chuck_in_2d():
+    s = BASE.with_overrides(["substrate.deformable=true", "substrate.support=chuck",
+                             "gravity.g=0"])
+    x = np.linspace(0.0, s.plate.length, 21)
+    with pytest.raises(InputError, match="gravity.g"):
+        BondingPair2D(s, Grid1D(x, x[1], s.plate.length), np.linspace(0, s.plate.width, 5),
+                      False)
