@@ -81,7 +81,8 @@ print(f"largest audit residual: {worst:.2e} of the adhesion work")
 #
 # With `[substrate] deformable = true` the bottom wafer bends too (bondlab.sim.pair,
 # bondlab.sim.pair2d): the gap is u_top − u_bottom, and the bottom wafer feels −p, −Matt
-# and its own weight on its support (clamped at both ends, over a spacer, or free). The
+# and its own weight on its support (clamped at both ends, over a spacer, free, or lying
+# on a chuck). The
 # audit then counts both wafers' bending. The runs are minutes long, so they are in
 # `bench/bow.py` rather than here:
 #
@@ -98,3 +99,9 @@ print(f"largest audit residual: {worst:.2e} of the adhesion work")
 #   thesis's b ≈ H/3 (117, 150, 200 µm) it runs at 1.02, 1.01 and 0.98× the flat pair:
 #   the two wafers' bending (3–12 % of Ea) is largely paid back by the weight (3–6 %).
 #   The measured fronts (32–43 mm/s at every H) thus point at the compliant support.
+# * `python bench/bow.py --chuck --2d --cells 1.5 --t-end 3 --markdown` (and `--chuck
+#   --cells 3` for 1D): the same bowed bottom wafer lying on a chuck
+#   (`substrate.support = "chuck"`). The two wafers' weight presses it flat, so the top
+#   plate hardly bends onto a dome: in 2D v(b) = 1, 1.017, 1.023 and 1.033× flat at b =
+#   0, 100, 200 and 400 µm, bending within ±0.7 % of Ea, where the fixed dome's Ea − El
+#   law falls to 0.48 (1D: within 5 %).
