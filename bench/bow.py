@@ -26,10 +26,12 @@ bottom wafer clamped at both ends over a rigid spacer of height H at 85 mm, Ea =
 56 mJ/m², H from ``--heights``).
 
 ``--chuck`` (a bottom wafer as thick as the top one, bowed by nature, lying on a chuck;
-straight start, g = 9.81) runs 1D, or 2D with ``--2d``.
+straight start, g = 9.81) and ``--spacer`` (``--ea`` its adhesion energy) run 1D, or 2D
+with ``--2d``.
 
-    python bench/bow.py [--2d | --deformable | --chuck [--2d] | --pair2d | --spacer] [--cells 3]
-        [--bows 0,400] [--heights 0,350] [--t-end 5] [--markdown]
+    python bench/bow.py [--2d | --deformable | --chuck [--2d] | --pair2d | --spacer [--2d]]
+        [--cells 3]
+        [--bows 0,400] [--heights 0,350] [--ea 0.056] [--t-end 5] [--markdown]
 """
 
 from __future__ import annotations
@@ -142,15 +144,17 @@ def mechanism(r) -> str:
 
 
 def spacer_runs(cells=1.5, t_end=5.0, t_steady=1.0, heights=SPACER_H_M,
-                x_spacer=0.085, start="conformed") -> pd.DataFrame:
-    """Tab. IV.4 simulated: the two-plate model (1D), a flat bottom wafer as thick as the
-    top one, clamped at both ends and lifted by a rigid spacer of height H at 85 mm
-    (Fig. IV.31), Ea = 56 mJ/m², gravity on; audit per bonded area as in :func:`study`
-    (the bending term is both wafers'). The start is ``conformed``: a straight plate
-    over a bottom wafer clamped flat at the start edge opens linearly there, out of the
-    well's reach, and the front never leaves the start edge (measured at H = 150 and
-    200 µm: stopped at 7 and 5 µm)."""
-    base = load_scene("thesis_beam_1d", [f"run.t_end={t_end}", f"adhesion.Ea={SPACER_EA}",
+                x_spacer=0.085, start="conformed", model="1d", Ea=SPACER_EA
+                ) -> pd.DataFrame:
+    """Tab. IV.4 simulated: the two-plate model (``model`` 1d, or 2d on the 2 cm thesis
+    beam), a flat bottom wafer as thick as the top one, clamped at both ends and lifted
+    by a rigid spacer of height H at 85 mm (Fig. IV.31), Ea = 56 mJ/m² (``Ea``), gravity
+    on; audit per bonded area as in :func:`study` (the bending term is both wafers').
+    The start is ``conformed``: a straight plate over a bottom wafer clamped flat at the
+    start edge opens linearly there, out of the well's reach, and the front never leaves
+    the start edge (measured at H = 150 and 200 µm: stopped at 7 and 5 µm)."""
+    beam = "thesis_beam" if model == "2d" else "thesis_beam_1d"
+    base = load_scene(beam, [f"run.t_end={t_end}", f"adhesion.Ea={Ea}",
                                          f"initial.plate={start}",
                                          "substrate.deformable=true",
                                          "substrate.support=spacer",
@@ -158,8 +162,8 @@ def spacer_runs(cells=1.5, t_end=5.0, t_steady=1.0, heights=SPACER_H_M,
     rows = []
     for H in heights:
         s = base.with_overrides([f"substrate.spacer_height={H}"])
-        row = run_row(s, "1d", cells, t_steady)
-        rows.append({"model": "1d two plates, spacer", "g": 9.81, "start": start,
+        row = run_row(s, model, cells, t_steady)
+        rows.append({"model": f"{model} two plates, spacer", "g": 9.81, "start": start,
                      "H_um": H * 1e6, **row})
     df = pd.DataFrame(rows)
     flat = (df[df.H_um == 0].iloc[0] if (df.H_um == 0).any()
@@ -213,6 +217,8 @@ def main() -> None:
                     help="comma-separated spacer heights H in µm (default 0,350,450,600)")
     ap.add_argument("--t-end", type=float, default=5.0)
     ap.add_argument("--start", default="conformed", help="the spacer rows' initial.plate")
+    ap.add_argument("--ea", type=float, default=SPACER_EA,
+                    help="the spacer rows' adhesion energy, J/m² (default 0.056)")
     ap.add_argument("--cells", type=float, default=3.0)
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
@@ -222,7 +228,8 @@ def main() -> None:
         heights = SPACER_H_M if args.heights is None else tuple(
             float(h) * 1e-6 for h in args.heights.split(","))
         df = spacer_runs(cells=args.cells, t_end=args.t_end, heights=heights,
-                         start=args.start)
+                         start=args.start, model="2d" if args.two_d else "1d",
+                         Ea=args.ea)
         cols = ["model", "H_um", "status", "x_end_mm", "v_mm_s", "v_ratio", "A", "dB", "dG",
                 "V", "drive", "channel", "residual_rel", "residual_rel_largest", "wall_s",
                 "cpu_s"]
