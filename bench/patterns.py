@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 
+from bondlab.errors import SolverError
 from bondlab.laws import velocity_2d
 from bondlab.masks import (
     TOURNAMENT_SAMPLES,
@@ -78,7 +79,12 @@ def wave_rows(names=None, layout: str = "auto") -> list[dict]:
         predicted = predicted_wave_cost_s(scene, layout)  # the wave rule's cost model
         t0, c0 = time.perf_counter(), time.process_time()
         opts = {"stripes": layout, "progress": False} if scene.cavities else {}
-        res = predict(scene, "wave", **opts).raw
+        try:
+            res = predict(scene, "wave", **opts).raw
+        except SolverError as exc:  # a failed solve is a row of the table, not a crash
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            print(f"  {name}: failed after {cpu:.1f} s CPU: {exc}", flush=True)
+            continue
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         used = res.diagnostics.get("stripes", {"layout": "flat"})["layout"]
         out.append({"scene": name, "model": choose_model(scene).model,
