@@ -4,6 +4,8 @@ fine zone that travels with the front over patterns (issue 12).
     python bench/pattern_runs.py triangle   # S13B6: v against the bonded width wc
     python bench/pattern_runs.py trench     # the 4 cm trench beam: crossing of each trench
     python bench/pattern_runs.py compare    # travelling zone against the whole-path grid
+    python bench/pattern_runs.py wave-vs-time [--cases beam8 period]
+                                            # the stripe wave against 2D time stepping
 
 One process, ``OMP_NUM_THREADS=1``; every figure is given as CPU time
 (``time.process_time``) beside the wall time, since the 2-core machine is shared.
@@ -30,6 +32,14 @@ One process, ``OMP_NUM_THREADS=1``; every figure is given as CPU time
   cavity-edge y nodes (``zone="auto"``) and on the grid patterned runs had before (the
   whole predicted path fine, the y nodes of :func:`bondlab.sim.run2d.cross_nodes`,
   ``zone="path", cross="uniform"``).
+* ``wave-vs-time``: the stripe wave (:func:`bondlab.sim.stripes.stripe_wave`) against 2D
+  time stepping of the same beam, both at 1.5 cells per adhesive zone with y spacing one
+  x cell (the time stepper's class of y nodes, :func:`bondlab.sim.run2d.cross_nodes`), no
+  Richardson companion: ``beam8``, an 8 mm beam with two B1 zone-1 stripes (1 mm
+  cavities at pitch 4 mm, 1.5 mm outer strips, 4.8 µm deep, Ea = 0.059 J/m², t_end
+  0.5 s), full width; ``period``, one period of tournament S3B1 zone 1 between symmetry
+  lines (t_end 1.5 s). The time run's speed is fitted on every bonded row over the last
+  60 % of its path (the median of the rows, and their range).
 """
 
 from __future__ import annotations
@@ -168,11 +178,70 @@ def compare() -> None:
               f"{r.error_estimate_rel * 100:.2f} % | {cpu:.1f} | {wall:.1f} |", flush=True)
 
 
+def beam8_scene() -> Scene:
+    """8 mm beam, two B1 zone-1 stripes (1 mm at pitch 4 mm), 4.8 µm, Ea = 0.059 J/m²."""
+    d = load_scene("thesis_beam", ["plate.width=0.008", "adhesion.Ea=0.059",
+                                   "run.t_end=0.5"]).to_dict()
+    d["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": d["plate"]["length"], "y0": y0,
+                    "y1": y0 + 1e-3, "depth": 4.8e-6} for y0 in (1.5e-3, 5.5e-3)]
+    return Scene.from_dict(d, name="beam8_two_stripes")
+
+
+def _row_speeds(run, scene: Scene) -> np.ndarray:
+    """dx/dt over the last 60 % of the path of every row that ends bonded."""
+    from bondlab.masks import cavity_depth
+
+    out = []
+    for y, grp in run.lines.groupby("y_m"):
+        if cavity_depth(scene, np.array([0.0]), np.array([y]))[0, 0] > 0.0:
+            continue
+        t, x = grp["t_s"].to_numpy(), grp["x_front_m"].to_numpy()
+        ok = np.isfinite(x)
+        t, x = t[ok], x[ok]
+        sel = x >= x[0] + 0.4 * (x[-1] - x[0])
+        if sel.sum() >= 3:
+            out.append(np.polyfit(t[sel], x[sel], 1)[0])
+    return np.array(out)
+
+
+def wave_vs_time(cases) -> None:
+    from bondlab.sim.grid import adhesive_zone_length
+    from bondlab.sim.stripes import period_scene, stripe_wave
+
+    print("| case | nodes (wave) | wave (mm/s) | CPU (s) | 2D time stepping, median of "
+          "bonded rows (mm/s) | rows' range (mm/s) | CPU (s) | wave / time |")
+    print("|---|---|---|---|---|---|---|---|")
+    for case in cases:
+        if case == "beam8":
+            scene, layout = beam8_scene(), "full"
+        else:
+            zone = load_scene("tournament_S3B1_z1", ["run.t_end=1.5"])
+            scene, layout = period_scene(zone), "period"
+        p, a = scene.plate, scene.adhesion
+        ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+        w, cpu_w, _ = _timed(stripe_wave, scene if case == "beam8" else zone, layout,
+                             h_fine=ell / 1.5, y_edge_cells=1.0, error_estimate=False,
+                             progress=False)
+        run, cpu_t, _ = _timed(simulate_2d, scene, Resolution.for_scene(scene, 1.5),
+                               y_edge_cells=1.0, error_estimate=False)
+        v = _row_speeds(run, scene)
+        print(f"| {case} | {w.diagnostics['nodes']} | {w.velocity_m_s * 1e3:.3f} | "
+              f"{cpu_w:.1f} | {np.median(v) * 1e3:.3f} | {v.min() * 1e3:.3f} – "
+              f"{v.max() * 1e3:.3f} | {cpu_t:.1f} | "
+              f"{w.velocity_m_s / np.median(v):.4f} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("triangle", "triangle-flat", "trench", "compare"))
+    ap.add_argument("what", choices=("triangle", "triangle-flat", "trench", "compare",
+                                     "wave-vs-time"))
+    ap.add_argument("--cases", nargs="+", default=["beam8", "period"],
+                    choices=("beam8", "period"), help="wave-vs-time: which cases")
     args = ap.parse_args()
     print(f"<!-- {platform.platform()}, {platform.python_version()} -->")
+    if args.what == "wave-vs-time":
+        wave_vs_time(args.cases)
+        return
     {"triangle": triangle, "triangle-flat": triangle_flat, "trench": trench,
      "compare": compare}[args.what]()
 

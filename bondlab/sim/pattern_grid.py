@@ -15,9 +15,9 @@ Across the beam (docs/physics.md §5):
   the centre line;
 * elsewhere cells grow to a sixth of the half width.
 
-Stripes over the whole length (:func:`x_invariant`) keep the y nodes of
-:func:`bondlab.sim.run2d.cross_nodes` (a quarter of the narrowest stripe or strip
-everywhere): their edges cross every zone, and the fidelity table sends them to the wave.
+Stripes over the whole length (:func:`x_invariant`) take the y nodes of the stripe wave
+(:func:`bondlab.sim.stripes.stripe_cross_nodes`: every edge midway between two nodes,
+fine there): their edges cross every zone, and the fidelity table sends them to the wave.
 
 The lattices depend only on the scene (the edge, ``h_cav``), never on where the zone is,
 so two successive grids share their fine nodes where their bands overlap: what a cavity
@@ -160,7 +160,7 @@ def pattern_cross_nodes(scene: Scene, h_fine: float, x_a: float, x_b: float,
 
 def x_invariant(scene: Scene) -> bool:
     """True when every cavity is a rectangle over the whole length (stripes along x): the
-    y nodes are then those of :func:`bondlab.sim.run2d.cross_nodes`, as the wave's."""
+    y nodes are then the stripe wave's (:func:`bondlab.sim.stripes.stripe_cross_nodes`)."""
     L = scene.plate.length
     return bool(scene.cavities) and all(
         c.kind == "rect" and c.x0 <= 0.0 and c.x1 >= L for c in scene.cavities)

@@ -7,6 +7,10 @@ unknown ``w = Δu`` (the thesis's P + Q, eq. II.15)::
     D Δw − v − G − Matt(g) = 0                 (plate, eq. II.7)
     ∇·(m ∇v) − 12 η u_t = 0,  m = (g + p)³     (Reynolds, eq. II.7)
 
+(p the cavity depth.) The mobility of a face is the mean of its two nodes', except across
+a cavity edge, where the two half cells carry the air in series and it is their harmonic
+mean (:data:`HARMONIC_EDGES`).
+
 Nodes sit on a tensor grid ``x_i × y_j`` (both non-uniform); every operator is the
 five-point finite-volume Laplacian on the dual cells, with zero normal flux as the natural
 condition (symmetry line, watertight edges). Free edges (table II.1) take the Kirchhoff
@@ -38,6 +42,13 @@ from bondlab.sim.linalg import SparseNewton
 from bondlab.sim.problem import BondingProblem1D, substrate_profile
 
 __all__ = ["BondingProblem2D"]
+
+#: Face mobility across a cavity edge: the harmonic mean of the two half cells' (True)
+#: or their mean (False, the scheme before; kept to measure the difference). One period
+#: of S8B6 zone 1 at ℓ/3, edge spacing 2, 1, ½, ¼, ⅛ x cells: 65.55, 66.30, 66.45, 66.44,
+#: 66.46 mm/s harmonic; 75.47, 70.87, 68.63, 67.50, 66.99 with the mean (first order in
+#: the edge spacing): ``python bench/patterns.py --edges tournament_S8B6_z1``.
+HARMONIC_EDGES = True
 
 
 def _dual_widths(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -159,6 +170,9 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
         self.fh = np.concatenate([hx[ix], hy[jy]])
         self.fdca = np.concatenate([dxc[ix], dyc[jy]])
         self.fdcb = np.concatenate([dxc[ix + 1], dyc[jy + 1]])
+        # faces across a cavity edge (the depth jumps): the two half cells carry the air
+        # in series there, so their mobility is the harmonic mean (_face_mobility)
+        self.fjump = self.depth[self.fa] != self.depth[self.fb]
 
     def _laplacian(self) -> sp.csr_matrix:
         fa, fb, fh = self.fa, self.fb, self.fh
@@ -250,10 +264,31 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
     def _reynolds(self, u, v):
         """Face mobilities, fluxes and the rows they feed."""
         ga = u - self.s + self.depth
-        m = ga**3
-        mf = 0.5 * (m[self.fa] + m[self.fb])
+        mf, _, _ = self._face_mobility(ga)
         grad = (v[self.fb] - v[self.fa]) / self.fh
         return ga, mf, grad
+
+    def _face_mobility(self, ga):
+        """Mobility (g + p)³ on every face and its derivatives in u at its two nodes.
+
+        The mean of the two nodes' mobilities, except across a cavity edge (``fjump``):
+        the edge lies midway between the two nodes (:func:`bondlab.sim.stripes.
+        stripe_nodes`), so the flux crosses half a cell of each gap in series, and the
+        face mobility is their harmonic mean. (The mean there lets the air cross the
+        bonded half cell at the cavity's mobility: the strip loses half a cell to the
+        cavity, an error first order in the edge spacing.)
+        """
+        m = ga**3
+        ma, mb = m[self.fa], m[self.fb]
+        da, db = 3.0 * ga[self.fa] ** 2, 3.0 * ga[self.fb] ** 2
+        if not HARMONIC_EDGES:
+            return 0.5 * (ma + mb), 0.5 * da, 0.5 * db
+        jump = self.fjump
+        tot = np.where(jump, ma + mb, 1.0)
+        mf = np.where(jump, 2.0 * ma * mb / tot, 0.5 * (ma + mb))
+        wa = np.where(jump, 2.0 * mb**2 / tot**2, 0.5)
+        wb = np.where(jump, 2.0 * ma**2 / tot**2, 0.5)
+        return mf, wa * da, wb * db
 
     def residual(self, y: np.ndarray, udot: np.ndarray) -> np.ndarray:
         """Residual F(y, u_t), shape (3n,), unknowns interleaved (u, w, v) per node."""
@@ -277,7 +312,7 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
         u, v = Y[:, 0], Y[:, 2]
         _, dmatt = self.attraction(u - self.s)
         ga, mf, grad = self._reynolds(u, v)
-        dm = 1.5 * ga**2
+        _, dma, dmb = self._face_mobility(ga)
         fa, fb = self.fa, self.fb
         keep_a, keep_b = self._reynolds_rows[fa], self._reynolds_rows[fb]
         ra, rb = 3 * fa, 3 * fb
@@ -286,8 +321,8 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
         gv = mf / self.fh
         rows = [ra, ra, ra, ra, rb, rb, rb, rb]
         cols = [vb, va, ua, ub, vb, va, ua, ub]
-        vals = [gv * ca, -gv * ca, grad * dm[fa] * ca, grad * dm[fb] * ca,
-                -gv * cb, gv * cb, -grad * dm[fa] * cb, -grad * dm[fb] * cb]
+        vals = [gv * ca, -gv * ca, grad * dma * ca, grad * dmb * ca,
+                -gv * cb, gv * cb, -grad * dma * cb, -grad * dmb * cb]
         masks = [keep_a] * 4 + [keep_b] * 4
         r = np.concatenate([a[m] for a, m in zip(rows, masks, strict=True)])
         c = np.concatenate([a[m] for a, m in zip(cols, masks, strict=True)])

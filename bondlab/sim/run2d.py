@@ -217,7 +217,10 @@ def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
     or not; it covers the whole predicted path on shaped substrates), ``"moving"`` or
     ``"path"``. ``cross``: ``"auto"`` (with cavities that change along x, the y nodes of
     :func:`~bondlab.sim.pattern_grid.pattern_cross_nodes` for the zone, rebuilt with it;
-    otherwise :func:`cross_nodes`) or ``"uniform"`` (:func:`cross_nodes` always: graded
+    with stripes over the whole length those of the stripe wave,
+    :func:`bondlab.sim.stripes.stripe_cross_nodes`, fine at and midway across every
+    cavity edge; otherwise :func:`cross_nodes`) or ``"uniform"`` (:func:`cross_nodes`
+    always: graded
     to a quarter of the narrowest cavity or strip everywhere, the grid of patterned runs
     before the zone travelled over them).
 
@@ -247,7 +250,14 @@ def _make_problem(scene, res, zone="auto", y_edge_cells=2.0, cross="auto"):
                                     y_edge_cells, h_cav)
             return kind(scene, g, y, symmetric)
         return policy, make, symmetric
-    y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
+    if scene.cavities and cross == "auto":  # stripes over the whole length: the wave's
+        from bondlab.sim.stripes import stripe_cross_nodes  # y nodes, edges midway
+        from bondlab.sim.wave2d import STRIPE_EDGE_CELLS
+
+        y, symmetric = stripe_cross_nodes(scene, y_edge_cells * res.h_fine,
+                                          STRIPE_EDGE_CELLS * res.h_fine)
+    else:
+        y, symmetric = cross_nodes(scene, res.h_fine, y_edge_cells)
     return policy, (lambda g: kind(scene, g, y, symmetric)), symmetric
 
 

@@ -154,14 +154,18 @@ def test_trenches_stall_the_front_longer_when_wider_2d():
 
 
 def test_hard_narrow_deep_cavity_stripe():
-    # a 0.25 mm wide, 20 um deep stripe along the centre of a 5 mm beam: the y grid is
-    # refined to a quarter of the stripe, the mobility jumps by (20 um / 50 nm)^3
+    # a 0.25 mm wide, 20 um deep stripe along the centre of a 5 mm beam: the stripe's edge
+    # lies midway between two rows (the y nodes of the stripe wave), the mobility jumps
+    # by (20 um / 50 nm)^3 across it
     d = BEAM.with_overrides(["plate.width=0.005"]).to_dict()
     d["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.002375, "y1": 0.002625,
                     "depth": 20e-6}]
     s, res = _coarse(Scene.from_dict(d, name="stripe"), 0.2)
     r = simulate_2d(s, res, error_estimate=False)
-    assert r.status == "steady" and r.diagnostics["ny"] >= 30
+    assert r.status == "steady"
+    y = np.unique(r.lines["y_m"])  # the upper half, from the centre line
+    k = int(np.searchsorted(y, 0.002625))
+    assert 0.5 * (y[k - 1] + y[k]) == pytest.approx(0.002625, abs=1e-12) and k >= 2
     # the flat 5 mm beam runs at 27 mm/s (travelling wave); the stripe vents the air
     assert 1.3 * 27e-3 < r.velocity_m_s < 4 * 27e-3
     assert np.all(np.isfinite(r.lines["x_front_m"]))
