@@ -3,6 +3,7 @@
     python bench/patterns.py                 # the law table (closed forms only)
     python bench/patterns.py --waves         # + the wave of every zone, predicted cost
     python bench/patterns.py --compare S...  # one period against the full width
+    python bench/patterns.py --edges SCENE   # one period against the cavity-edge spacing
 
 One row per bundled scene ``tournament_<sample>_z<zone>`` (docs/physics.md §6): the zone's
 layout (model/masks/tournament_B*.toml, stripes at pitch w/n), the thesis's weighting-rule
@@ -16,6 +17,10 @@ self-estimated error, measured wall time beside the fidelity table's predicted c
 (:func:`bondlab.sim.wave.predicted_wave_cost_s`), and a least-squares fit of
 log(wall) on log(nodes) over the runs (the cost model's constants). ``--compare`` solves
 the named zones one period and full width at coarse cells (ℓ/1.5, y spacing one x cell).
+``--edges`` solves one period of a zone at default cells (ℓ/3, no companion) with
+the y spacing at the cavity edges 2, 1, ½, ¼ and ⅛ x cells, the face mobility across an
+edge the harmonic mean of its half cells' (the scheme) and their plain mean (before),
+then at edges ½ x cell on cells ℓ/0.75, ℓ/1.5, ℓ/3 and ℓ/6.
 Measure on an otherwise idle machine: one process, OMP_NUM_THREADS=1.
 """
 
@@ -134,6 +139,39 @@ def compare(names) -> None:
               f"{(v['period'] / v['full'] - 1) * 100:+.2f} % |", flush=True)
 
 
+def edges(name: str) -> None:
+    """One period against the edge spacing and the cells (:data:`STRIPE_EDGE_CELLS`)."""
+    import bondlab.sim.problem2d as problem2d
+    import bondlab.sim.wave2d as wave2d
+    from bondlab.sim.grid import adhesive_zone_length
+    from bondlab.sim.stripes import stripe_wave
+
+    scene = load_scene(name)
+    p, a = scene.plate, scene.adhesion
+    ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+    saved = problem2d.HARMONIC_EDGES, wave2d.STRIPE_EDGE_CELLS
+
+    def one(harmonic, edge, cells):
+        problem2d.HARMONIC_EDGES, wave2d.STRIPE_EDGE_CELLS = harmonic, edge
+        c0 = time.process_time()
+        r = stripe_wave(scene, "period", h_fine=ell / cells, error_estimate=False,
+                        progress=False)
+        return r.velocity_m_s, r.diagnostics["nodes"], time.process_time() - c0
+
+    try:
+        print("| face mobility at an edge | cells per ℓ | edge spacing (x cells) | nodes | "
+              "one period (mm/s) | CPU (s) |")
+        print("|---|---|---|---|---|---|")
+        runs = [(h, e, 3.0) for h in (True, False) for e in (2.0, 1.0, 0.5, 0.25, 0.125)]
+        runs += [(True, 0.5, c) for c in (0.75, 1.5, 6.0)]
+        for harmonic, edge, cells in runs:
+            v, n, cpu = one(harmonic, edge, cells)
+            print(f"| {'harmonic' if harmonic else 'mean'} | {cells:g} | {edge:g} | {n} | "
+                  f"{v * 1e3:.3f} | {cpu:.1f} |", flush=True)
+    finally:
+        problem2d.HARMONIC_EDGES, wave2d.STRIPE_EDGE_CELLS = saved
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--waves", action="store_true", help="run the wave of every zone")
@@ -142,7 +180,12 @@ def main() -> None:
     ap.add_argument("--scenes", nargs="+", metavar="SCENE", help="--waves on these only")
     ap.add_argument("--compare", nargs="+", metavar="SCENE",
                     help="one period against the full width on these zones")
+    ap.add_argument("--edges", metavar="SCENE",
+                    help="one period against the cavity-edge spacing and the cells")
     args = ap.parse_args()
+    if args.edges:
+        edges(args.edges)
+        return
     if args.compare:
         compare(args.compare)
         return

@@ -158,6 +158,13 @@ class _WaveSystem:
 CHORD_CONTRACTION = 0.3
 
 
+#: A Newton solve of one pseudo-time step that needs more factorisations than this has
+#: failed: the step is retried shorter (a failing solve went on to 10-22 factorisations
+#: of 25 iterations, most of the CPU of S2B5 zone 1's full width; the converging ones
+#: took at most 9).
+NEWTON_MAX_FACTORISATIONS = 8
+
+
 def _factor(system, y, c):
     """Row-scaled sparse LU of the bordered Jacobian at (y, c), or None when singular."""
     J = system.jacobian(y, c)
@@ -177,6 +184,8 @@ def _newton(system, y, c, tol, max_iter, lu=None):
     for it in range(1, max_iter + 1):
         R = system.residual(y, c)
         if lu is None:
+            if factorisations >= NEWTON_MAX_FACTORISATIONS:  # not converging: a shorter
+                return None, c, it, factorisations, None   # pseudo-time step instead
             lu, fresh = _factor(system, y, c), True
             factorisations += 1
             if lu is None:

@@ -31,7 +31,7 @@ from bondlab.sim.moving_frame import (
 )
 from bondlab.sim.richardson import richardson
 from bondlab.sim.wave1d import _solve_robust
-from bondlab.sim.wave2d import STRIPE_EDGE_CELLS, STRIPE_ORDER, _solve_2d_robust
+from bondlab.sim.wave2d import STRIPE_EDGE_CELLS, STRIPE_ORDER, _solve_2d_robust, wave_grid
 
 __all__ = ["WaveResult", "outer_sensitivity", "predicted_wave_cost_s", "travelling_wave",
            "wave_nodes"]
@@ -156,7 +156,7 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     solver_2d : callable, optional
         2D: the moving-frame solve, called as :func:`_solve_2d_robust` (default); the
         full-width stripe wave passes one that starts from its one-period wave
-        (:func:`bondlab.sim.stripes.full_width_solver`).
+        (:func:`bondlab.sim.full_width.full_width_solver`).
     progress : bool, optional
         Show the pseudo-time steps on the terminal (:class:`WaveProgress`; default: when
         stderr is a terminal; the CLI passes False under ``--json``).
@@ -298,21 +298,14 @@ WAVE_COST_EXPONENT = 0.622
 
 
 #: Cost of the full-width stripe wave with its companion
-#: (:func:`bondlab.sim.stripes.full_width_solver`): CPU ≈ FULL_WIDTH_FIRST_COST_S ·
-#: (n₀ / 10⁴)^e + FULL_WIDTH_COST_S · [Σ over the other beams of the continuation in the
-#: width of (nodes on cells × 2 / 10⁴)^e + (nodes of the scene / 10⁴)^e], e =
-#: FULL_WIDTH_COST_EXPONENT, n₀ the first beam's nodes on cells × 2: the continuation
-#: runs on the companion's cells, the requested cells once from its wave. The first beam
-#: starts from the flat 1D wave (often by continuation in the adhesion too), the others
-#: from a converged wave: per node it costs an order of magnitude more. The exponent is
-#: the growth of the sparse factorisations, which dominate (80 % of S3B1 z1's CPU time);
-#: the two constants are fitted (least squares of the relative error) on the four zones
-#: measured with ``bench/patterns.py --waves --layout full`` (BENCHMARKS.md, issue 12;
-#: 2-core VM loaded by other jobs, one process, CPU time): S3B1 z1, z2, z3 and S2B5 z1
-#: (one width), 80.1, 174.6, 415.4 and 479.7 s, predicted 1.39, 0.86, 0.68 and 0.72 × that.
-FULL_WIDTH_FIRST_COST_S = 90.9
-FULL_WIDTH_COST_S = 6.2
-FULL_WIDTH_COST_EXPONENT = 1.4
+#: (:func:`bondlab.sim.full_width.full_width_solver`: one period, the whole width from it on
+#: cells × 2, the requested cells once from that): CPU ≈ FULL_WIDTH_COST_S ·
+#: (n / 10⁴)^FULL_WIDTH_COST_EXPONENT, n the nodes of the requested cells. Least squares
+#: of log CPU on log n over the 15 tournament zones (``bench/patterns.py --waves --layout
+#: full``, BENCHMARKS.md, issue 12; 2-core VM, two processes at a time, CPU time):
+#: 24 928-46 248 nodes, 20.6-161 s, every zone within 0.74-1.72× of it.
+FULL_WIDTH_COST_S = 2.49
+FULL_WIDTH_COST_EXPONENT = 2.45
 
 
 def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") -> int:
@@ -337,9 +330,10 @@ def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") 
     behind = max(40 * ell, 10e-3)
     x_f = _front_position(scene, None)
     length = behind + p.length - x_f
-    nx = zone_grid(length, h, behind - 10 * ell - 2e-3, min(behind + 12e-3, length)).x.size
     if p.is_1d:
-        return int(nx)
+        return int(zone_grid(length, h, behind - 10 * ell - 2e-3,
+                             min(behind + 12e-3, length)).x.size)
+    nx = wave_grid(length, h, behind, ell).x.size
     if scene.cavities:
         if layout == "auto":
             layout = auto_layout(scene)
@@ -356,7 +350,7 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
     """Predicted CPU time of one wave prediction with its error estimate, s
     (:data:`WAVE_COST_S`); stripes in ``layout`` (:func:`bondlab.sim.stripes.stripe_wave`;
     the full width: :data:`FULL_WIDTH_COST_S`)."""
-    from bondlab.sim.stripes import auto_layout, width_steps
+    from bondlab.sim.stripes import auto_layout
 
     def cost(nodes):
         return WAVE_COST_S * (nodes / 1e4) ** WAVE_COST_EXPONENT
@@ -364,12 +358,8 @@ def predicted_wave_cost_s(scene: Scene, layout: str = "auto") -> float:
     if scene.cavities and not scene.plate.is_1d:
         if layout == "auto":
             layout = auto_layout(scene)
-        if layout == "full":  # the continuation on cells x 2, then the scene's cells once
-            p, a = scene.plate, scene.adhesion
-            h = adhesive_zone_length(p.D, a.beta, a.Ea) / 3.0
-            n = [wave_nodes(beam, 2.0 * h, "full") for beam in width_steps(scene)]
-            n.append(wave_nodes(scene, layout="full"))
-            t = [(k / 1e4) ** FULL_WIDTH_COST_EXPONENT for k in n]
-            return FULL_WIDTH_FIRST_COST_S * t[0] + FULL_WIDTH_COST_S * sum(t[1:])
+        if layout == "full":
+            n = wave_nodes(scene, layout="full")
+            return FULL_WIDTH_COST_S * (n / 1e4) ** FULL_WIDTH_COST_EXPONENT
         return cost(wave_nodes(scene, layout=layout))
     return cost(wave_nodes(scene))

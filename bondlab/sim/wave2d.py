@@ -84,8 +84,7 @@ def _front_aligned(out, step: Scene, h_fine: float):
     behind = max(40 * ell, 10e-3)
     lo = out[2]["window_m"][0]
     length = behind + out[2]["ahead_m"]  # the same window ahead of the front
-    x_new = zone_grid(length, h_fine, behind - 10 * ell - 2e-3,
-                      min(behind + 12e-3, length)).x  # as _solve_2d's
+    x_new = wave_grid(length, h_fine, behind, ell).x  # as _solve_2d's
     pin_new = x_new[int(np.argmin(np.abs(x_new - behind)))]
     x_old = prob.grid.x - (out[1] - lo) + pin_new  # the old pinned node onto the new one
     moved = SimpleNamespace(nx=prob.nx, ny=prob.ny, y=prob.y, s=prob.s, symmetric=prob.symmetric,
@@ -147,24 +146,40 @@ class Wave2DSolution(NamedTuple):
 
 
 #: Stripes: y spacing at a cavity edge, in x cells (graded up to ``y_edge_cells`` x cells
-#: away from it, :func:`bondlab.sim.stripes.stripe_nodes`). The velocity converges in y
-#: slowly at the edges (see :data:`STRIPE_ORDER`); fine edges and coarse strips keep the
-#: rows few.
-STRIPE_EDGE_CELLS = 0.125
-#: Order of convergence the Richardson estimate assumes on stripes: the cavity edges make
-#: the velocity converge about first order in the edge spacing (S8B6 zone 1: 75.47,
-#: 70.60, 68.63, 67.50 mm/s at edge spacings 2, 1, 1/2, 1/4 x cells, differences falling
-#: by 0.40 and 0.57 per halving), not second as the flat beam.
+#: away from it, :func:`bondlab.sim.stripes.stripe_nodes`). With the harmonic face
+#: mobility across the edge (:data:`bondlab.sim.problem2d.HARMONIC_EDGES`) the velocity
+#: no longer depends on it below one x cell (S8B6 zone 1, one period, ℓ/3: 66.30, 66.45,
+#: 66.44, 66.46 mm/s at 1, ½, ¼, ⅛ x cells); an eighth was needed with the mean.
+STRIPE_EDGE_CELLS = 0.5
+#: Order of convergence the Richardson estimate assumes on stripes. In the x cells the
+#: striped wave converges about first order (S8B6 zone 1, one period, edges at ½ x cell:
+#: 58.65, 66.62, 66.45, 66.38 mm/s at ℓ/0.75, ℓ/1.5, ℓ/3, ℓ/6; the last two differences
+#: fall by 0.47), not second as the flat beam: first order is the safe estimate.
 STRIPE_ORDER = 1.0
+
+
+#: The 2D window's fine x cells reach FINE_BEHIND_ELL adhesive zones behind the pinned
+#: front and FINE_AHEAD_M ahead of it (the 1D wave's 10 ℓ + 2 mm and 12 mm before: the
+#: same velocity to 7e-5 on the full width of S3B1 zone 1, its free edge 1.6 mm ahead of
+#: the pin, with a third fewer nodes; BENCHMARKS.md, issue 12).
+FINE_BEHIND_ELL, FINE_AHEAD_M = 10.0, 6e-3
+
+
+def wave_grid(length: float, h_fine: float, behind: float, ell: float):
+    """The x nodes of the 2D moving-frame window (pinned front at ``behind``)."""
+    return zone_grid(length, h_fine, behind - FINE_BEHIND_ELL * ell,
+                     min(behind + FINE_AHEAD_M, length))
 
 
 def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
               far_curvature: float, y_edge_cells: float, guess, cushion: str = "open",
-              start=None):
+              start=None, close: bool | None = None):
     """Moving-frame solve on a beam of finite width (window [x_f − behind, x_f + A]).
 
     ``guess`` is the infinitely wide plate's wave (c, x, u), the start when ``start`` (a
-    solution on another beam: c, y, problem) is not given.
+    solution on another beam: c, y, problem) is not given. ``close``: the start is a
+    converged wave close to this one (``carry`` of :func:`bondlab.sim.moving_frame._relax`;
+    default: when ``start`` is built on this problem's nodes, a callable).
     """
     from bondlab.sim.problem2d import BondingProblem2D
     from bondlab.sim.run2d import cross_nodes
@@ -189,7 +204,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     # x-invariant stripes travel with the window (Matt = 0 and gap + depth inside)
     win = replace(scene, plate=replace(p, length=length), edges=edges,
                   cavities=window_cavities(scene, length), source=scene.source)
-    grid = zone_grid(length, h_fine, behind - 10 * ell - 2e-3, min(behind + 12e-3, length))
+    grid = wave_grid(length, h_fine, behind, ell)
     if win.cavities:
         y_nodes, symmetric = stripe_cross_nodes(win, y_edge_cells * h_fine,
                                                 STRIPE_EDGE_CELLS * h_fine)
@@ -202,7 +217,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
     Dx = sp.kron(sp.identity(ny), _x_derivative(x), format="csr")
     system = _WaveSystem(prob, Dx, prob._reynolds_rows, pin)
     system.ahead = np.tile(x > behind + _TOUCHDOWN_AHEAD_M, ny)
-    if callable(start):  # a start built on this problem's nodes (stripes.widened_start)
+    if callable(start):  # a start built on this problem's nodes (full_width.widened_start)
         c, Y = start(prob)
         Y = _repinned(Y, prob, j_c, i_pin)
     elif start is not None:
@@ -211,7 +226,8 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
         Y = np.zeros((prob.n, 3))
         Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
         c = c1 * _start_speed_ratio(scene)
-    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start))
+    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start) if close is None
+                        else close)
     gap = y.reshape(-1, 3)[:, 0] - prob.s
     if np.min(gap) <= 0:
         raise SolverError("travelling-wave solution has a negative gap",
@@ -226,7 +242,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
 def _repinned(Y: np.ndarray, prob, j_c: int, i_pin: int) -> np.ndarray:
     """A start moved along x so that its front on row ``j_c`` sits on the pinned node.
 
-    A start interpolated across rows (:func:`bondlab.sim.stripes.widened_start`) has its
+    A start interpolated across rows (:func:`bondlab.sim.full_width.widened_start`) has its
     front a fraction of a cell off the pin; the pin equation then asks the first
     pseudo-time step, which can barely move the state, for a jump in c, and the
     relaxation fails (measured: the 16 → 20 mm step of the B1 zone-1 beam, pin residual

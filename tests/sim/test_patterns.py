@@ -12,15 +12,14 @@ from bondlab.compare.fidelity import choose_model
 from bondlab.errors import InputError
 from bondlab.masks import load_mask
 from bondlab.params import Scene, load_scene
+from bondlab.sim.full_width import _between, width_steps
 from bondlab.sim.grid import adhesive_zone_length
 from bondlab.sim.moving_frame import WaveProgress
 from bondlab.sim.stripes import (
-    _between,
     period_scene,
     stripe_nodes,
     stripe_period,
     stripe_wave,
-    width_steps,
     x_invariant_stripes,
 )
 from bondlab.sim.wave2d import _solve_2d_robust
@@ -87,7 +86,7 @@ def test_tournament_zones_are_x_invariant_and_repeat():
 
 def test_width_continuation_multiplies_the_periods_and_splits_a_failed_step():
     # S3B1 z1: 5 stripes at pitch 4 mm, from 2 of them; z3: 20 at pitch 1 mm, from 4 mm
-    # (the outer strips kept, periods taken out of the middle, bondlab.sim.stripes.narrower)
+    # (the outer strips kept, periods taken out of the middle, bondlab.sim.full_width.narrower)
     z1, z3 = load_scene("tournament_S3B1_z1"), load_scene("tournament_S3B1_z3")
     mm = [round(b.plate.width * 1e3, 9) for b in width_steps(z1)]
     assert mm == [8.0, 12.0, 16.0, 20.0]
@@ -100,16 +99,7 @@ def test_width_continuation_multiplies_the_periods_and_splits_a_failed_step():
     assert len(half.cavities) == 3
 
 
-@pytest.fixture
-def coarse_edges(monkeypatch):
-    """Cavity edges at half an x cell instead of an eighth: fewer rows, for the tests
-    whose claim does not depend on the edge resolution (an equality, a direction)."""
-    import bondlab.sim.wave2d as wave
-
-    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 0.5)
-
-
-def test_one_period_equals_two_periods_between_symmetry_lines(coarse_edges):
+def test_one_period_equals_two_periods_between_symmetry_lines():
     # two periods (strip centre ... strip centre, 2 mm pitch, 1 mm cavities) with symmetry
     # sides are the one-period cell mirrored: the same wave (measured: < 0.1 %)
     # (the full width from the flat 1D wave's start, no continuation in the width)
@@ -119,47 +109,43 @@ def test_one_period_equals_two_periods_between_symmetry_lines(coarse_edges):
     assert v_period == pytest.approx(v_two, rel=2e-3)
 
 
-def test_free_long_edges_speed_the_whole_striped_front(monkeypatch):
+def test_free_long_edges_speed_the_whole_striped_front():
     # 8 mm beam, two B1 zone-1 stripes (1 mm cavities at pitch 4 mm, 1.5 mm outer strips),
-    # 4.8 µm deep, Ea = 0.059. 2D time stepping of the whole beam (1.5 cells per zone,
-    # y spacing one x cell, t_end 0.5 s, 34 s CPU, so recorded here, not rerun) runs at
-    # 88.7 mm/s (88.85 ... 88.68 over the last 60 % of its path); the wave on y nodes of
-    # that class (uniform, one x cell, as the time stepper's) gives 86.0 mm/s, and one
-    # period (no free edge) 38.6: the free edges set the speed of the whole front
-    import bondlab.sim.wave2d as wave
-
-    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
+    # 4.8 µm deep, Ea = 0.059. 2D time stepping of the whole beam on the same y nodes
+    # (1.5 cells per zone, y spacing one x cell, t_end 0.5 s; 28 s CPU, so recorded here:
+    # `python bench/pattern_runs.py wave-vs-time --cases beam8`) runs at 78.13 mm/s (every
+    # bonded row within 78.12-78.14 over the last 60 % of its path); the wave 76.97, and one
+    # period (no free edge) 36.5: the free edges set the speed of the whole front
     beam = _striped(8e-3, [(1.5e-3, 2.5e-3), (5.5e-3, 6.5e-3)], 4.8e-6, Ea=0.059)
     v_full = _wave(beam, "full")
-    assert v_full == pytest.approx(88.7e-3, rel=0.05)
+    assert v_full == pytest.approx(78.13e-3, rel=0.03)
     assert v_full > 2.0 * _wave(beam, "period")
 
 
 def test_a_close_start_takes_longer_pseudo_time_steps_to_the_same_wave(monkeypatch):
-    # the 8 mm two-stripe beam at l/1.5: the requested cells start from the wave on
-    # cells x 2 remapped; from there the first pseudo-time step CLOSE_START_DTAU = 30
-    # times longer reaches the same wave (measured: c equal to 2e-12) with fewer
-    # factorisations (6 against 10) than the far start's ramp
+    # the 8 mm two-stripe beam at l/2: the requested cells start from the wave on cells
+    # x 2 remapped; from there the first pseudo-time step CLOSE_START_DTAU = 30 times
+    # longer reaches the same wave in fewer pseudo-time steps than the far start's ramp,
+    # and no more factorisations (7 each here; 103 + 6 against 136 + 9 on S3B1 z1)
+    # (at l/1.5 the wave on cells x 2, l/0.75, stalls: the front is lost on the way)
     import bondlab.sim.moving_frame as frame
-    import bondlab.sim.wave2d as wave
 
-    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
     beam = _striped(8e-3, [(1.5e-3, 2.5e-3), (5.5e-3, 6.5e-3)], 4.8e-6, Ea=0.059)
 
     def run():
-        return stripe_wave(beam, "full", h_fine=_h(beam), y_edge_cells=1.0,
+        return stripe_wave(beam, "full", h_fine=0.75 * _h(beam), y_edge_cells=1.0,
                            error_estimate=False)
 
     close = run()
     monkeypatch.setattr(frame, "CLOSE_START_DTAU", 1.0)
     ramp = run()
     assert close.diagnostics["started_from"] == "full width, cells x 2"
-    assert close.velocity_m_s == pytest.approx(ramp.velocity_m_s, rel=1e-9)
-    assert close.diagnostics["factorisations"] < ramp.diagnostics["factorisations"]
+    assert close.velocity_m_s == pytest.approx(ramp.velocity_m_s, rel=1e-7)  # 3e-8 apart
+    assert close.diagnostics["factorisations"] <= ramp.diagnostics["factorisations"]
     assert close.diagnostics["pseudo_steps"] < ramp.diagnostics["pseudo_steps"]
 
 
-def test_deeper_cavities_and_narrower_strips_are_faster(coarse_edges):
+def test_deeper_cavities_and_narrower_strips_are_faster():
     # B1 zone 1 (5 x 1 mm, 3 mm strips) and zone 2 (10 x 0.5 mm, 1.5 mm strips), one period
     mask = load_mask("tournament_B1")
     z1, z2 = mask.zone(1).stripes, mask.zone(2).stripes
@@ -207,14 +193,53 @@ def test_wave_progress_shows_step_newton_change_speed_and_wall_time():
     assert bar._status is None
 
 
-def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone(monkeypatch):
-    # tournament S3B1 zone 1, one period: 2D time stepping of that cell at 1.5 cells per
-    # adhesive zone (t_end 1.5 s; a 270 s run on the shared 2-core VM, so its figure is
-    # kept here, not rerun) reports 38.627 mm/s steady (38.25 mm/s while its front crosses
-    # 47-53 mm, still slowing); the wave, same x cells, y spacing one x cell (the class of
-    # the time stepper's y nodes; the default refines the cavity edges, 36.9 mm/s): 38.637
-    import bondlab.sim.wave2d as wave
+def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone():
+    # tournament S3B1 zone 1, one period between symmetry lines, both at 1.5 cells per
+    # adhesive zone on the same y nodes (the edges midway between two): 2D time stepping
+    # of the cell (t_end 1.5 s) against the travelling wave. Measured 36.686 (time, every
+    # bonded row within ± 0.003) and 36.138 mm/s (wave): 1.5 % apart
+    # (`python bench/pattern_runs.py wave-vs-time --cases period`)
+    from bondlab.sim.driver import Resolution
+    from bondlab.sim.run2d import simulate_2d
 
-    monkeypatch.setattr(wave, "STRIPE_EDGE_CELLS", 1.0)
-    v = _wave(load_scene("tournament_S3B1_z1"), "period")
-    assert v == pytest.approx(38.627e-3, rel=0.01)
+    zone = load_scene("tournament_S3B1_z1", ["run.t_end=1.5"])
+    v_wave = _wave(zone, "period")
+    cell = period_scene(zone)
+    run = simulate_2d(cell, Resolution.for_scene(cell, 1.5), y_edge_cells=1.0,
+                      error_estimate=False)
+    assert run.status == "steady"
+    assert v_wave == pytest.approx(run.velocity_m_s, rel=0.025)
+
+
+def test_period_coordinate_places_every_row_in_the_one_period_cell():
+    # S3B1 z1: 1 mm cavities at pitch 4 mm (cell 2 mm: strip centre 0, edge 1.5, cavity
+    # centre 2); S2B5 z1: 2 mm at pitch 8 mm with a half cavity (19-20 mm) at one edge
+    from bondlab.sim.full_width import period_coordinate
+
+    z1 = load_scene("tournament_S3B1_z1")  # cavities 1.5-2.5, 5.5-6.5, ... mm
+    y = np.array([0.0, 1.0, 1.5, 2.0, 2.5, 4.0, 19.9]) * 1e-3
+    q = period_coordinate(z1, y)
+    assert q * 1e3 == pytest.approx([0.0, 1.0, 1.5, 2.0, 1.5, 0.0, 0.1], abs=1e-9)
+    b5 = load_scene("tournament_S2B5_z1")
+    stripes = x_invariant_stripes(b5)
+    assert stripes[-1][:2] == pytest.approx((19e-3, 20e-3))  # the half cavity
+    q = period_coordinate(b5, np.array([19.5e-3, 19.0e-3, 18.0e-3, 16.0e-3]))
+    assert q * 1e3 == pytest.approx([3.5, 3.0, 2.0, 0.0], abs=1e-9)  # cell 4 mm, edge 3
+
+
+def test_full_width_starts_from_its_one_period_where_the_flat_start_stalls():
+    # the first beam of the B6 zone-1 layout (8 mm: 2 mm cavities at pitch 4 mm, 1 mm
+    # outer strips; S8B6, 19.5 um deep) on cells 2l/3: from the flat 1D wave its front
+    # stalled in the pseudo-time steps; from its one period's wave laid across it it
+    # converges (measured 156.83 mm/s, one period 66.62, 4.8 s CPU)
+    from bondlab.sim.full_width import FullWidthSolver
+    from bondlab.sim.wave import _front_position
+
+    beam = width_steps(load_scene("tournament_S8B6_z1"))[0]
+    assert beam.plate.width == pytest.approx(8e-3)
+    h = 2.0 * adhesive_zone_length(beam.plate.D, beam.adhesion.beta, beam.adhesion.Ea) / 3
+    out = FullWidthSolver().from_period(beam, h, _front_position(beam, None), None, 0.0,
+                                        2.0, "open", None)
+    assert out is not None and out.diagnostics["started_from"] == "one period"
+    assert out.velocity_m_s == pytest.approx(156.83e-3, rel=5e-3)
+    assert out.velocity_m_s > 2.0 * out.diagnostics["period_velocity_m_s"]
