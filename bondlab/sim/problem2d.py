@@ -45,8 +45,8 @@ __all__ = ["BondingProblem2D"]
 
 #: Face mobility across a cavity edge: the harmonic mean of the two half cells' (True)
 #: or their mean (False, the scheme before; kept to measure the difference). One period
-#: of S8B6 zone 1 at ℓ/3, edge spacing 2, 1, ½, ¼, ⅛ x cells: 65.55, 66.30, 66.45, 66.44,
-#: 66.46 mm/s harmonic; 75.47, 70.87, 68.63, 67.50, 66.99 with the mean (first order in
+#: of S8B6 zone 1 at ℓ/3, edge spacing 2, 1, ½, ¼, ⅛ x cells: 65.56, 66.30, 66.46, 66.44,
+#: 66.46 mm/s harmonic; 75.48, 70.87, 68.63, 67.51, 66.99 with the mean (first order in
 #: the edge spacing): ``python bench/patterns.py --edges tournament_S8B6_z1``.
 HARMONIC_EDGES = True
 

@@ -23,8 +23,8 @@ from the wave of its one period laid across it
 (:func:`bondlab.sim.full_width.period_start`), by continuation in the width when that
 fails (two interior periods with the scene's outer strips, then × 1.5 the interior
 periods a step), and the requested cells once from that wave: the 2 cm S3B1 zone-1 beam
-runs at 54.29 mm/s at ℓ/3 (54.73 at 2ℓ/3: ± 0.8 %; 22 s CPU for both) against one
-period's 36.14.
+runs at 54.30 mm/s at ℓ/3 (± 0.8 % against its companion on 2ℓ/3; 16 s CPU for both),
+1.5× its one period.
 """
 
 from __future__ import annotations

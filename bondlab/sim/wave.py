@@ -303,9 +303,9 @@ WAVE_COST_EXPONENT = 0.622
 #: (n / 10⁴)^FULL_WIDTH_COST_EXPONENT, n the nodes of the requested cells. Least squares
 #: of log CPU on log n over the 15 tournament zones (``bench/patterns.py --waves --layout
 #: full``, BENCHMARKS.md, issue 12; 2-core VM, two processes at a time, CPU time):
-#: 24 928-46 248 nodes, 20.6-161 s, every zone within 0.74-1.72× of it.
-FULL_WIDTH_COST_S = 2.49
-FULL_WIDTH_COST_EXPONENT = 2.45
+#: 18 392-34 122 nodes, 16.2-148 s, every zone within 0.63-1.83× of it.
+FULL_WIDTH_COST_S = 3.36
+FULL_WIDTH_COST_EXPONENT = 2.59
 
 
 def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") -> int:

@@ -148,12 +148,12 @@ class Wave2DSolution(NamedTuple):
 #: Stripes: y spacing at a cavity edge, in x cells (graded up to ``y_edge_cells`` x cells
 #: away from it, :func:`bondlab.sim.stripes.stripe_nodes`). With the harmonic face
 #: mobility across the edge (:data:`bondlab.sim.problem2d.HARMONIC_EDGES`) the velocity
-#: no longer depends on it below one x cell (S8B6 zone 1, one period, ℓ/3: 66.30, 66.45,
+#: no longer depends on it below one x cell (S8B6 zone 1, one period, ℓ/3: 66.30, 66.46,
 #: 66.44, 66.46 mm/s at 1, ½, ¼, ⅛ x cells); an eighth was needed with the mean.
 STRIPE_EDGE_CELLS = 0.5
 #: Order of convergence the Richardson estimate assumes on stripes. In the x cells the
 #: striped wave converges about first order (S8B6 zone 1, one period, edges at ½ x cell:
-#: 58.65, 66.62, 66.45, 66.38 mm/s at ℓ/0.75, ℓ/1.5, ℓ/3, ℓ/6; the last two differences
+#: 58.65, 66.62, 66.46, 66.38 mm/s at ℓ/0.75, ℓ/1.5, ℓ/3, ℓ/6; the last two differences
 #: fall by 0.47), not second as the flat beam: first order is the safe estimate.
 STRIPE_ORDER = 1.0
 

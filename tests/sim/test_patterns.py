@@ -112,7 +112,7 @@ def test_one_period_equals_two_periods_between_symmetry_lines():
 def test_free_long_edges_speed_the_whole_striped_front():
     # 8 mm beam, two B1 zone-1 stripes (1 mm cavities at pitch 4 mm, 1.5 mm outer strips),
     # 4.8 µm deep, Ea = 0.059. 2D time stepping of the whole beam on the same y nodes
-    # (1.5 cells per zone, y spacing one x cell, t_end 0.5 s; 28 s CPU, so recorded here:
+    # (1.5 cells per zone, y spacing one x cell, t_end 0.5 s; 27 s CPU, so recorded here:
     # `python bench/pattern_runs.py wave-vs-time --cases beam8`) runs at 78.13 mm/s (every
     # bonded row within 78.12-78.14 over the last 60 % of its path); the wave 76.97, and one
     # period (no free edge) 36.5: the free edges set the speed of the whole front
@@ -197,7 +197,7 @@ def test_stripe_wave_agrees_with_2d_time_stepping_on_one_zone():
     # tournament S3B1 zone 1, one period between symmetry lines, both at 1.5 cells per
     # adhesive zone on the same y nodes (the edges midway between two): 2D time stepping
     # of the cell (t_end 1.5 s) against the travelling wave. Measured 36.686 (time, every
-    # bonded row within ± 0.003) and 36.138 mm/s (wave): 1.5 % apart
+    # bonded row within ± 0.003) and 36.156 mm/s (wave): 1.5 % apart
     # (`python bench/pattern_runs.py wave-vs-time --cases period`)
     from bondlab.sim.driver import Resolution
     from bondlab.sim.run2d import simulate_2d
