@@ -46,10 +46,12 @@ CLOSED_FORM_RANGE_WEIGHT = 5
 #: v∞ (IV.2) instead of the 2D law (IV.6), 19 % slower at w/d = 5.6 (trench_S17B1_4cm).
 TRENCH_WIDTH_ERROR_REL = 0.2
 #: Error of the stripe wave on the full width (bondlab.sim.stripes.AUTO_LAYOUT): twice the
-#: largest Richardson estimate measured (1.5 %, first order in the cavity-edge spacing:
-#: the 15 one-period zones and the full width of S3B1 zone 1, bench/patterns.py --waves).
-#: The one period (``stripes="period"``) is off the 2 cm beam by PERIOD_ERROR_REL (34 %).
-STRIPES_ERROR_REL = 0.03
+#: largest Richardson estimate over the 15 tournament zones at full width (2.2 %, S8B6
+#: zone 3, first order in the x cells; bench/patterns.py --waves --layout full); the wave
+#: and 2D time stepping on the same y nodes agree to 1.5 % (bench/pattern_runs.py
+#: wave-vs-time). The one period (``stripes="period"``) is off the 2 cm beam by
+#: PERIOD_ERROR_REL (34 %).
+STRIPES_ERROR_REL = 0.044
 #: Largest finite w/d: the 2D time stepper needs a beam of finite width.
 _FINITE = sys.float_info.max
 
