@@ -58,16 +58,22 @@ def widened_start(scene: Scene, narrow_solution, w_narrow: float):
         y_old = np.where(y <= 0.5 * w, e_old, w_narrow - e_old)
         if prob_n.symmetric:  # the narrow beam solved on its upper half
             y_old = 0.5 * w_narrow + np.abs(y_old - 0.5 * w_narrow)
-        along = np.empty((prob_n.ny, prob.nx, 3))
-        for j in range(prob_n.ny):
-            for k in range(3):
-                along[j, :, k] = np.interp(prob.grid.x, prob_n.grid.x, Yn[j, :, k])
-        out = np.empty((prob.ny, prob.nx, 3))
-        for i in range(prob.nx):
-            for k in range(3):
-                out[:, i, k] = np.interp(y_old, prob_n.y, along[:, i, k])
-        return c, out.ravel()
+        return c, _resampled(Yn, prob_n, prob.grid.x, y_old)
     return start
+
+
+def _resampled(Y: np.ndarray, prob_src, x: np.ndarray, y_src: np.ndarray) -> np.ndarray:
+    """A 2D state ``Y`` (ny, nx, 3) of ``prob_src`` on new nodes: along x at ``x``, and
+    row ``j`` of the result taken at ``y_src[j]`` of the source (linear both ways)."""
+    along = np.empty((prob_src.ny, x.size, 3))
+    for j in range(prob_src.ny):
+        for k in range(3):
+            along[j, :, k] = np.interp(x, prob_src.grid.x, Y[j, :, k])
+    out = np.empty((y_src.size, x.size, 3))
+    for i in range(x.size):
+        for k in range(3):
+            out[:, i, k] = np.interp(y_src, prob_src.y, along[:, i, k])
+    return out.ravel()
 
 
 def period_coordinate(scene: Scene, y: np.ndarray) -> np.ndarray:
@@ -101,16 +107,7 @@ def period_start(scene: Scene, period_solution):
     Yp = y_p.reshape(prob_p.ny, prob_p.nx, 3)
 
     def start(prob):
-        q = period_coordinate(scene, prob.y)
-        along = np.empty((prob_p.ny, prob.nx, 3))
-        for j in range(prob_p.ny):
-            for k in range(3):
-                along[j, :, k] = np.interp(prob.grid.x, prob_p.grid.x, Yp[j, :, k])
-        out = np.empty((prob.ny, prob.nx, 3))
-        for i in range(prob.nx):
-            for k in range(3):
-                out[:, i, k] = np.interp(q, prob_p.y, along[:, i, k])
-        return c, out.ravel()
+        return c, _resampled(Yp, prob_p, prob.grid.x, period_coordinate(scene, prob.y))
     return start
 
 
