@@ -311,8 +311,8 @@ class BondingProblem2D(SparseNewton, AdhesionWell):
         Y = y.reshape(n, 3)
         u, v = Y[:, 0], Y[:, 2]
         _, dmatt = self.attraction(u - self.s)
-        ga, mf, grad = self._reynolds(u, v)
-        _, dma, dmb = self._face_mobility(ga)
+        mf, dma, dmb = self._face_mobility(u - self.s + self.depth)
+        grad = (v[self.fb] - v[self.fa]) / self.fh
         fa, fb = self.fa, self.fb
         keep_a, keep_b = self._reynolds_rows[fa], self._reynolds_rows[fb]
         ra, rb = 3 * fa, 3 * fb

@@ -42,6 +42,25 @@ def test_2d_jacobian_matches_finite_differences(overrides, symmetric, rng):
     assert_same_jacobian(p.jacobian(y, c).toarray(), fd_jacobian(p, y, udot, c), atol=5e-6)
 
 
+def test_2d_jacobian_matches_finite_differences_across_cavity_edges(rng):
+    # a stripe 4-6 mm, 5 um deep: the faces across its edges take the harmonic mean of
+    # the two half cells' mobilities (HARMONIC_EDGES), its derivatives included
+    d = BEAM.to_dict()
+    d["cavity"] = [{"kind": "rect", "x0": 0.0, "x1": 0.2, "y0": 0.004, "y1": 0.006,
+                    "depth": 5e-6}]
+    s = Scene.from_dict(d, name="stripe")
+    g = zone_grid(0.2, 8e-3, 0.02, 0.06)
+    p = BondingProblem2D(s, g, y_nodes(s, 2e-3, False, h_max=3e-3), False)
+    assert p.fjump.any()
+    Y = p.initial_state().reshape(-1, 3)
+    x = np.tile(g.x, p.ny)
+    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    Y[:, 1] = rng.normal(size=p.n) * 1e-2
+    Y[:, 2] = rng.normal(size=p.n) * 10
+    y, udot, c = Y.ravel(), rng.normal(size=p.n) * 1e-4, 37.0
+    assert_same_jacobian(p.jacobian(y, c).toarray(), fd_jacobian(p, y, udot, c), atol=5e-6)
+
+
 def test_symmetry_on_both_long_edges_reproduces_1d():
     # the thesis's infinite-width set-up (IV.2): symmetry on both long edges
     s, _ = _coarse(BEAM.with_overrides(["edges.sides=\"symmetry\""]), 0.6)
