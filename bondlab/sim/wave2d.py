@@ -173,13 +173,11 @@ def wave_grid(length: float, h_fine: float, behind: float, ell: float):
 
 def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
               far_curvature: float, y_edge_cells: float, guess, cushion: str = "open",
-              start=None, close: bool | None = None):
+              start=None):
     """Moving-frame solve on a beam of finite width (window [x_f − behind, x_f + A]).
 
     ``guess`` is the infinitely wide plate's wave (c, x, u), the start when ``start`` (a
-    solution on another beam: c, y, problem) is not given. ``close``: the start is a
-    converged wave close to this one (``carry`` of :func:`bondlab.sim.moving_frame._relax`;
-    default: when ``start`` is built on this problem's nodes, a callable).
+    solution on another beam: c, y, problem) is not given.
     """
     from bondlab.sim.problem2d import BondingProblem2D
     from bondlab.sim.run2d import cross_nodes
@@ -226,8 +224,7 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
         Y = np.zeros((prob.n, 3))
         Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
         c = c1 * _start_speed_ratio(scene)
-    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start) if close is None
-                        else close)
+    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start))
     gap = y.reshape(-1, 3)[:, 0] - prob.s
     if np.min(gap) <= 0:
         raise SolverError("travelling-wave solution has a negative gap",

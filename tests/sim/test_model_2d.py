@@ -25,6 +25,18 @@ def _coarse(scene, t_end):
     return scene, Resolution.for_scene(scene, 1.5)
 
 
+def _check_jacobian(p, g, rng):
+    """The analytic Jacobian of ``p`` against finite differences at a random state near
+    bonding (gap 50 ± 20 nm behind x = 5 cm, 10 µm beyond)."""
+    Y = p.initial_state().reshape(-1, 3)
+    x = np.tile(g.x, p.ny)
+    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    Y[:, 1] = rng.normal(size=p.n) * 1e-2
+    Y[:, 2] = rng.normal(size=p.n) * 10
+    y, udot, c = Y.ravel(), rng.normal(size=p.n) * 1e-4, 37.0
+    assert_same_jacobian(p.jacobian(y, c).toarray(), fd_jacobian(p, y, udot, c), atol=5e-6)
+
+
 @pytest.mark.parametrize("overrides", [[], ["edges.sides_fluid=\"watertight\""],
                                        ["edges.far_fluid=\"watertight\"",
                                         "edges.start=\"clamped\""]])
@@ -33,13 +45,7 @@ def test_2d_jacobian_matches_finite_differences(overrides, symmetric, rng):
     s = BEAM.with_overrides(overrides)
     g = zone_grid(0.2, 8e-3, 0.02, 0.06)
     p = BondingProblem2D(s, g, y_nodes(s, 2e-3, symmetric, h_max=3e-3), symmetric)
-    Y = p.initial_state().reshape(-1, 3)
-    x = np.tile(g.x, p.ny)
-    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
-    Y[:, 1] = rng.normal(size=p.n) * 1e-2
-    Y[:, 2] = rng.normal(size=p.n) * 10
-    y, udot, c = Y.ravel(), rng.normal(size=p.n) * 1e-4, 37.0
-    assert_same_jacobian(p.jacobian(y, c).toarray(), fd_jacobian(p, y, udot, c), atol=5e-6)
+    _check_jacobian(p, g, rng)
 
 
 def test_2d_jacobian_matches_finite_differences_across_cavity_edges(rng):
@@ -52,13 +58,7 @@ def test_2d_jacobian_matches_finite_differences_across_cavity_edges(rng):
     g = zone_grid(0.2, 8e-3, 0.02, 0.06)
     p = BondingProblem2D(s, g, y_nodes(s, 2e-3, False, h_max=3e-3), False)
     assert p.fjump.any()
-    Y = p.initial_state().reshape(-1, 3)
-    x = np.tile(g.x, p.ny)
-    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
-    Y[:, 1] = rng.normal(size=p.n) * 1e-2
-    Y[:, 2] = rng.normal(size=p.n) * 10
-    y, udot, c = Y.ravel(), rng.normal(size=p.n) * 1e-4, 37.0
-    assert_same_jacobian(p.jacobian(y, c).toarray(), fd_jacobian(p, y, udot, c), atol=5e-6)
+    _check_jacobian(p, g, rng)
 
 
 def test_symmetry_on_both_long_edges_reproduces_1d():
