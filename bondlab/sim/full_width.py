@@ -102,7 +102,8 @@ def period_start(scene: Scene, period_solution):
     takes the cell's row at its :func:`period_coordinate`, at the cell's speed. The
     stripes' structure is there from the start, the free edges develop in the
     pseudo-time steps (from the flat 1D wave instead, the first beam of the B6 zone-1
-    layout stalled; BENCHMARKS.md)."""
+    layout stalled; BENCHMARKS.md): a far start (:func:`bondlab.sim.wave2d._solve_2d`'s
+    ``far``)."""
     c, (y_p, prob_p) = period_solution.velocity_m_s, period_solution.state
     Yp = y_p.reshape(prob_p.ny, prob_p.nx, 3)
 
@@ -196,9 +197,18 @@ class FullWidthSolver:
         try:
             cell = _solve_2d_robust(period_scene(beam), h, x_f, ahead, far_curvature,
                                     y_edge_cells, cushion, guess)
-            out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells, guess,
-                            cushion, start=period_start(beam, cell))
         except SolverError:
+            return None
+        out = None
+        for far in (True, False):  # short first steps, else one long one (S3B6 zone 3:
+            # its front stalls along the short steps, the long one goes through)
+            try:
+                out = _solve_2d(beam, h, x_f, ahead, far_curvature, y_edge_cells, guess,
+                                cushion, start=period_start(beam, cell), far=far)
+                break
+            except SolverError:
+                continue
+        if out is None:
             return None
         work = [a + b for a, b in zip(_work(cell.diagnostics), _work(out.diagnostics),
                                       strict=True)]

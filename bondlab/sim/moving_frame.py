@@ -165,6 +165,32 @@ CHORD_CONTRACTION = 0.3
 NEWTON_MAX_FACTORISATIONS = 8
 
 
+#: Moving-frame systems with at least this many unknowns (the 2D windows) take exact
+#: Newton steps between factorisations, by GMRES right-preconditioned with the kept
+#: factorisation (:func:`_krylov_step`), instead of chord steps: there a factorisation
+#: costs some 40 LU solves (13 193 nodes: 0.83 s against 0.02 s), and the chord steps
+#: that did not contract asked for most of them (S2B5 zone 1's full width: 82 of 131 for
+#: a stale chord, 22 after a damped step, 18 for a rejected carried one). Each Newton
+#: solve converges to the same tolerance as before: the same waves (all 15 tournament
+#: zones to the printed 5 digits; BENCHMARKS.md, issue 12).
+KRYLOV_MIN_UNKNOWNS = 20_000
+#: GMRES of one Newton step: the row-scaled residual cut by KRYLOV_RTOL within
+#: KRYLOV_MAX_ITER iterations, else a fresh factorisation (S2B5 zone 1, CPU: 85.5 s at
+#: 1e-6 and 40, 78.5 at 1e-4 and 40, 79.0 at 1e-6 and 20, 68.8 at 1e-4 and 20).
+KRYLOV_RTOL, KRYLOV_MAX_ITER = 1e-4, 20
+#: With exact steps a Newton solve that needs more than KRYLOV_NEWTON_ITER iterations has
+#: failed (the converging ones took at most 11 on S2B5 zone 1, the failing ones went on
+#: with damped steps): the pseudo-time step is retried shorter. Until the first pseudo
+#: step has converged a solve may take 25 (the first step of S3B6 zone 3 from its period
+#: converged in 18 iterations, and the shorter ones stall its front).
+KRYLOV_NEWTON_ITER = 12
+#: ... and the pseudo-time step grows ×4 after a solve of at most 4 iterations,
+#: ×KRYLOV_EASY_GROWTH after one of at most 9 and ×1.5 after a harder one (the chord
+#: rule, ×4 after one factorisation, made every step "easy" and each failed step that
+#: followed cost a long Newton solve: S2B5 zone 1 95.4 s at ×2 against 124.6 s at ×4).
+KRYLOV_EASY_GROWTH = 2.0
+
+
 def _factor(system, y, c):
     """Row-scaled sparse LU of the bordered Jacobian at (y, c), or None when singular."""
     J = system.jacobian(y, c)
@@ -175,12 +201,31 @@ def _factor(system, y, c):
         return None
 
 
+def _krylov_step(system, y, c, R, lu):
+    """The Newton step at (y, c) by GMRES on the row-scaled bordered system, right
+    preconditioned by the factorisation ``lu`` of an earlier iterate (:func:`_factor`), so
+    that it minimises the row-scaled residual itself (the unknowns' scales, metres and
+    pascals, differ by ten orders); None when it does not reach :data:`KRYLOV_RTOL`."""
+    from scipy.sparse.linalg import LinearOperator, gmres
+
+    A = (sp.diags(1.0 / lu[1]) @ system.jacobian(y, c)).tocsr()
+    b = -R / lu[1]
+    AM = LinearOperator(A.shape, matvec=lambda v: A @ lu[0].solve(v), dtype=float)
+    z, info = gmres(AM, b, rtol=KRYLOV_RTOL, atol=0.0, restart=KRYLOV_MAX_ITER, maxiter=1)
+    d = lu[0].solve(z)
+    if info != 0 or not np.linalg.norm(A @ d - b) <= 10.0 * KRYLOV_RTOL * np.linalg.norm(b):
+        return None
+    return d
+
+
 def _newton(system, y, c, tol, max_iter, lu=None):
-    """Damped chord Newton on the bordered system from the factorisation ``lu`` (of
-    :func:`_factor`, an earlier pseudo-time step's; None: a fresh one): (y, c,
+    """Damped Newton on the bordered system from the factorisation ``lu`` (of
+    :func:`_factor`, an earlier pseudo-time step's; None: a fresh one): chord steps, or on
+    large systems GMRES steps preconditioned by it (:data:`KRYLOV_MIN_UNKNOWNS`); (y, c,
     iterations, factorisations, the factorisation in use), y None when it fails."""
     s = system.p.s
-    fresh, last, factorisations, carried = False, math.inf, 0, lu is not None
+    krylov = system.shape[0] >= KRYLOV_MIN_UNKNOWNS
+    fresh, last, factorisations, carried = False, math.inf, 0, lu is not None and not krylov
     for it in range(1, max_iter + 1):
         R = system.residual(y, c)
         if lu is None:
@@ -190,11 +235,17 @@ def _newton(system, y, c, tol, max_iter, lu=None):
             factorisations += 1
             if lu is None:
                 return None, c, it, factorisations, None
-        d = lu[0].solve(-R / lu[1])
+        if krylov and not fresh:
+            d = _krylov_step(system, y, c, R, lu)
+            if d is None:  # the kept factorisation no longer preconditions: a fresh one
+                lu = None
+                continue
+        else:
+            d = lu[0].solve(-R / lu[1])
         dy, dc = d[:-1], d[-1]
         du = dy.reshape(-1, 3)[:, 0]
         size = float(np.max(np.abs(du)))
-        if not fresh and not size <= CHORD_CONTRACTION * last:  # a stale factorisation
+        if not (krylov or fresh) and not size <= CHORD_CONTRACTION * last:  # stale
             lu, last = None, math.inf
             continue
         fresh, last = False, size
@@ -213,7 +264,7 @@ def _newton(system, y, c, tol, max_iter, lu=None):
             return None, c, it, factorisations, None
         if lam == 1.0 and size < tol and abs(dc) < 1e-9 * abs(c):
             return y, c, it, factorisations, lu
-        if lam < 1.0:  # a damped step: the next one from a fresh factorisation
+        if lam < 1.0 and not krylov:  # a damped chord step: the next from a fresh one
             lu, last = None, math.inf
     return None, c, max_iter, factorisations, None
 
@@ -236,20 +287,36 @@ _PSEUDO_SPEED_M_S = 11.4e-3
 CLOSE_START_DTAU = 30.0
 
 
-def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
+def _growth(it: int, nf: int, carry: bool, krylov: bool) -> float:
+    """Growth of the pseudo-time step after a solve of ``it`` Newton iterations and ``nf``
+    factorisations: fast after an easy one (:data:`KRYLOV_EASY_GROWTH`)."""
+    if krylov:  # (nf is 0 or 1 there: the Newton iterations say how easy)
+        return 4.0 if it <= 4 else KRYLOV_EASY_GROWTH if it <= 9 else 1.5
+    return 4.0 if it <= 4 or nf == 1 or (carry and nf == 0) else 1.5
+
+
+def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False,
+           far: bool = False):
     """Pseudo-transient continuation to the steady moving-frame solution.
 
     Implicit steps of the moving-frame dynamics, the speed an unknown that keeps the front
     pinned, with growing steps; done when the state no longer changes (then the
     pseudo-time term is negligible and y solves the steady problem) or when a plain
     Newton solve (infinite step) converges. The Newton solves are chord iterations
-    (:data:`CHORD_CONTRACTION`): they converge to the same tolerance as full Newton, so
-    the solution is the same (measured: 1e-12 relative in c on a 16 mm striped beam).
+    (:data:`CHORD_CONTRACTION`), on the 2D windows exact steps by GMRES preconditioned
+    with the kept factorisation (:data:`KRYLOV_MIN_UNKNOWNS`): they converge to the same
+    tolerance as full Newton, so the solution is the same (measured: 1e-12 relative in c
+    on a 16 mm striped beam).
     ``carry``: a start close to the solution (the width continuation of
     :mod:`bondlab.sim.stripes`): the first step is :data:`CLOSE_START_DTAU` times longer
     and the factorisation is carried on into the next pseudo-time steps (from a
     far start, the flat 1D wave, carrying it changed the pseudo-time path of the 4 mm
-    beam of S3B1 z2 into a touchdown ahead of the front).
+    beam of S3B1 z2 into a touchdown ahead of the front). ``far``: a start carried on but
+    far from the solution (the full width from its one period,
+    :func:`bondlab.sim.full_width.period_start`): the first step is not lengthened, and a
+    failed Newton solve whose speed fell below 5 % of the start ends the relaxation as a
+    stall (the caller then tries a long first step; S3B6 zone 3's front stalls along the
+    short steps, and its failed solves showed it at once: c from 36 to 0.009 mm/s).
 
     The pseudo-time steps are kept even from a start close to the solution (a
     converged wave of a neighbouring beam): plain Newton from there can land on another
@@ -265,23 +332,25 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
         raise SolverError("travelling-wave solve: the starting front does not advance "
                           "(the front stops)", {"velocity_m_s": c})
     unit = _PSEUDO_SPEED_M_S / c  # pseudo-time steps scale with the front's time
-    dtau0 = 2e-3 * unit * (CLOSE_START_DTAU if carry else 1.0)
+    dtau0 = 2e-3 * unit * (CLOSE_START_DTAU if carry and not far else 1.0)
     iters, dtau, pseudo_steps, rate, c_start = 0, dtau0, 0, math.inf, c
     factorisations, lu = 0, None
+    krylov, converged = system.shape[0] >= KRYLOV_MIN_UNKNOWNS, False
     while True:
-        if not carry:
+        if not (carry or krylov):  # (a preconditioner is carried on: krylov)
             lu = None
         system.dtau = dtau
         u_old = y.reshape(-1, 3)[:, 0].copy()
         system.u_old = u_old
-        out, c_new, it, nf, lu = _newton(system, y, c,
-                                         1e-13 if not math.isfinite(dtau) else 1e-11, 25,
-                                         lu)
+        max_iter = KRYLOV_NEWTON_ITER if krylov and converged else 25
+        tol = 1e-13 if not math.isfinite(dtau) else 1e-11
+        out, c_new, it, nf, lu = _newton(system, y, c, tol, max_iter, lu)
         iters, factorisations = iters + it, factorisations + nf
         pseudo_steps += 1
         # a converged speed that falls below 5 % of the start: the front stalls, no wave
-        # (a failed Newton solve's last iterate says nothing: retry with a shorter step)
-        stalls = out is not None and c_new < 0.05 * c_start
+        # (a failed Newton solve's last iterate says nothing, retry with a shorter step;
+        # but from a far start that collapse is the stall coming: ``far``)
+        stalls = (out is not None or far) and c_new < 0.05 * c_start
         if out is None or stalls:
             if dtau < 1e-6 * unit or pseudo_steps > 200 or stalls:
                 stall = " (the front stalls)" if stalls else ""
@@ -291,6 +360,7 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
                      "pseudo_steps": pseudo_steps, "unknowns": y.size + 1})
             dtau = 0.3 * (dtau if math.isfinite(dtau) else 10.0 * unit)
             continue
+        converged = True
         u_new = out.reshape(-1, 3)[:, 0]
         if system.ahead is not None and np.min((u_new - system.p.s)[system.ahead]) < \
                 _TOUCHDOWN_GAPS * system.p.z0:
@@ -307,8 +377,7 @@ def _relax(system: _WaveSystem, y: np.ndarray, c: float, carry: bool = False):
             _PROGRESS.get().report(pseudo_steps, iters, rate, c)
         if not math.isfinite(dtau) or (rate < 1e-4 and dc_rel < 2e-6):
             break
-        easy = it <= 4 or nf == 1 or (carry and nf == 0)  # grow fast after an easy step
-        dtau = math.inf if dtau > 50.0 * unit else dtau * (4.0 if easy else 1.5)
+        dtau = math.inf if dtau > 50.0 * unit else dtau * _growth(it, nf, carry, krylov)
     system.dtau = math.inf
     R, J = system.residual(y, c), system.jacobian(y, c)
     row_scale = np.asarray(abs(J).max(axis=1).todense()).ravel()

@@ -165,19 +165,29 @@ STRIPE_ORDER = 1.0
 FINE_BEHIND_ELL, FINE_AHEAD_M = 10.0, 6e-3
 
 
+#: ... and beyond it the cells grow (×1.08) up to the window's length / COARSE_CELLS (was
+#: / 100, the time runs' value): the same waves to 2.5e-4 (S8B6 zone 3 full width 444.781
+#: against 444.892 mm/s, S2B5 zone 1 36.295 both, the flat thesis_beam 14.104 both) with
+#: a seventh fewer nodes, a quarter less CPU (69.3 -> 52.2 s, 51.4 -> 35.9 s, 6.0 -> 4.9 s).
+COARSE_CELLS = 50
+
+
 def wave_grid(length: float, h_fine: float, behind: float, ell: float):
     """The x nodes of the 2D moving-frame window (pinned front at ``behind``)."""
     return zone_grid(length, h_fine, behind - FINE_BEHIND_ELL * ell,
-                     min(behind + FINE_AHEAD_M, length))
+                     min(behind + FINE_AHEAD_M, length), h_max=length / COARSE_CELLS)
 
 
 def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
               far_curvature: float, y_edge_cells: float, guess, cushion: str = "open",
-              start=None):
+              start=None, far: bool = False):
     """Moving-frame solve on a beam of finite width (window [x_f − behind, x_f + A]).
 
     ``guess`` is the infinitely wide plate's wave (c, x, u), the start when ``start`` (a
-    solution on another beam: c, y, problem) is not given.
+    solution on another beam: c, y, problem) is not given. ``far``: a callable start far
+    from the solution (:func:`bondlab.sim.full_width.period_start`): short first
+    pseudo-time steps, and a collapse of the speed ends the solve as a stall
+    (:func:`bondlab.sim.moving_frame._relax`); else it starts with a long step.
     """
     from bondlab.sim.problem2d import BondingProblem2D
     from bondlab.sim.run2d import cross_nodes
@@ -224,7 +234,8 @@ def _solve_2d(scene: Scene, h_fine: float, x_front: float, ahead: float,
         Y = np.zeros((prob.n, 3))
         Y[:, 0] = prob.s + np.tile(np.interp(x + x0, x1, gap1), ny)
         c = c1 * _start_speed_ratio(scene)
-    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start))
+    y, c, diag = _relax(system, Y.ravel(), c, carry=callable(start),
+                        far=far)
     gap = y.reshape(-1, 3)[:, 0] - prob.s
     if np.min(gap) <= 0:
         raise SolverError("travelling-wave solution has a negative gap",
