@@ -303,9 +303,11 @@ WAVE_COST_EXPONENT = 0.622
 #: (n / 10⁴)^FULL_WIDTH_COST_EXPONENT, n the nodes of the requested cells. Least squares
 #: of log CPU on log n over the 15 tournament zones (``bench/patterns.py --waves --layout
 #: full``, BENCHMARKS.md, issue 12; 2-core VM, two processes at a time, CPU time):
-#: 18 392-34 122 nodes, 16.2-148 s, every zone within 0.63-1.83× of it.
-FULL_WIDTH_COST_S = 3.36
-FULL_WIDTH_COST_EXPONENT = 2.59
+#: 15 656-29 046 nodes, 14.3-47.6 s, every zone within 0.82-1.44× of it (the Newton steps
+#: by GMRES, :data:`bondlab.sim.moving_frame.KRYLOV_MIN_UNKNOWNS`; 3.36 s · (n/10⁴)^2.59
+#: with chord steps).
+FULL_WIDTH_COST_S = 8.39
+FULL_WIDTH_COST_EXPONENT = 1.35
 
 
 def wave_nodes(scene: Scene, h_fine: float | None = None, layout: str = "auto") -> int:
