@@ -211,11 +211,12 @@ def _krylov_step(system, y, c, R, lu):
     A = (sp.diags(1.0 / lu[1]) @ system.jacobian(y, c)).tocsr()
     b = -R / lu[1]
     AM = LinearOperator(A.shape, matvec=lambda v: A @ lu[0].solve(v), dtype=float)
-    z, info = gmres(AM, b, rtol=KRYLOV_RTOL, atol=0.0, restart=KRYLOV_MAX_ITER, maxiter=1)
-    d = lu[0].solve(z)
-    if info != 0 or not np.linalg.norm(A @ d - b) <= 10.0 * KRYLOV_RTOL * np.linalg.norm(b):
-        return None
-    return d
+    with np.errstate(under="ignore"):  # (squares of residuals far below one)
+        z, info = gmres(AM, b, rtol=KRYLOV_RTOL, atol=0.0, restart=KRYLOV_MAX_ITER,
+                        maxiter=1)
+        d = lu[0].solve(z)
+        reached = np.linalg.norm(A @ d - b) <= 10.0 * KRYLOV_RTOL * np.linalg.norm(b)
+    return d if info == 0 and reached else None
 
 
 def _newton(system, y, c, tol, max_iter, lu=None):

@@ -160,3 +160,46 @@ def test_continuation_in_the_adhesion_reaches_the_direct_2d_wave():
     out = _solve_2d_continued(scene, h, 0.05, None, 0.0, 2.0, "open")
     assert out[2]["continuation_adhesion_steps"] == 3
     assert out[0] == pytest.approx(direct.velocity_m_s, rel=1e-4)
+
+
+def test_krylov_step_is_the_newton_step(rng, monkeypatch):
+    # GMRES preconditioned with the factorisation of another pseudo-time step's Jacobian
+    # (dtau 0.06 against 0.05, another state) gives the exact Newton step at this one
+    from scipy.sparse.linalg import spsolve
+
+    import bondlab.sim.moving_frame as mf
+    from bondlab.sim.moving_frame import _factor, _krylov_step
+
+    monkeypatch.setattr(mf, "KRYLOV_RTOL", 1e-11)  # to compare with the direct solve
+
+    g = zone_grid(0.1, 4e-3, 0.02, 0.05)
+    p = BondingProblem2D(BEAM, g, y_nodes(BEAM, 2e-3, True, h_max=3e-3), True,
+                         far_curvature=0.3)
+    Dx = sp.kron(sp.identity(p.ny), _x_derivative(g.x), format="csr")
+    system = _WaveSystem(p, Dx, p._reynolds_rows, pin=3)
+    Y = p.initial_state().reshape(-1, 3)
+    x = np.tile(g.x, p.ny)
+    Y[:, 0] = p.s + 50e-9 + rng.uniform(0, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    y, c = Y.ravel(), 0.014
+    system.u_old = Y[:, 0] + 1e-7
+    system.dtau = 0.06
+    lu = _factor(system, y * (1 + 1e-3 * rng.standard_normal(y.size)), 1.1 * c)
+    system.dtau = 0.05
+    R = system.residual(y, c)
+    d = _krylov_step(system, y, c, R, lu)
+    exact = spsolve(system.jacobian(y, c).tocsc(), -R)
+    assert d is not None
+    du, du_exact = d[:-1:3], exact[:-1:3]
+    assert np.max(np.abs(du - du_exact)) < 1e-5 * np.max(np.abs(du_exact))
+    assert d[-1] == pytest.approx(exact[-1], rel=1e-5)
+
+
+def test_exact_newton_steps_give_the_chord_wave(monkeypatch):
+    import bondlab.sim.moving_frame as mf
+
+    h = _coarse()
+    chord = travelling_wave(BEAM, h_fine=h, error_estimate=False)
+    monkeypatch.setattr(mf, "KRYLOV_MIN_UNKNOWNS", 0)  # every system by GMRES steps
+    exact = travelling_wave(BEAM, h_fine=h, error_estimate=False)
+    assert exact.velocity_m_s == pytest.approx(chord.velocity_m_s, rel=1e-7)
+    assert exact.diagnostics["factorisations"] < chord.diagnostics["factorisations"]
