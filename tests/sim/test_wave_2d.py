@@ -35,16 +35,23 @@ def _local_velocity(scene, res, at_m):
     return np.polyfit(t[sel], x[sel], 1)[0]
 
 
-@pytest.mark.parametrize("dtau", [np.inf, 0.05])
-def test_moving_frame_jacobian_matches_finite_differences(dtau, rng):
-    g = zone_grid(0.1, 8e-3, 0.02, 0.05)
+def _small_wave_system(h_x, rng, lo):
+    """The moving-frame system of a coarse 2D window of the thesis beam and a state of
+    it: gaps of 50 nm + U(lo, 2) · 10 nm, open (+10 µm) beyond x = 5 cm."""
+    g = zone_grid(0.1, h_x, 0.02, 0.05)
     p = BondingProblem2D(BEAM, g, y_nodes(BEAM, 2e-3, True, h_max=3e-3), True,
                          far_curvature=0.3)
     Dx = sp.kron(sp.identity(p.ny), _x_derivative(g.x), format="csr")
     system = _WaveSystem(p, Dx, p._reynolds_rows, pin=3)
     Y = p.initial_state().reshape(-1, 3)
     x = np.tile(g.x, p.ny)
-    Y[:, 0] = p.s + 50e-9 + rng.uniform(-2, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    Y[:, 0] = p.s + 50e-9 + rng.uniform(lo, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    return system, p, Y
+
+
+@pytest.mark.parametrize("dtau", [np.inf, 0.05])
+def test_moving_frame_jacobian_matches_finite_differences(dtau, rng):
+    system, p, Y = _small_wave_system(8e-3, rng, -2)
     Y[:, 1] = rng.normal(size=p.n) * 1e-2
     Y[:, 2] = rng.normal(size=p.n) * 10
     y, c = Y.ravel(), 0.014
@@ -172,14 +179,7 @@ def test_krylov_step_is_the_newton_step(rng, monkeypatch):
 
     monkeypatch.setattr(mf, "KRYLOV_RTOL", 1e-11)  # to compare with the direct solve
 
-    g = zone_grid(0.1, 4e-3, 0.02, 0.05)
-    p = BondingProblem2D(BEAM, g, y_nodes(BEAM, 2e-3, True, h_max=3e-3), True,
-                         far_curvature=0.3)
-    Dx = sp.kron(sp.identity(p.ny), _x_derivative(g.x), format="csr")
-    system = _WaveSystem(p, Dx, p._reynolds_rows, pin=3)
-    Y = p.initial_state().reshape(-1, 3)
-    x = np.tile(g.x, p.ny)
-    Y[:, 0] = p.s + 50e-9 + rng.uniform(0, 2, p.n) * 1e-8 + np.where(x > 0.05, 1e-5, 0)
+    system, _, Y = _small_wave_system(4e-3, rng, 0)
     y, c = Y.ravel(), 0.014
     system.u_old = Y[:, 0] + 1e-7
     system.dtau = 0.06
