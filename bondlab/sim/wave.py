@@ -29,7 +29,7 @@ from bondlab.sim.grid import adhesive_zone_length, zone_grid
 from bondlab.sim.moving_frame import (
     WaveProgress,
 )
-from bondlab.sim.richardson import richardson
+from bondlab.sim.richardson import richardson, richardson3
 from bondlab.sim.wave1d import _solve_robust
 from bondlab.sim.wave2d import STRIPE_EDGE_CELLS, STRIPE_ORDER, _solve_2d_robust, wave_grid
 
@@ -226,11 +226,31 @@ def _travelling_wave(scene, h, x_f, far_curvature, error_estimate, ahead_m, cush
             c2 = solve2d(scene, 2 * h, x_f, diag["ahead_m"], far_curvature,
                          y_edge_cells, cushion, guess).velocity_m_s
         est = richardson(c, c2, order=STRIPE_ORDER if scene.cavities else 2.0)
+        companion = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}
+        if scene.cavities and not p.is_1d and est.error_rel > THIRD_LEVEL_ABOVE_REL:
+            bar.stage = f"wave, error estimate on cells {1.5 * h * 1e6:.0f} µm"
+            try:
+                c15 = solve2d(scene, 1.5 * h, x_f, diag["ahead_m"], far_curvature,
+                              y_edge_cells, cushion, guess).velocity_m_s
+            except SolverError as exc:  # the estimate from cells x 2 stands
+                companion["mid"] = {"h_fine_m": 1.5 * h, "failed": str(exc)}
+            else:
+                est = richardson3(c, c15, c2, 1.5, 2.0, (STRIPE_ORDER, 2.0))
+                companion["mid"] = {"h_fine_m": 1.5 * h, "velocity_m_s": float(c15)}
         res.error_estimate_rel = float(est.error_rel)
         res.velocity_extrapolated_m_s = float(est.extrapolated)
-        res.diagnostics["companion"] = {"h_fine_m": 2 * h, "velocity_m_s": float(c2)}
+        res.diagnostics["companion"] = {**companion, "order": est.order}
         res.wall_s = time.perf_counter() - t0
     return res
+
+
+#: Stripes: above this estimate from the companion on cells × 2 (first order), a third
+#: solve on cells × 1.5 gives the order the three show (:func:`richardson3`, kept within
+#: 1-2). The companion on 2ℓ/3 can be far from the asymptotic range: on S8B6 zone 3 the
+#: full width runs at 435.005 / 444.781 / 445.415 mm/s on 2ℓ/3 / ℓ/3 / ℓ/6 (observed
+#: order 3.95), so its estimate at ℓ/3 is 2.20 % for a difference of 0.14 % to ℓ/6
+#: (``bench/patterns.py --convergence``, BENCHMARKS.md, issue 12).
+THIRD_LEVEL_ABOVE_REL = 0.01
 
 
 def outer_sensitivity(scene: Scene, fronts_m=None, h_fine=None, aheads_m=None,

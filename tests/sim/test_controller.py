@@ -13,7 +13,7 @@ from bondlab.sim.driver import Resolution, fine_zone_policy, run_wave
 from bondlab.sim.grid import FineZonePolicy, adhesive_zone_length, front_zone_grid, zone_grid
 from bondlab.sim.problem import BondingProblem1D
 from bondlab.sim.problem2d import BondingProblem2D
-from bondlab.sim.richardson import richardson
+from bondlab.sim.richardson import observed_order, richardson, richardson3
 from bondlab.sim.run2d import y_nodes
 from bondlab.sim.trackers import (
     Regrid,
@@ -42,6 +42,44 @@ def test_richardson_recovers_the_limit_of_a_power_law_error(order, ratio):
 
 def test_richardson_of_a_zero_value_has_an_infinite_relative_error():
     assert richardson(0.0, 1e-3).error_rel == np.inf
+
+
+@pytest.mark.parametrize("order", [0.7, 1.0, 2.0, 3.3])
+def test_three_resolutions_show_the_order_of_a_power_law_error(order):
+    def f(h):
+        return 7 + 0.3 * h**order
+
+    assert observed_order(f(0.1), f(0.15), f(0.2), 1.5, 2.0) == pytest.approx(order,
+                                                                               rel=1e-8)
+
+
+def test_three_resolutions_keep_the_order_within_its_range():
+    # error 0.003 h + 0.002 h^4 (0.50 % on h = 1): the companion on 2 h is far from the
+    # asymptotic range (observed order 3.7 on 1, 1.5, 2); second order at most
+    def f(h):
+        return 1.0 + 0.003 * h + 2e-3 * h**4
+
+    two = richardson(f(1), f(2), order=1.0)
+    three = richardson3(f(1), f(1.5), f(2), 1.5, 2.0, (1.0, 2.0))
+    assert two.error_rel == pytest.approx(0.0328, abs=1e-4)  # 6.6x the error
+    assert three.order == 2.0
+    assert three.error_rel == pytest.approx(abs(f(1) - f(1.5)) / 1.25 / f(1), rel=1e-12)
+    assert 0.005 < three.error_rel < 0.008
+    # an order below the range is raised to it: 0.5 shown, first order assumed
+    def g(h):
+        return 1.0 + 0.01 * h**0.5
+
+    low = richardson3(g(1), g(1.5), g(2), 1.5, 2.0, (1.0, 2.0))
+    assert low.order == 1.0
+    assert low.error_rel == pytest.approx(abs(g(1) - g(1.5)) / 0.5 / g(1), rel=1e-12)
+
+
+def test_three_resolutions_that_do_not_converge_monotonically_take_the_larger_estimate():
+    fine, mid, coarse = 1.0, 1.004, 0.99  # the differences change sign
+    assert observed_order(fine, mid, coarse, 1.5, 2.0) is None
+    est = richardson3(fine, mid, coarse, 1.5, 2.0, (1.0, 2.0))
+    assert est.order == 1.0
+    assert est.error_rel == pytest.approx(max(0.004 / 0.5, 0.01 / 1.0), rel=1e-12)
 
 
 # -- the remapper -----------------------------------------------------------------------

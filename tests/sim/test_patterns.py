@@ -243,3 +243,53 @@ def test_full_width_starts_from_its_one_period_where_the_flat_start_stalls():
     assert out is not None and out.diagnostics["started_from"] == "one period"
     assert out.velocity_m_s == pytest.approx(156.83e-3, rel=5e-3)
     assert out.velocity_m_s > 2.0 * out.diagnostics["period_velocity_m_s"]
+
+
+def test_a_large_stripe_estimate_takes_a_third_resolution():
+    # the wave's own driver on a solver whose velocity is 0.1 (1 + 0.003 r + 0.002 r^4),
+    # r = h / h0 (error 0.50 % on h0): with cells 2 h0 first order says 3.3 %, above
+    # THIRD_LEVEL_ABOVE_REL, so cells 1.5 h0 are solved too; the three show order 3.7,
+    # kept at 2: 0.77 %
+    from bondlab.sim.wave import THIRD_LEVEL_ABOVE_REL, travelling_wave
+    from bondlab.sim.wave2d import Wave2DSolution
+
+    beam = load_scene("tournament_S3B1_z1")
+    h0 = _h(beam)
+    cells = []
+
+    def solver(scene, h, x_f, ahead, far_curvature, y_edge_cells, cushion, guess=None):
+        cells.append(h / h0)
+        r = h / h0
+        v = 0.1 * (1 + 0.003 * r + 2e-3 * r**4)
+        return Wave2DSolution(v, x_f, {"ahead_m": 0.05}, {"x_front_m": [x_f]}, (), ())
+
+    res = travelling_wave(beam, h_fine=h0, solver_2d=solver, progress=False)
+    assert cells == pytest.approx([1.0, 2.0, 1.5])
+    assert THIRD_LEVEL_ABOVE_REL < 0.0328
+    comp = res.diagnostics["companion"]
+    assert comp["order"] == 2.0 and comp["mid"]["h_fine_m"] == pytest.approx(1.5 * h0)
+    v1, v15 = 0.1 * (1 + 0.005), 0.1 * (1 + 0.0045 + 2e-3 * 1.5**4)
+    assert res.error_estimate_rel == pytest.approx(abs(v1 - v15) / 1.25 / v1, rel=1e-9)
+    # a small estimate keeps the two resolutions
+    cells.clear()
+
+    def smooth(scene, h, *args, **kw):
+        return solver(scene, h0 + 0.1 * (h - h0), *args, **kw)  # ten times flatter
+
+    small = travelling_wave(beam, h_fine=h0, solver_2d=smooth, progress=False)
+    assert len(cells) == 2 and "mid" not in small.diagnostics["companion"]
+    assert small.error_estimate_rel < THIRD_LEVEL_ABOVE_REL
+
+    # a third solve that fails leaves the estimate from cells x 2, and says so
+    from bondlab.errors import SolverError
+
+    def fails_on_mid(scene, h, *args, **kw):
+        if abs(h / h0 - 1.5) < 1e-9:
+            raise SolverError("no convergence on cells x 1.5")
+        return solver(scene, h, *args, **kw)
+
+    kept = travelling_wave(beam, h_fine=h0, solver_2d=fails_on_mid, progress=False)
+    assert kept.diagnostics["companion"]["mid"]["failed"] == "no convergence on cells x 1.5"
+    assert kept.diagnostics["companion"]["order"] == 1.0
+    assert kept.error_estimate_rel == pytest.approx(abs(v1 - 0.1 * (1 + 0.006 + 0.032)) / v1,
+                                                    rel=1e-9)
