@@ -4,6 +4,7 @@
     python bench/patterns.py --waves         # + the wave of every zone, predicted cost
     python bench/patterns.py --compare S...  # one period against the full width
     python bench/patterns.py --edges SCENE   # one period against the cavity-edge spacing
+    python bench/patterns.py --convergence S... [--cells 3 6 12]  # full width on ℓ/1.5 ... ℓ/6
 
 One row per bundled scene ``tournament_<sample>_z<zone>`` (docs/physics.md §6): the zone's
 layout (model/masks/tournament_B*.toml, stripes at pitch w/n), the thesis's weighting-rule
@@ -20,7 +21,10 @@ the named zones one period and full width at coarse cells (ℓ/1.5, y spacing on
 ``--edges`` solves one period of a zone at default cells (ℓ/3, no companion) with
 the y spacing at the cavity edges 2, 1, ½, ¼ and ⅛ x cells, the face mobility across an
 edge the harmonic mean of its half cells' (the scheme) and their plain mean (before),
-then at edges ½ x cell on cells ℓ/0.75, ℓ/1.5, ℓ/3 and ℓ/6.
+then at edges ½ x cell on cells ℓ/0.75, ℓ/1.5, ℓ/3 and ℓ/6. ``--convergence`` solves the
+full width of the named zones at the default cells ℓ/3 (companion 2ℓ/3) and at ℓ/6 (or
+``--cells``): the order each three cell sizes show and the difference of the default run
+to the finest beside its self-estimate from 2ℓ/3 (first order, as ``STRIPE_ORDER``).
 Measure on an otherwise idle machine: one process, OMP_NUM_THREADS=1.
 """
 
@@ -172,6 +176,49 @@ def edges(name: str) -> None:
         problem2d.HARMONIC_EDGES, wave2d.STRIPE_EDGE_CELLS = saved
 
 
+def convergence(names, cells=(3.0, 6.0)) -> None:
+    """The full width on ℓ/k for each k of ``cells`` (each with its companion on 2ℓ/k):
+    the velocities, the order each three consecutive cell sizes show, the estimate of the
+    coarsest from its companion at first order (``STRIPE_ORDER``) and the one it reports
+    (with a third resolution above ``THIRD_LEVEL_ABOVE_REL``), its difference to the
+    finest."""
+    from bondlab.sim.grid import adhesive_zone_length
+    from bondlab.sim.models import predict
+    from bondlab.sim.richardson import observed_order, richardson
+
+    ks = sorted(cells)
+    heads = [f"ℓ/{ks[0] / 2:g}", *(f"ℓ/{k:g}" for k in ks)]
+    print(f"| scene | {' | '.join(f'v {h} (mm/s)' for h in heads)} | observed order | "
+          f"first-order est. of ℓ/{ks[0]:g} from ℓ/{ks[0] / 2:g} | its estimate (bondlab) | "
+          f"ℓ/{ks[0]:g} against ℓ/{ks[-1]:g} | CPU (s) |")
+    print("|---|" + "---|" * (len(heads) + 5))
+    for name in names:
+        scene = load_scene(name)
+        a, p = scene.adhesion, scene.plate
+        ell = adhesive_zone_length(p.D, a.beta, a.Ea)
+        v, cpu, est = [], [], None
+        for k in ks:
+            c0 = time.process_time()
+            r = predict(scene, "wave", stripes="full", progress=False,
+                        h_fine=ell / k).raw
+            cpu.append(time.process_time() - c0)
+            if est is None:  # the coarsest: its companion and own estimate
+                v.append(r.diagnostics["companion"]["velocity_m_s"])
+                est = r.error_estimate_rel
+            v.append(r.velocity_m_s)
+        h = [2.0 / ks[0], *(1.0 / k for k in ks)]  # cells, in ℓ
+        orders = []
+        for i in range(len(v) - 2):  # coarse, mid, fine = v[i], v[i + 1], v[i + 2]
+            q = observed_order(v[i + 2], v[i + 1], v[i], h[i + 1] / h[i + 2],
+                               h[i] / h[i + 2])
+            orders.append("not monotone" if q is None else f"{q:.2f}")
+        first = richardson(v[1], v[0], order=1.0).error_rel
+        print(f"| {name} | {' | '.join(f'{x * 1e3:.3f}' for x in v)} | "
+              f"{', '.join(orders)} | {first * 100:.2f} % | {est * 100:.2f} % | "
+              f"{abs(v[1] / v[-1] - 1) * 100:.2f} % | "
+              f"{', '.join(f'{t:.1f}' for t in cpu)} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--waves", action="store_true", help="run the wave of every zone")
@@ -182,7 +229,21 @@ def main() -> None:
                     help="one period against the full width on these zones")
     ap.add_argument("--edges", metavar="SCENE",
                     help="one period against the cavity-edge spacing and the cells")
+    ap.add_argument("--convergence", nargs="+", metavar="SCENE",
+                    help="full width on ℓ/3 and ℓ/6 on these zones: observed order")
+    ap.add_argument("--no-third-level", action="store_true",
+                    help="--waves: stripes estimated from cells x 2 alone (the baseline of "
+                    "THIRD_LEVEL_ABOVE_REL)")
+    ap.add_argument("--cells", nargs="+", type=float, default=[3.0, 6.0],
+                    help="--convergence: cells per adhesive zone (default 3 6)")
     args = ap.parse_args()
+    if args.no_third_level:
+        import bondlab.sim.wave
+
+        bondlab.sim.wave.THIRD_LEVEL_ABOVE_REL = math.inf
+    if args.convergence:
+        convergence(args.convergence, args.cells)
+        return
     if args.edges:
         edges(args.edges)
         return
