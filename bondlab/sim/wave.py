@@ -146,7 +146,8 @@ def travelling_wave(scene: Scene, *, front_m: float | None = None,
     h_fine : float, optional
         Cell size in the front zone (default ℓ/3, as the time stepper).
     error_estimate : bool
-        Also solve with cells × 2 and report the Richardson estimate.
+        Also solve with cells × 2 and report the Richardson estimate (stripes: with a
+        third solve on cells × 1.5 when it exceeds :data:`THIRD_LEVEL_ABOVE_REL`).
     ahead_m : float, optional
         2D: plate kept ahead of the front, m (default from ``SAG_FRACTION``).
     cushion : {"open", "closed"}
